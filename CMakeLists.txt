@@ -1,0 +1,65 @@
+cmake_minimum_required(VERSION 3.25)
+project(rheodem VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(RHEODEM_WERROR "Treat warnings as errors" OFF)
+option(RHEODEM_TESTS "Build the tests" ON)
+
+find_package(OpenMP REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+
+execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE RHEODEM_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT RHEODEM_GIT)
+  set(RHEODEM_GIT "unknown")
+endif()
+
+add_library(rheodem_warnings INTERFACE)
+target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                       -Wno-sign-conversion $<$<BOOL:${RHEODEM_WERROR}>:-Werror>)
+
+add_library(rheodem_core
+  src/box/box.cpp
+  src/box/deformation.cpp
+  src/box/wrap.cpp
+  src/flow/imposed_flow.cpp
+  src/state/particles.cpp
+  src/state/contact_history.cpp
+  src/neighbours/cell_list.cpp
+  src/neighbours/pair_list.cpp
+  src/forces/interactions.cpp
+  src/observables/stress.cpp
+  src/observables/contact_statistics.cpp
+  src/observables/flow_observables.cpp
+  src/observables/window_average.cpp
+  src/init/packing.cpp
+  src/io/config.cpp
+  src/io/timeseries.cpp
+  src/io/dump.cpp
+  src/io/checkpoint.cpp
+  src/io/summary.cpp
+  src/sim/derived.cpp
+  src/sim/simulation.cpp
+  src/sim/runner.cpp
+)
+target_include_directories(rheodem_core PUBLIC src)
+target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")
+target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE rheodem_warnings
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+add_executable(rheodem src/app/main.cpp)
+target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)
+
+if(RHEODEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

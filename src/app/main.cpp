@@ -1,0 +1,70 @@
+// rheodem command line: `run`, `init` and `check` subcommands.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+#include "sim/derived.hpp"
+#include "sim/runner.hpp"
+
+using namespace rheodem;
+
+int main(int argc, char** argv) {
+  CLI::App app{"rheodem: rheology of dense non-Brownian suspensions (lubrication + frictional contacts)"};
+  app.require_subcommand(1);
+
+  std::string config_path;
+  std::vector<std::string> overrides;
+  bool quiet = false, verbose = false, resume = false;
+  int threads = -1;
+  std::string state_out;
+
+  auto add_common = [&](CLI::App* sub) {
+    sub->add_option("config", config_path, "TOML configuration (omitted: the paper's defaults)");
+    sub->add_option("--set", overrides, "override a field: section.key=value (repeatable)");
+    sub->add_flag("-q,--quiet", quiet, "no progress output");
+    sub->add_flag("-v,--verbose", verbose, "print every time-series row");
+  };
+  CLI::App* run_cmd = app.add_subcommand("run", "run a simulation");
+  add_common(run_cmd);
+  run_cmd->add_flag("--resume", resume, "continue from the output directory's checkpoint");
+  run_cmd->add_option("-j,--threads", threads, "OpenMP threads (same as --set run.threads=N)");
+  CLI::App* init_cmd = app.add_subcommand("init", "write a relaxed random initial state");
+  add_common(init_cmd);
+  init_cmd->add_option("-o,--output", state_out, "state file to write (LAMMPS dump format)")->required();
+  CLI::App* check_cmd = app.add_subcommand("check", "validate a configuration and print derived numbers");
+  add_common(check_cmd);
+
+  CLI11_PARSE(app, argc, argv);
+  if (threads >= 0) overrides.push_back("run.threads=" + std::to_string(threads));
+  const int verbosity = quiet ? 0 : (verbose ? 2 : 1);
+
+  try {
+    const Config c = load_config(config_path, overrides);
+    if (*check_cmd) {
+      const DerivedNumbers d = derive(c);
+      std::printf("%s", describe(d, c).c_str());
+      if (!d.problems.empty()) throw ConfigError(d.problems);
+      std::printf("configuration is valid\n");
+      return kExitOk;
+    }
+    if (*init_cmd) {
+      const InitialState s = make_initial_state(c, verbosity);
+      write_initial_state(state_out, s);
+      std::printf("initial state (N = %d, phi = %g, largest overlap %.3g of the smaller radius) in %s\n",
+                  c.system.N, c.system.phi, s.max_overlap, state_out.c_str());
+      return kExitOk;
+    }
+    RunOptions o;
+    o.resume = resume;
+    o.verbosity = verbosity;
+    return run(c, o);
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "rheodem: %s\n", e.what());
+    return kExitConfig;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rheodem: error: %s\n", e.what());
+    return 1;
+  }
+}

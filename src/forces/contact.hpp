@@ -1,0 +1,67 @@
+// Cundall-Strack frictional contact (paper eq. 3). For overlap
+// delta = (a1 + a2) - abs(r) > 0 and n from 2 to 1:
+//   F1 = k_n delta n - k_t u,   G1 = a1 k_t (n x u),   G2 = a2 k_t (n x u),
+// u the tangential spring. Each step u is first rotated back into the tangent plane
+// of the current n (keeping its length), then grows by dt times the tangential slip
+// velocity U1 - U2 - (a1 W1 + a2 W2) x n, and is finally capped at the Coulomb
+// limit abs(k_t u) <= mu k_n delta (the contact then slides). A contact that opens
+// forgets its spring (the caller resets it).
+#pragma once
+
+#include "forces/pair_kinematics.hpp"
+
+namespace rheodem {
+
+struct ContactParams {
+  double k_n = 0.0;
+  double k_t = 0.0;
+  double mu = 0.0;
+};
+
+struct ContactResult {
+  PairForce force;
+  Vec3 spring;          // updated tangential spring u
+  bool sliding = false; // the Coulomb cap was applied
+};
+
+inline double contact_overlap(const PairKinematics& k) { return (k.a1 + k.a2) - norm(k.r); }
+
+// Slip velocity of the contact point of 1 relative to that of 2.
+inline Vec3 contact_slip_velocity(const PairKinematics& k, const Vec3& n) {
+  return k.U1 - k.U2 - cross(k.a1 * k.W1 + k.a2 * k.W2, n);
+}
+
+// Rotates a spring into the plane normal to n, keeping its length.
+inline Vec3 project_spring(const Vec3& u, const Vec3& n) {
+  const double len2 = norm2(u);
+  if (len2 == 0.0) return u;
+  const Vec3 t = u - dot(u, n) * n;
+  const double t2 = norm2(t);
+  if (t2 == 0.0) return {};
+  return std::sqrt(len2 / t2) * t;
+}
+
+// Precondition: contact_overlap(k) > 0.
+inline ContactResult contact_force(const PairKinematics& k, const Vec3& spring, double dt,
+                                   const ContactParams& p) {
+  ContactResult out;
+  const double dist = norm(k.r);
+  const double delta = (k.a1 + k.a2) - dist;
+  const Vec3 n = k.r / dist;
+  const Vec3 slip = contact_slip_velocity(k, n);
+  Vec3 u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
+  const double limit = p.mu * p.k_n * delta;
+  const double ft = p.k_t * norm(u);
+  if (ft > limit) {
+    u = ft > 0.0 ? (limit / ft) * u : Vec3{};
+    out.sliding = true;
+  }
+  out.spring = u;
+  out.force.force1 = p.k_n * delta * n - p.k_t * u;
+  const Vec3 nxu = cross(n, u);
+  out.force.torque1 = k.a1 * p.k_t * nxu;
+  out.force.torque2 = k.a2 * p.k_t * nxu;
+  return out;
+}
+
+}  // namespace rheodem

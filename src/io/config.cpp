@@ -1,0 +1,456 @@
+#include "io/config.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+namespace rheodem {
+
+namespace {
+
+// Largest volume fraction a random packing of bidisperse spheres reaches by
+// relaxation (above random close packing ~0.65 it keeps finite overlaps).
+constexpr double kMaxPackingFraction = 0.70;
+
+std::string quote(const toml::node& n) {
+  std::ostringstream s;
+  if (auto str = n.as_string()) s << '"' << str->get() << '"';
+  else if (auto f = n.as_floating_point()) s << f->get();
+  else if (auto i = n.as_integer()) s << i->get();
+  else if (auto b = n.as_boolean()) s << (b->get() ? "true" : "false");
+  else if (n.is_array()) s << toml::json_formatter{*n.as_array()};
+  else s << "(a " << n.type() << ")";
+  return s.str();
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1,
+                         prev[j - 1] + (std::tolower(a[i - 1]) == std::tolower(b[j - 1]) ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+struct Override {
+  toml::table holder;  // holds the parsed value under key "v"
+  std::string origin;  // "--set key=value"
+};
+
+class Reader {
+ public:
+  Reader(toml::table file, std::string name, std::map<std::string, Override> overrides)
+      : file_(std::move(file)), name_(std::move(name)), overrides_(std::move(overrides)) {}
+
+  // A value node with its origin, or nothing when the key is absent.
+  std::optional<std::pair<const toml::node*, std::string>> find(const std::string& section,
+                                                                const std::string& key) {
+    const std::string full = section + "." + key;
+    known_[section].insert(key);
+    if (auto it = overrides_.find(full); it != overrides_.end())
+      return std::make_pair(it->second.holder.get("v"), it->second.origin);
+    const toml::node* sec = file_.get(section);
+    if (!sec || !sec->is_table()) return std::nullopt;
+    const toml::node* n = sec->as_table()->get(key);
+    if (!n) return std::nullopt;
+    return std::make_pair(n, name_ + ":" + std::to_string(n->source().begin.line));
+  }
+
+  void error(const std::string& origin, const std::string& full, const toml::node& n,
+             const std::string& expected) {
+    errors_.push_back(origin + ": " + full + " = " + quote(n) + ": expected " + expected);
+  }
+  void error(const std::string& message) { errors_.push_back(message); }
+
+  // A real number in [lo, hi] (open ends where lo_open / hi_open).
+  void number(const std::string& section, const std::string& key, double& out, double lo,
+              double hi, bool lo_open, bool hi_open, const std::string& meaning) {
+    auto f = find(section, key);
+    if (!f) return;
+    const toml::node& n = *f->first;
+    const std::string full = section + "." + key;
+    std::ostringstream range;
+    range << meaning << " in " << (lo_open ? "(" : "[") << lo << ", "
+          << (hi == std::numeric_limits<double>::infinity() ? std::string("inf")
+                                                             : std::to_string(hi).substr(0, 8))
+          << (hi_open ? ")" : "]");
+    if (!n.is_number()) {
+      error(f->second, full, n, range.str() + ", got " + type_name(n));
+      return;
+    }
+    const double v = n.value<double>().value();
+    const bool ok = std::isfinite(v) && (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+    if (!ok) {
+      error(f->second, full, n, range.str());
+      return;
+    }
+    out = v;
+  }
+
+  void positive(const std::string& section, const std::string& key, double& out,
+                const std::string& meaning) {
+    number(section, key, out, 0.0, std::numeric_limits<double>::infinity(), true, true, meaning);
+  }
+
+  void non_negative(const std::string& section, const std::string& key, double& out,
+                    const std::string& meaning) {
+    number(section, key, out, 0.0, std::numeric_limits<double>::infinity(), false, true, meaning);
+  }
+
+  template <class Int>
+  void integer(const std::string& section, const std::string& key, Int& out, long long lo,
+               long long hi, const std::string& meaning) {
+    auto f = find(section, key);
+    if (!f) return;
+    const toml::node& n = *f->first;
+    const std::string full = section + "." + key;
+    const std::string expected = meaning + " (an integer in [" + std::to_string(lo) + ", " +
+                                 std::to_string(hi) + "])";
+    if (!n.is_integer()) {
+      error(f->second, full, n, expected + ", got " + type_name(n));
+      return;
+    }
+    const long long v = n.as_integer()->get();
+    if (v < lo || v > hi) {
+      error(f->second, full, n, expected);
+      return;
+    }
+    out = Int(v);
+  }
+
+  void boolean(const std::string& section, const std::string& key, bool& out) {
+    auto f = find(section, key);
+    if (!f) return;
+    const toml::node& n = *f->first;
+    if (!n.is_boolean()) {
+      error(f->second, section + "." + key, n, "true or false, got " + type_name(n));
+      return;
+    }
+    out = n.as_boolean()->get();
+  }
+
+  void string(const std::string& section, const std::string& key, std::string& out,
+              const std::vector<std::string>& choices = {}) {
+    auto f = find(section, key);
+    if (!f) return;
+    const toml::node& n = *f->first;
+    std::string expected = "a string";
+    if (!choices.empty()) {
+      expected = "one of";
+      for (const auto& c : choices) expected += " \"" + c + "\"";
+    }
+    if (!n.is_string()) {
+      error(f->second, section + "." + key, n, expected + ", got " + type_name(n));
+      return;
+    }
+    const std::string v = n.as_string()->get();
+    if (!choices.empty() && std::find(choices.begin(), choices.end(), v) == choices.end()) {
+      error(f->second, section + "." + key, n, expected);
+      return;
+    }
+    out = v;
+  }
+
+  bool present(const std::string& section, const std::string& key) {
+    return find(section, key).has_value();
+  }
+
+  // Reports every key that no reader asked for.
+  void check_unknown() {
+    auto suggest = [&](const std::string& section, const std::string& key) {
+      std::string best;
+      std::size_t best_d = 3;
+      for (const auto& k : known_[section]) {
+        const std::size_t d = edit_distance(k, key);
+        if (d < best_d) {
+          best_d = d;
+          best = k;
+        }
+      }
+      std::string known;
+      for (const auto& k : known_[section]) known += (known.empty() ? "" : ", ") + k;
+      return (best.empty() ? std::string() : " (did you mean '" + section + "." + best + "'?)") +
+             "; known keys in [" + section + "]: " + known;
+    };
+    for (auto&& [k, v] : file_) {
+      const std::string section(k.str());
+      if (!known_.count(section)) {
+        std::string sections;
+        for (const auto& [s, _] : known_) sections += (sections.empty() ? "" : ", ") + s;
+        errors_.push_back(name_ + ":" + std::to_string(v.source().begin.line) +
+                          ": unknown section [" + section + "]; known sections: " + sections);
+        continue;
+      }
+      if (!v.is_table()) {
+        errors_.push_back(name_ + ":" + std::to_string(v.source().begin.line) + ": '" + section +
+                          "' must be a [section] table, got " + type_name(v));
+        continue;
+      }
+      for (auto&& [kk, vv] : *v.as_table()) {
+        const std::string key(kk.str());
+        if (!known_[section].count(key))
+          errors_.push_back(name_ + ":" + std::to_string(vv.source().begin.line) +
+                            ": unknown key '" + section + "." + key + "'" + suggest(section, key));
+      }
+    }
+    for (const auto& [full, o] : overrides_) {
+      const auto dot = full.find('.');
+      const std::string section = full.substr(0, dot);
+      const std::string key = dot == std::string::npos ? "" : full.substr(dot + 1);
+      if (!known_.count(section) || !known_[section].count(key))
+        errors_.push_back(o.origin + ": unknown key '" + full + "'" +
+                          (known_.count(section) ? suggest(section, key) : std::string()));
+    }
+  }
+
+  const std::vector<std::string>& errors() const { return errors_; }
+  std::vector<std::string>& errors() { return errors_; }
+
+ private:
+  toml::table file_;
+  std::string name_;
+  std::map<std::string, Override> overrides_;
+  std::map<std::string, std::set<std::string>> known_;
+  std::vector<std::string> errors_;
+};
+
+std::map<std::string, Override> parse_overrides(const std::vector<std::string>& args,
+                                                std::vector<std::string>& errors) {
+  std::map<std::string, Override> out;
+  for (const auto& arg : args) {
+    const std::string origin = "--set " + arg;
+    const auto eq = arg.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      errors.push_back(origin + ": expected section.key=value");
+      continue;
+    }
+    std::string key = arg.substr(0, eq);
+    const std::string value = arg.substr(eq + 1);
+    if (key.find('.') == std::string::npos) {
+      errors.push_back(origin + ": expected section.key=value (the key needs its section)");
+      continue;
+    }
+    Override o;
+    o.origin = origin;
+    try {
+      o.holder = toml::parse("v = " + value);
+    } catch (const toml::parse_error&) {
+      // Not a TOML value: take it as a bare string (e.g. flow.type=shear).
+      o.holder = toml::table{{"v", value}};
+    }
+    out[key] = std::move(o);
+  }
+  return out;
+}
+
+Config read(Reader& r, const std::string& name) {
+  Config c;
+  c.source = name;
+  const double inf = std::numeric_limits<double>::infinity();
+
+  r.integer("system", "N", c.system.N, 2, 100000000, "the number of particles");
+  if (c.system.N % 2 != 0)
+    r.error("system.N = " + std::to_string(c.system.N) +
+            ": expected an even number (small and large spheres come in equal numbers)");
+  r.number("system", "phi", c.system.phi, 0.0, kMaxPackingFraction, true, false,
+           "a volume fraction a random bidisperse packing can reach,");
+  r.number("system", "radius_ratio", c.system.radius_ratio, 1.0, 10.0, false, false,
+           "the large-to-small radius ratio");
+  r.positive("system", "radius", c.system.radius, "the small radius a");
+  r.positive("system", "density", c.system.density, "the particle density");
+  r.integer("system", "seed", c.system.seed, 0, std::numeric_limits<long long>::max(),
+            "a random seed");
+  r.string("system", "initial_state", c.system.initial_state);
+
+  r.string("flow", "type", c.flow.type, {"shear"});
+  r.positive("flow", "rate", c.flow.rate, "the deformation rate g");
+
+  // The fluid viscosity, or the Stokes number St = rho g a^2 / eta_f that fixes it.
+  const bool has_eta = r.present("fluid", "eta_f");
+  const bool has_st = r.present("fluid", "stokes");
+  r.positive("fluid", "eta_f", c.fluid.eta_f, "the fluid viscosity");
+  if (has_st) {
+    double st = 0.0;
+    r.positive("fluid", "stokes", st, "the Stokes number rho g a^2 / eta_f");
+    if (has_eta) r.error(name + ": give fluid.eta_f or fluid.stokes, not both");
+    else if (st > 0.0)
+      c.fluid.eta_f = c.system.density * c.flow.rate * c.system.radius * c.system.radius / st;
+  }
+
+  r.boolean("contacts", "enabled", c.contacts.enabled);
+  const bool has_kn = r.present("contacts", "k_n");
+  const bool has_hat = r.present("contacts", "rate_hat");
+  r.positive("contacts", "k_n", c.contacts.k_n, "the normal stiffness");
+  if (has_hat) {
+    double hat = 0.0;
+    r.positive("contacts", "rate_hat", hat, "the stiffness-scaled rate 2 g a / sqrt(k_n/(2 rho a))");
+    if (has_kn) r.error(name + ": give contacts.k_n or contacts.rate_hat, not both");
+    else if (hat > 0.0) {
+      const double s = 2.0 * c.flow.rate * c.system.radius / hat;
+      c.contacts.k_n = 2.0 * c.system.density * c.system.radius * s * s;
+    }
+  }
+  r.non_negative("contacts", "kt_over_kn", c.contacts.kt_over_kn, "the stiffness ratio k_t/k_n");
+  r.non_negative("contacts", "mu", c.contacts.mu, "the friction coefficient");
+
+  r.boolean("lubrication", "enabled", c.lubrication.enabled);
+  r.positive("lubrication", "h_cut", c.lubrication.h_cut, "the cutoff gap in units of a");
+  r.positive("lubrication", "h_min", c.lubrication.h_min, "the regularisation gap in units of a");
+  if (c.lubrication.h_min >= c.lubrication.h_cut)
+    r.error("lubrication.h_min = " + std::to_string(c.lubrication.h_min) +
+            ": expected a gap below lubrication.h_cut = " + std::to_string(c.lubrication.h_cut));
+
+  r.positive("run", "strain", c.run.strain, "the total strain");
+  if (auto f = r.find("run", "dt")) {
+    const toml::node& n = *f->first;
+    if (n.is_string() && n.as_string()->get() == "auto") c.run.dt = 0.0;
+    else if (n.is_number() && n.value<double>().value() > 0.0) c.run.dt = n.value<double>().value();
+    else r.error(f->second, "run.dt", n, "\"auto\" or a positive time step");
+  }
+  r.number("run", "contact_steps", c.run.contact_steps, 10.0, inf, false, true,
+           "time steps per contact time for the automatic time step,");
+  r.number("run", "damping_fraction", c.run.damping_fraction, 0.0, 1.0, true, false,
+           "the automatic time step as a fraction of the damping time,");
+  r.boolean("run", "allow_unresolved_dt", c.run.allow_unresolved_dt);
+  if (auto f = r.find("run", "window")) {
+    const toml::node& n = *f->first;
+    const toml::array* a = n.as_array();
+    if (!a || a->size() != 2 || !(*a)[0].is_number() || !(*a)[1].is_number() ||
+        !((*a)[0].value<double>().value() >= 0.0) ||
+        !((*a)[1].value<double>().value() > (*a)[0].value<double>().value())) {
+      r.error(f->second, "run.window", n, "[start, end] strains with 0 <= start < end");
+    } else {
+      c.run.window_start = (*a)[0].value<double>().value();
+      c.run.window_end = (*a)[1].value<double>().value();
+    }
+  }
+  r.number("run", "max_overlap", c.run.max_overlap, 0.0, 1.0, true, false,
+           "the overlap (fraction of the smaller radius) that stops the run,");
+  r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
+
+  r.positive("neighbours", "skin", c.neighbours.skin, "the Verlet skin in units of a");
+
+  r.boolean("limits", "enforce", c.limits.enforce);
+  r.positive("limits", "max_stokes", c.limits.max_stokes, "the largest accepted Stokes number");
+  r.positive("limits", "max_rate_hat", c.limits.max_rate_hat,
+             "the largest accepted stiffness-scaled rate");
+
+  r.number("init", "overlap_tolerance", c.init.overlap_tolerance, 0.0, 1.0, true, false,
+           "the relaxation target overlap (fraction of the smaller radius),");
+  r.integer("init", "max_iterations", c.init.max_iterations, 1, 1000000000,
+            "the relaxation iteration limit");
+
+  r.string("output", "dir", c.output.dir);
+  r.positive("output", "interval", c.output.interval, "the strain between time-series rows");
+  r.non_negative("output", "dump_interval", c.output.dump_interval,
+                 "the strain between trajectory frames (0: none)");
+  r.non_negative("output", "checkpoint_interval", c.output.checkpoint_interval,
+                 "the strain between checkpoints (0: only at the end)");
+
+  r.check_unknown();
+  if (!r.errors().empty()) throw ConfigError(r.errors());
+  return c;
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<std::string> messages)
+    : std::runtime_error([&] {
+        std::string s = "invalid configuration:";
+        for (const auto& m : messages) s += "\n  " + m;
+        return s;
+      }()),
+      messages_(std::move(messages)) {}
+
+Config parse_config(const std::string& text, const std::string& name,
+                    const std::vector<std::string>& overrides) {
+  std::vector<std::string> errors;
+  toml::table file;
+  try {
+    file = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError({name + ":" + std::to_string(e.source().begin.line) + ": " +
+                       std::string(e.description())});
+  }
+  auto ov = parse_overrides(overrides, errors);
+  if (!errors.empty()) throw ConfigError(errors);
+  Reader r(std::move(file), name, std::move(ov));
+  return read(r, name);
+}
+
+Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  if (path.empty()) return parse_config("", "(defaults)", overrides);
+  std::ifstream in(path);
+  if (!in) throw ConfigError({path + ": cannot open the configuration file"});
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_config(ss.str(), path, overrides);
+}
+
+std::string to_toml(const Config& c) {
+  toml::table t;
+  t.insert("system", toml::table{{"N", c.system.N},
+                                 {"phi", c.system.phi},
+                                 {"radius_ratio", c.system.radius_ratio},
+                                 {"radius", c.system.radius},
+                                 {"density", c.system.density},
+                                 {"seed", (long long)c.system.seed},
+                                 {"initial_state", c.system.initial_state}});
+  t.insert("fluid", toml::table{{"eta_f", c.fluid.eta_f}});
+  t.insert("contacts", toml::table{{"enabled", c.contacts.enabled},
+                                   {"k_n", c.contacts.k_n},
+                                   {"kt_over_kn", c.contacts.kt_over_kn},
+                                   {"mu", c.contacts.mu}});
+  t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
+                                      {"h_cut", c.lubrication.h_cut},
+                                      {"h_min", c.lubrication.h_min}});
+  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}});
+  toml::table run{{"strain", c.run.strain},
+                  {"contact_steps", c.run.contact_steps},
+                  {"damping_fraction", c.run.damping_fraction},
+                  {"allow_unresolved_dt", c.run.allow_unresolved_dt},
+                  {"window", toml::array{c.run.window_start, c.run.window_end}},
+                  {"max_overlap", c.run.max_overlap},
+                  {"threads", c.run.threads}};
+  if (c.run.dt > 0.0) run.insert("dt", c.run.dt);
+  else run.insert("dt", "auto");
+  t.insert("run", std::move(run));
+  t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}});
+  t.insert("limits", toml::table{{"enforce", c.limits.enforce},
+                                 {"max_stokes", c.limits.max_stokes},
+                                 {"max_rate_hat", c.limits.max_rate_hat}});
+  t.insert("init", toml::table{{"overlap_tolerance", c.init.overlap_tolerance},
+                               {"max_iterations", c.init.max_iterations}});
+  t.insert("output", toml::table{{"dir", c.output.dir},
+                                 {"interval", c.output.interval},
+                                 {"dump_interval", c.output.dump_interval},
+                                 {"checkpoint_interval", c.output.checkpoint_interval}});
+  std::ostringstream s;
+  s << toml::toml_formatter{t};
+  return s.str() + "\n";
+}
+
+}  // namespace rheodem

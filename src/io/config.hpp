@@ -1,0 +1,106 @@
+// Run configuration: plain data with the paper's values as defaults, read from a
+// TOML file plus `--set section.key=value` overrides. Every field is checked on
+// entry; a bad field is reported with its origin (file and line, or the --set
+// argument), the key, the value and what was expected. Nothing is clamped.
+#pragma once
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "core/constants.hpp"
+
+namespace rheodem {
+
+struct Config {
+  struct System {
+    int N = paper::kShearParticles;
+    double phi = 0.45;
+    double radius_ratio = paper::kRadiusRatio;
+    double radius = paper::kSmallRadius;  // a, the small radius
+    double density = paper::kDensity;
+    std::uint64_t seed = 1;
+    std::string initial_state;  // a state written by `rheodem init`; empty: create one
+  } system;
+
+  struct Fluid {
+    double eta_f = paper::kFluidViscosity;
+  } fluid;
+
+  struct Contacts {
+    bool enabled = true;
+    double k_n = paper::kNormalStiffness;
+    double kt_over_kn = paper::kTangentialRatio;
+    double mu = paper::kFriction;
+  } contacts;
+
+  struct Lubrication {
+    bool enabled = true;
+    double h_cut = paper::kLubricationCutoff;  // in units of a
+    double h_min = paper::kLubricationMinGap;  // in units of a
+  } lubrication;
+
+  struct Flow {
+    std::string type = "shear";
+    double rate = paper::kShearRate;
+  } flow;
+
+  struct Run {
+    double strain = 5.0;
+    double dt = 0.0;              // 0: automatic
+    double contact_steps = 50.0;  // automatic dt resolves the contact time in this many steps
+    double damping_fraction = 0.5;  // automatic dt is at most this fraction of the damping time
+    bool allow_unresolved_dt = false;
+    double window_start = paper::kWindowStart;
+    double window_end = paper::kWindowEnd;
+    double max_overlap = 0.1;     // stop when an overlap exceeds this fraction of the smaller radius
+    int threads = 0;              // 0: OpenMP default
+  } run;
+
+  struct Neighbours {
+    double skin = 0.2;  // in units of a
+  } neighbours;
+
+  struct Limits {
+    bool enforce = true;
+    double max_stokes = 0.1;
+    double max_rate_hat = 1e-3;
+  } limits;
+
+  struct Init {
+    double overlap_tolerance = 1e-4;  // fraction of the smaller radius of a pair
+    int max_iterations = 200000;
+  } init;
+
+  struct Output {
+    std::string dir = "results/run";
+    double interval = 0.01;            // strain between time-series rows
+    double dump_interval = 0.0;        // strain between trajectory frames (0: none)
+    double checkpoint_interval = 0.5;  // strain between checkpoints (0: only at the end)
+  } output;
+
+  std::string source;  // where it came from, for messages and the summary
+};
+
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<std::string> messages);
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::vector<std::string> messages_;
+};
+
+// Reads a file (empty path: defaults only) and applies overrides "section.key=value".
+// Throws ConfigError listing every problem found.
+Config load_config(const std::string& path, const std::vector<std::string>& overrides);
+
+// The same from TOML text (for tests); `name` stands in for the file name.
+Config parse_config(const std::string& text, const std::string& name,
+                    const std::vector<std::string>& overrides);
+
+// A TOML rendering of every field, as resolved (written next to the results).
+std::string to_toml(const Config& c);
+
+}  // namespace rheodem

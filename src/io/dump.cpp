@@ -1,0 +1,140 @@
+#include "io/dump.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace rheodem {
+
+void write_dump_frame(std::ostream& out, long timestep, const Box& box, const Particles& p,
+                      int precision) {
+  const Mat3& h = box.lattice();
+  const Vec3 o = box.origin();
+  const double xy = h(0, 1), xz = h(0, 2), yz = h(1, 2);
+  const double xlo = o.x, xhi = o.x + h(0, 0), ylo = o.y, yhi = o.y + h(1, 1);
+  const double zlo = o.z, zhi = o.z + h(2, 2);
+  const double lo_x = xlo + std::min({0.0, xy, xz, xy + xz});
+  const double hi_x = xhi + std::max({0.0, xy, xz, xy + xz});
+  const double lo_y = ylo + std::min(0.0, yz);
+  const double hi_y = yhi + std::max(0.0, yz);
+  char buf[512];
+  out << "ITEM: TIMESTEP\n" << timestep << "\nITEM: NUMBER OF ATOMS\n" << p.size() << "\n";
+  out << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n";
+  std::snprintf(buf, sizeof buf, "%.*g %.*g %.*g\n%.*g %.*g %.*g\n%.*g %.*g %.*g\n", 17, lo_x, 17,
+                hi_x, 17, xy, 17, lo_y, 17, hi_y, 17, xz, 17, zlo, 17, zhi, 17, yz);
+  out << buf;
+  out << "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n";
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.position[i];
+    const Vec3& v = p.velocity[i];
+    const Vec3& w = p.angular_velocity[i];
+    std::snprintf(buf, sizeof buf, "%zu %d %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g\n",
+                  i + 1, p.type[i], precision, p.radius[i], precision, x.x, precision, x.y,
+                  precision, x.z, precision, v.x, precision, v.y, precision, v.z, precision, w.x,
+                  precision, w.y, precision, w.z);
+    out << buf;
+  }
+}
+
+namespace {
+[[noreturn]] void fail(const std::string& path, int line, const std::string& what) {
+  throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
+}
+}  // namespace
+
+DumpFrame read_dump(const std::string& path, double density) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open the state file");
+  DumpFrame f;
+  std::string line;
+  int ln = 0;
+  auto next = [&](const char* what) {
+    if (!std::getline(in, line)) fail(path, ln + 1, std::string("file ends before ") + what);
+    ++ln;
+    return line;
+  };
+  if (next("the header").rfind("ITEM: TIMESTEP", 0) != 0) fail(path, ln, "expected 'ITEM: TIMESTEP'");
+  f.timestep = std::stol(next("the timestep"));
+  if (next("the atom count") != "ITEM: NUMBER OF ATOMS") fail(path, ln, "expected 'ITEM: NUMBER OF ATOMS'");
+  long n = 0;
+  try {
+    n = std::stol(next("the atom count"));
+  } catch (const std::exception&) {
+    fail(path, ln, "expected the number of atoms, got '" + line + "'");
+  }
+  if (n <= 0) fail(path, ln, "expected a positive number of atoms");
+  const std::string bounds = next("the box bounds");
+  const bool tilted = bounds.find("xy xz yz") != std::string::npos;
+  if (bounds.rfind("ITEM: BOX BOUNDS", 0) != 0) fail(path, ln, "expected 'ITEM: BOX BOUNDS'");
+  double b[3][3] = {};
+  for (int k = 0; k < 3; ++k) {
+    std::istringstream ss(next("the box bounds"));
+    ss >> b[k][0] >> b[k][1];
+    if (tilted) ss >> b[k][2];
+    if (!ss) fail(path, ln, "expected box bounds (lo hi" + std::string(tilted ? " tilt)" : ")"));
+  }
+  const double xy = b[0][2], xz = b[1][2], yz = b[2][2];
+  const double xlo = b[0][0] - std::min({0.0, xy, xz, xy + xz});
+  const double xhi = b[0][1] - std::max({0.0, xy, xz, xy + xz});
+  const double ylo = b[1][0] - std::min(0.0, yz);
+  const double yhi = b[1][1] - std::max(0.0, yz);
+  f.box = Box::triclinic(xhi - xlo, yhi - ylo, b[2][1] - b[2][0], xy, xz, yz);
+  const std::string atoms = next("the atom columns");
+  const std::string expected = "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz";
+  if (atoms != expected) fail(path, ln, "expected '" + expected + "'");
+  // The stored cell is centred on the origin; the file's offset is applied on read.
+  const Vec3 offset = f.box.origin() - Vec3{xlo, ylo, b[2][0]};
+  std::vector<int> seen(n, 0);
+  std::vector<std::array<double, 10>> rows(n);
+  std::vector<int> types(n);
+  for (long k = 0; k < n; ++k) {
+    std::istringstream ss(next("all atoms are read"));
+    long id;
+    int type;
+    std::array<double, 10> v{};
+    ss >> id >> type;
+    for (double& x : v) ss >> x;
+    if (!ss) fail(path, ln, "expected 12 numbers: id type radius x y z vx vy vz omegax omegay omegaz");
+    if (id < 1 || id > n) fail(path, ln, "atom id " + std::to_string(id) + " outside 1.." + std::to_string(n));
+    if (seen[id - 1]++) fail(path, ln, "atom id " + std::to_string(id) + " appears twice");
+    if (type != 1 && type != 2) fail(path, ln, "atom type must be 1 (small) or 2 (large)");
+    if (!(v[0] > 0.0)) fail(path, ln, "radius must be positive");
+    rows[id - 1] = v;
+    types[id - 1] = type;
+  }
+  for (long i = 0; i < n; ++i) {
+    const auto& v = rows[i];
+    f.particles.add(Vec3{v[1], v[2], v[3]} + offset, v[0], types[i], density);
+    f.particles.velocity[i] = {v[4], v[5], v[6]};
+    f.particles.angular_velocity[i] = {v[7], v[8], v[9]};
+  }
+  return f;
+}
+
+void truncate_dump(const std::string& path, long last_step) {
+  std::ifstream in(path);
+  if (!in) return;
+  std::ostringstream keep;
+  std::string line;
+  bool expect_step = false;
+  while (std::getline(in, line)) {
+    if (expect_step) {
+      if (std::stol(line) > last_step) break;
+      expect_step = false;
+      keep << "ITEM: TIMESTEP\n";
+    }
+    if (line == "ITEM: TIMESTEP") {
+      expect_step = true;
+      continue;
+    }
+    keep << line << '\n';
+  }
+  in.close();
+  std::ofstream out(path, std::ios::trunc);
+  out << keep.str();
+}
+
+}  // namespace rheodem

@@ -1,0 +1,30 @@
+// LAMMPS-style text dumps (triclinic "BOX BOUNDS xy xz yz pp pp pp" header,
+// columns id type radius x y z vx vy vz omegax omegay omegaz), which OVITO opens as a
+// trajectory. The same format, written with 17 significant digits, stores the
+// initial states made by `rheodem init`.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+
+#include "box/box.hpp"
+#include "state/particles.hpp"
+
+namespace rheodem {
+
+void write_dump_frame(std::ostream& out, long timestep, const Box& box, const Particles& p,
+                      int precision = 10);
+
+struct DumpFrame {
+  long timestep = 0;
+  Box box;
+  Particles particles;
+};
+
+// Reads the first frame of a dump; every problem names the file and line.
+DumpFrame read_dump(const std::string& path, double density);
+
+// Keeps the frames of a trajectory file up to `last_step` (for resumed runs).
+void truncate_dump(const std::string& path, long last_step);
+
+}  // namespace rheodem

@@ -1,0 +1,88 @@
+#include "io/summary.hpp"
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "io/timeseries.hpp"
+#include "observables/window_average.hpp"
+
+#ifndef RHEODEM_GIT_REVISION
+#define RHEODEM_GIT_REVISION "unknown"
+#endif
+
+namespace rheodem {
+
+void write_summary(const std::string& path, const RunRecord& r) {
+  using nlohmann::json;
+  const Config& c = *r.config;
+  const DerivedNumbers& d = *r.derived;
+  json j;
+  j["rheodem_revision"] = RHEODEM_GIT_REVISION;
+  j["stress_convention"] =
+      "Cauchy: sigma = 2 eta_f E + (1/V)[sum (20pi/3) eta_f a^3 E + sum -(F_h r + r F_h)/2 + sum "
+      "-F_c r], r = x1 - x2, F on particle 1; positive viscosity, P = -tr(sigma)/3 > 0 in "
+      "compression. Tensor columns are the symmetric part.";
+  j["parameters"] = {
+      {"N", c.system.N},
+      {"phi", c.system.phi},
+      {"radius_ratio", c.system.radius_ratio},
+      {"a", c.system.radius},
+      {"density", c.system.density},
+      {"seed", c.system.seed},
+      {"eta_f", c.fluid.eta_f},
+      {"k_n", c.contacts.k_n},
+      {"k_t", c.contacts.kt_over_kn * c.contacts.k_n},
+      {"mu", c.contacts.mu},
+      {"contacts", c.contacts.enabled},
+      {"lubrication", c.lubrication.enabled},
+      {"h_cut_over_a", c.lubrication.h_cut},
+      {"h_min_over_a", c.lubrication.h_min},
+      {"flow", c.flow.type},
+      {"rate", c.flow.rate},
+      {"strain", c.run.strain},
+      {"skin_over_a", c.neighbours.skin},
+  };
+  j["derived"] = {{"stokes", d.stokes},
+                  {"rate_hat", d.rate_hat},
+                  {"contact_time", d.contact_time},
+                  {"damping_time", d.damping_time},
+                  {"dt", d.dt},
+                  {"contact_time_over_dt", d.contact_steps},
+                  {"damping_time_over_dt", d.damping_steps},
+                  {"steps_per_strain", d.steps_per_strain}};
+  const WindowAverage w =
+      window_average(*r.rows, timeseries_columns(), timeseries_column("strain"), c.run.window_start,
+                     c.run.window_end);
+  json avg = json::object();
+  for (const auto& col : w.columns) {
+    if (col.name == "step" || col.name == "time") continue;
+    avg[col.name] = {{"mean", col.mean}, {"stddev", col.stddev}};
+  }
+  j["steady"] = {{"window", {w.start, w.end}},
+                 {"strain_reached", w.reached},
+                 {"window_complete", w.complete},
+                 {"rows", w.rows},
+                 {"averages", avg}};
+  if (!w.complete)
+    j["steady"]["warning"] = "the run did not reach the end of the averaging window";
+  j["run"] = {{"stop", r.stop_reason},
+              {"final_step", r.final_step},
+              {"final_strain", r.final_strain},
+              {"initial_state", r.initial_state},
+              {"initial_max_overlap", r.initial_overlap},
+              {"steps_this_session", r.steps_run},
+              {"wall_seconds", r.wall_seconds},
+              {"threads", r.threads},
+              {"neighbour_builds", r.neighbour_builds},
+              {"particle_steps_per_second",
+               r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds : 0.0},
+              {"particle_steps_per_second_per_thread",
+               r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds / r.threads
+                                  : 0.0}};
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write the summary");
+  out << j.dump(2) << '\n';
+}
+
+}  // namespace rheodem

@@ -1,0 +1,31 @@
+// The run summary (JSON): parameters, derived numbers, steady averages over the
+// strain window, and cost (wall time, particle-steps per second).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+#include "sim/derived.hpp"
+
+namespace rheodem {
+
+struct RunRecord {
+  const Config* config = nullptr;
+  const DerivedNumbers* derived = nullptr;
+  const std::vector<std::vector<double>>* rows = nullptr;  // the whole time series
+  double wall_seconds = 0.0;
+  long steps_run = 0;
+  long final_step = 0;
+  double final_strain = 0.0;
+  int particles = 0;
+  int threads = 1;
+  long neighbour_builds = 0;
+  double initial_overlap = 0.0;
+  std::string initial_state;
+  std::string stop_reason;
+};
+
+void write_summary(const std::string& path, const RunRecord& r);
+
+}  // namespace rheodem

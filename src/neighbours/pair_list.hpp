@@ -1,0 +1,64 @@
+// Verlet half list of pairs (i < j) with the lattice image of j, built from a
+// cell list in the (possibly tilted) cell. A pair is listed when
+//   abs(x_i - (x_j + H n)) < a_i + a_j + range + skin,
+// `range` being the interaction range beyond contact (the lubrication cutoff).
+// The list stays valid until a particle has moved, relative to the affine
+// deformation of the cell, by more than half the skin (see needs_rebuild).
+#pragma once
+
+#include <vector>
+
+#include "box/box.hpp"
+
+namespace rheodem {
+
+struct PairList {
+  std::vector<int> first;     // CSR offsets by i, size N + 1
+  std::vector<int> partner;   // j of each pair
+  std::vector<Image> image;   // lattice image of j
+  std::vector<int> rev_first; // CSR offsets by j, size N + 1
+  std::vector<int> rev_pair;  // pair indices in which the particle is j
+
+  int size() const { return int(partner.size()); }
+  int owner(int pair) const;  // i of a pair (binary search; for tests and output)
+};
+
+class NeighbourList {
+ public:
+  NeighbourList(double range, double skin) : range_(range), skin_(skin) {}
+
+  // Builds from positions inside the cell (fractional coordinates in [0,1)).
+  void build(const Box& box, const std::vector<Vec3>& x, const std::vector<double>& radius);
+
+  // True once the list may miss a pair: 2 max_i abs(u_i) + abs(D - I) r_max > skin,
+  // with D = H H0^-1 the deformation of the cell since the build and u_i the
+  // non-affine displacement x_i - D x_i(build). Also reports the largest u_i.
+  bool needs_rebuild(const Box& box, const std::vector<Vec3>& x, double* max_displacement = nullptr) const;
+
+  const PairList& pairs() const { return pairs_; }
+  double range() const { return range_; }
+  double skin() const { return skin_; }
+  long builds() const { return builds_; }
+  const std::vector<Vec3>& reference_positions() const { return x_ref_; }
+  const Box& reference_box() const { return box_ref_; }
+
+ private:
+  double range_;
+  double skin_;
+  double max_list_range_ = 0.0;
+  long builds_ = 0;
+  PairList pairs_;
+  std::vector<Vec3> x_ref_;
+  Box box_ref_;
+};
+
+// All pairs within a_i + a_j + cutoff over all images (O(N^2), the reference the
+// cell list is tested against). Pairs are returned with i < j, in no fixed order.
+struct ReferencePair {
+  int i, j;
+  Image image;
+};
+std::vector<ReferencePair> brute_force_pairs(const Box& box, const std::vector<Vec3>& x,
+                                             const std::vector<double>& radius, double cutoff);
+
+}  // namespace rheodem

@@ -1,0 +1,32 @@
+#include "observables/stress.hpp"
+
+#include "core/constants.hpp"
+
+namespace rheodem {
+
+StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Particles& p,
+                           const PairList& list, const PairBuffers& buf, double eta_f) {
+  StressParts s;
+  const double inv_v = 1.0 / box.volume();
+  s.fluid = 2.0 * eta_f * flow.strain_rate;
+  double a3 = 0.0;
+  for (double r : p.radius) a3 += r * r * r;
+  s.drag = (kEinsteinStressletFactor * eta_f * a3 * inv_v) * flow.strain_rate;
+
+  const int n = int(p.size());
+  for (int i = 0; i < n; ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const Vec3& fh = buf.lubrication_force[q];
+      const Vec3& fc = buf.contact_force[q];
+      if (norm2(fh) == 0.0 && norm2(fc) == 0.0) continue;
+      const int j = list.partner[q];
+      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      s.lubrication -= 0.5 * (outer(fh, r) + outer(r, fh));
+      s.contact -= outer(fc, r);
+    }
+  s.lubrication *= inv_v;
+  s.contact *= inv_v;
+  return s;
+}
+
+}  // namespace rheodem

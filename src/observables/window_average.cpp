@@ -1,0 +1,43 @@
+#include "observables/window_average.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rheodem {
+
+WindowAverage window_average(const std::vector<std::vector<double>>& rows,
+                             const std::vector<std::string>& names, int strain_column,
+                             double start, double end) {
+  WindowAverage w;
+  w.start = start;
+  w.end = end;
+  const std::size_t m = names.size();
+  std::vector<double> sum(m, 0.0), sum2(m, 0.0);
+  for (const auto& r : rows) {
+    const double s = r[strain_column];
+    w.reached = std::max(w.reached, s);
+    if (s < start || s > end) continue;
+    ++w.rows;
+    for (std::size_t k = 0; k < m; ++k) sum[k] += r[k];
+  }
+  // Tolerate rounding of the last strain value against the window end.
+  w.complete = w.reached >= end * (1.0 - 1e-9);
+  w.columns.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    w.columns[k].name = names[k];
+    w.columns[k].mean = w.rows ? sum[k] / double(w.rows) : 0.0;
+  }
+  for (const auto& r : rows) {
+    const double s = r[strain_column];
+    if (s < start || s > end) continue;
+    for (std::size_t k = 0; k < m; ++k) {
+      const double d = r[k] - w.columns[k].mean;
+      sum2[k] += d * d;
+    }
+  }
+  for (std::size_t k = 0; k < m; ++k)
+    w.columns[k].stddev = w.rows > 1 ? std::sqrt(sum2[k] / double(w.rows - 1)) : 0.0;
+  return w;
+}
+
+}  // namespace rheodem

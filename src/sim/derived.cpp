@@ -1,0 +1,88 @@
+#include "sim/derived.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "core/constants.hpp"
+#include "forces/resistances.hpp"
+
+namespace rheodem {
+
+DerivedNumbers derive(const Config& c) {
+  DerivedNumbers d;
+  const double a = c.system.radius;
+  const double rho = c.system.density;
+  const double g = c.flow.rate;
+  d.stokes = rho * g * a * a / c.fluid.eta_f;
+  d.rate_hat = 2.0 * g * a / std::sqrt(c.contacts.k_n / (2.0 * rho * a));
+  const double m = rho * 4.0 / 3.0 * kPi * a * a * a;
+  const double m_eff = 0.5 * m;
+  const double inf = std::numeric_limits<double>::infinity();
+  d.contact_time = c.contacts.enabled ? kPi * std::sqrt(m_eff / c.contacts.k_n) : inf;
+  if (c.lubrication.enabled) {
+    const double xi = 2.0 * c.lubrication.h_min * a / (2.0 * a);
+    d.damping_time = m_eff / (c.fluid.eta_f * lubrication_resistances(a, a, xi).XA11);
+  } else {
+    d.damping_time = m / (6.0 * kPi * c.fluid.eta_f * a);  // Stokes drag alone
+  }
+  if (c.run.dt > 0.0) {
+    d.dt = c.run.dt;
+  } else {
+    d.dt = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+  }
+  d.contact_steps = d.contact_time / d.dt;
+  d.damping_steps = d.damping_time / d.dt;
+  d.steps_per_strain = long(std::llround(1.0 / (g * d.dt)));
+
+  std::ostringstream msg;
+  if (!c.run.allow_unresolved_dt) {
+    if (d.contact_steps < kMinContactSteps) {
+      msg.str("");
+      msg << "run.dt = " << d.dt << " does not resolve the contact time " << d.contact_time
+          << " (" << d.contact_steps << " steps per contact; at least " << kMinContactSteps
+          << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
+    if (d.damping_steps < kMinDampingSteps) {
+      msg.str("");
+      msg << "run.dt = " << d.dt << " exceeds the lubrication damping time " << d.damping_time
+          << " (m_eff / (eta_f XA11(h_min))); explicit integration is unstable there. Use a "
+             "smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
+  }
+  if (c.limits.enforce) {
+    if (d.stokes > c.limits.max_stokes) {
+      msg.str("");
+      msg << "Stokes number St = rho g a^2 / eta_f = " << d.stokes << " exceeds limits.max_stokes = "
+          << c.limits.max_stokes << ": inertia would no longer be negligible";
+      d.problems.push_back(msg.str());
+    }
+    if (c.contacts.enabled && d.rate_hat > c.limits.max_rate_hat) {
+      msg.str("");
+      msg << "stiffness-scaled rate 2 g a / sqrt(k_n/(2 rho a)) = " << d.rate_hat
+          << " exceeds limits.max_rate_hat = " << c.limits.max_rate_hat
+          << ": particles would be too soft for the hard-sphere limit";
+      d.problems.push_back(msg.str());
+    }
+  }
+  return d;
+}
+
+std::string describe(const DerivedNumbers& d, const Config& c) {
+  std::ostringstream s;
+  s << "derived numbers:\n"
+    << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"
+    << "  stiffness-scaled rate 2ga/sqrt(k_n/2rho a) = " << d.rate_hat << "\n"
+    << "  contact time pi sqrt(m_eff/k_n)           = " << d.contact_time << "\n"
+    << "  damping time m_eff/(eta_f XA11(h_min))    = " << d.damping_time << "\n"
+    << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = "
+    << d.dt << "\n"
+    << "  contact time / dt                         = " << d.contact_steps << "\n"
+    << "  damping time / dt                         = " << d.damping_steps << "\n"
+    << "  steps per unit strain                     = " << d.steps_per_strain << "\n";
+  return s.str();
+}
+
+}  // namespace rheodem

@@ -1,0 +1,35 @@
+// Dimensionless numbers and time scales that follow from a configuration, and the
+// time step they allow (paper section 2; MODEL.md "Dynamics and parameters").
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+
+namespace rheodem {
+
+struct DerivedNumbers {
+  double stokes = 0.0;         // St = rho g a^2 / eta_f
+  double rate_hat = 0.0;       // 2 g a / sqrt(k_n / (2 rho a))
+  double contact_time = 0.0;   // pi sqrt(m_eff / k_n), smallest pair (two small spheres)
+  double damping_time = 0.0;   // m_eff / (eta_f XA11(h_min)), same pair
+  double dt = 0.0;             // the time step used
+  double contact_steps = 0.0;  // contact_time / dt
+  double damping_steps = 0.0;  // damping_time / dt
+  long steps_per_strain = 0;   // 1 / (g dt), rounded
+  std::vector<std::string> problems;  // reasons the run is refused
+};
+
+// The time step must resolve the contact time in at least this many steps and be no
+// longer than the damping time (the explicit stability limit is 2 m_eff/c for one pair;
+// a particle with several lubricated neighbours halves it).
+inline constexpr double kMinContactSteps = 10.0;
+inline constexpr double kMinDampingSteps = 1.0;
+
+DerivedNumbers derive(const Config& c);
+
+// Human-readable summary of the derived numbers (printed at start).
+std::string describe(const DerivedNumbers& d, const Config& c);
+
+}  // namespace rheodem

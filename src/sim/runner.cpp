@@ -1,0 +1,265 @@
+#include "sim/runner.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "init/packing.hpp"
+#include "io/checkpoint.hpp"
+#include "io/dump.hpp"
+#include "io/summary.hpp"
+#include "io/timeseries.hpp"
+#include "sim/progress.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace rheodem {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::atomic<int> g_signal{0};
+extern "C" void on_signal(int sig) { g_signal.store(sig); }
+
+std::string hexfloat(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%a", v);
+  return buf;
+}
+
+long steps_for(double strain, double rate, double dt) {
+  return long(std::llround(strain / (rate * dt)));
+}
+}  // namespace
+
+std::string trajectory_signature(const Config& c, double dt) {
+  std::ostringstream s;
+  s << "N=" << c.system.N << " phi=" << hexfloat(c.system.phi)
+    << " ratio=" << hexfloat(c.system.radius_ratio) << " a=" << hexfloat(c.system.radius)
+    << " rho=" << hexfloat(c.system.density) << " seed=" << c.system.seed
+    << " state=" << c.system.initial_state << " eta_f=" << hexfloat(c.fluid.eta_f)
+    << " contacts=" << c.contacts.enabled << " k_n=" << hexfloat(c.contacts.k_n)
+    << " kt/kn=" << hexfloat(c.contacts.kt_over_kn) << " mu=" << hexfloat(c.contacts.mu)
+    << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
+    << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
+    << " rate=" << hexfloat(c.flow.rate) << " dt=" << hexfloat(dt)
+    << " skin=" << hexfloat(c.neighbours.skin) << " init_tol=" << hexfloat(c.init.overlap_tolerance)
+    << " init_iter=" << c.init.max_iterations;
+  return s.str();
+}
+
+InitialState make_initial_state(const Config& c, int verbosity) {
+  InitialState s;
+  if (!c.system.initial_state.empty()) {
+    DumpFrame f = read_dump(c.system.initial_state, c.system.density);
+    const double phi = solid_volume(f.particles) / f.box.volume();
+    if (int(f.particles.size()) != c.system.N)
+      throw ConfigError({c.system.initial_state + ": holds " + std::to_string(f.particles.size()) +
+                         " particles but system.N = " + std::to_string(c.system.N)});
+    if (std::abs(phi - c.system.phi) > 1e-9 * c.system.phi) {
+      std::ostringstream m;
+      m.precision(12);
+      m << c.system.initial_state << ": volume fraction " << phi << " differs from system.phi = "
+        << c.system.phi;
+      throw ConfigError({m.str()});
+    }
+    for (auto& v : f.particles.velocity) v = Vec3{};
+    for (auto& w : f.particles.angular_velocity) w = Vec3{};
+    s.particles = std::move(f.particles);
+    s.box = f.box;
+    s.origin = c.system.initial_state;
+    return s;
+  }
+  PackingSpec spec;
+  spec.n = c.system.N;
+  spec.phi = c.system.phi;
+  spec.radius = c.system.radius;
+  spec.radius_ratio = c.system.radius_ratio;
+  spec.density = c.system.density;
+  spec.seed = c.system.seed;
+  spec.overlap_tolerance = c.init.overlap_tolerance;
+  spec.max_iterations = c.init.max_iterations;
+  if (verbosity > 0)
+    std::fprintf(stderr, "placing %d spheres at phi = %g (seed %llu) and relaxing overlaps\n",
+                 spec.n, spec.phi, (unsigned long long)spec.seed);
+  auto progress = [&](int it, double overlap) {
+    if (verbosity > 1) std::fprintf(stderr, "  relaxation iteration %d: largest overlap %.3g\n", it, overlap);
+  };
+  PackingResult r = random_packing(spec, progress);
+  if (verbosity > 0)
+    std::fprintf(stderr,
+                 "  relaxed in %d iterations: largest overlap %.3g of the smaller radius%s\n",
+                 r.iterations, r.max_overlap,
+                 r.converged ? "" : " (tolerance not reached: jammed minimum or iteration limit)");
+  s.particles = std::move(r.particles);
+  s.box = r.box;
+  s.max_overlap = r.max_overlap;
+  s.origin = "packing";
+  return s;
+}
+
+void write_initial_state(const std::string& path, const InitialState& s) {
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path());
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error(path + ": cannot write the state file");
+  write_dump_frame(out, 0, s.box, s.particles, 17);
+}
+
+int run(const Config& c, const RunOptions& opt) {
+  const DerivedNumbers d = derive(c);
+  if (opt.verbosity > 0) std::fprintf(stderr, "%s", describe(d, c).c_str());
+  if (!d.problems.empty()) throw ConfigError(d.problems);
+#ifdef _OPENMP
+  if (c.run.threads > 0) omp_set_num_threads(c.run.threads);
+  const int threads = omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+
+  const fs::path dir(c.output.dir);
+  fs::create_directories(dir);
+  {
+    std::ofstream cfg(dir / "config.toml");
+    cfg << "# resolved configuration of this run (from " << c.source << ")\n" << to_toml(c);
+  }
+  const std::string ckpt = (dir / "checkpoint.bin").string();
+  const std::string series = (dir / "timeseries.csv").string();
+  const std::string dumpfile = (dir / "trajectory.lammpstrj").string();
+  const std::string signature = trajectory_signature(c, d.dt);
+  const SimulationSettings settings = simulation_settings(c, d.dt);
+
+  std::unique_ptr<Simulation> sim;
+  std::vector<std::vector<double>> rows;
+  double initial_overlap = 0.0;
+  std::string initial_origin;
+  if (opt.resume) {
+    const SimulationSnapshot snap = read_checkpoint(ckpt, signature);
+    sim = std::make_unique<Simulation>(settings, snap);
+    if (opt.verbosity > 0)
+      std::fprintf(stderr, "resuming %s at step %ld (strain %.6g)\n", ckpt.c_str(), sim->steps(),
+                   sim->strain());
+  } else {
+    InitialState init = make_initial_state(c, opt.verbosity);
+    initial_overlap = init.max_overlap;
+    initial_origin = init.origin;
+    sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
+  }
+  TimeSeriesWriter ts(series, opt.resume ? sim->steps() : -1, &rows);
+  std::ofstream dump;
+  const long every_dump = c.output.dump_interval > 0.0
+                              ? std::max(1L, steps_for(c.output.dump_interval, c.flow.rate, d.dt))
+                              : 0;
+  if (every_dump) {
+    if (opt.resume) truncate_dump(dumpfile, sim->steps());
+    dump.open(dumpfile, opt.resume ? std::ios::app : std::ios::trunc);
+  }
+  const long every_row = std::max(1L, steps_for(c.output.interval, c.flow.rate, d.dt));
+  const long every_ckpt = c.output.checkpoint_interval > 0.0
+                              ? std::max(1L, steps_for(c.output.checkpoint_interval, c.flow.rate, d.dt))
+                              : 0;
+  const long total = steps_for(c.run.strain, c.flow.rate, d.dt);
+  const long first = sim->steps();
+  const int n = int(sim->particles().size());
+
+  auto record = [&] {
+    const Sample s = sim->measure();
+    rows.push_back(timeseries_row(s));
+    ts.write(rows.back());
+    if (opt.verbosity > 1)
+      std::fprintf(stderr, "  step %ld strain %.5f eta/eta_f %.6g P %.4g Z %.3f\n", s.step, s.strain,
+                   s.flow.viscosity, s.flow.pressure, s.contacts.mean_contacts);
+  };
+  if (!opt.resume) record();
+  if (every_dump && !opt.resume) write_dump_frame(dump, sim->steps(), sim->box(), sim->particles());
+
+  g_signal.store(0);
+  auto old_int = std::signal(SIGINT, on_signal);
+  auto old_term = std::signal(SIGTERM, on_signal);
+  struct Restore {
+    void (*i)(int);
+    void (*t)(int);
+    ~Restore() {
+      std::signal(SIGINT, i);
+      std::signal(SIGTERM, t);
+    }
+  } restore{old_int, old_term};
+
+  Progress progress(opt.verbosity > 0, first, total);
+  const auto wall_start = std::chrono::steady_clock::now();
+  int status = kExitOk;
+  std::string stop_reason = "completed";
+  try {
+    while (sim->steps() < total) {
+      sim->step();
+      const long step = sim->steps();
+      if (step % every_row == 0 || step == total) {
+        record();
+        progress.update(step, sim->strain(), c.run.strain, rows.back()[timeseries_column("eta_rel")],
+                        n);
+      }
+      if (every_dump && step % every_dump == 0)
+        write_dump_frame(dump, step, sim->box(), sim->particles());
+      if (every_ckpt && step % every_ckpt == 0) {
+        ts.flush();
+        if (dump.is_open()) dump.flush();
+        write_checkpoint(ckpt, sim->snapshot(), signature);
+      }
+      if (const int sig = g_signal.load()) {
+        ts.flush();
+        write_checkpoint(ckpt, sim->snapshot(), signature);
+        std::fprintf(stderr,
+                     "rheodem: stopped by signal %d at step %ld (strain %.6g); checkpoint %s\n"
+                     "  continue with: rheodem run <config> --resume\n",
+                     sig, step, sim->strain(), ckpt.c_str());
+        status = kExitInterrupted;
+        stop_reason = "interrupted";
+        break;
+      }
+    }
+  } catch (const SimulationError& e) {
+    const std::string fail = (dir / "failure.chk").string();
+    write_checkpoint(fail, sim->snapshot(), signature);
+    std::fprintf(stderr, "rheodem: %s\n  state at the failure saved in %s\n", e.what(), fail.c_str());
+    status = kExitPhysics;
+    stop_reason = std::string("failed: ") + e.what();
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  ts.flush();
+  if (status == kExitOk) write_checkpoint(ckpt, sim->snapshot(), signature);
+
+  RunRecord rec;
+  rec.config = &c;
+  rec.derived = &d;
+  rec.rows = &rows;
+  rec.wall_seconds = wall;
+  rec.steps_run = sim->steps() - first;
+  rec.particles = n;
+  rec.threads = threads;
+  rec.neighbour_builds = sim->neighbour_builds();
+  rec.initial_overlap = initial_overlap;
+  rec.initial_state = opt.resume ? "checkpoint" : initial_origin;
+  rec.stop_reason = stop_reason;
+  rec.final_step = sim->steps();
+  rec.final_strain = sim->strain();
+  const std::string summary = (dir / "summary.json").string();
+  write_summary(summary, rec);
+  if (opt.verbosity > 0 || status == kExitOk) {
+    std::fprintf(stderr, "rheodem: %s after %ld steps in %s (%.3g particle-steps/s on %d threads)\n",
+                 stop_reason.c_str(), rec.steps_run, Progress::format_seconds(wall).c_str(),
+                 wall > 0 ? double(rec.steps_run) * n / wall : 0.0, threads);
+    std::printf("results in %s: timeseries.csv, summary.json%s, checkpoint.bin\n", dir.c_str(),
+                every_dump ? ", trajectory.lammpstrj" : "");
+  }
+  return status;
+}
+
+}  // namespace rheodem

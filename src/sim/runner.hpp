@@ -1,0 +1,42 @@
+// A whole run: initial state, the time loop, and everything written along the way
+// (time series, dumps, checkpoints, summary), with progress and clean stops on
+// SIGINT/SIGTERM or on a physics failure.
+#pragma once
+
+#include <string>
+
+#include "io/config.hpp"
+#include "sim/derived.hpp"
+#include "sim/simulation.hpp"
+
+namespace rheodem {
+
+struct RunOptions {
+  bool resume = false;
+  int verbosity = 1;  // 0 quiet, 1 progress, 2 verbose (every output row)
+};
+
+// Exit codes of `rheodem run`.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitConfig = 2;
+inline constexpr int kExitPhysics = 3;
+inline constexpr int kExitInterrupted = 130;
+
+// Parameters that fix the trajectory; a checkpoint only resumes under the same ones.
+std::string trajectory_signature(const Config& c, double dt);
+
+// Builds (or reads) the initial state described by the configuration.
+struct InitialState {
+  Particles particles;
+  Box box;
+  double max_overlap = 0.0;
+  std::string origin;  // "packing" or the state file
+};
+InitialState make_initial_state(const Config& c, int verbosity);
+
+// Writes an initial state (as made by make_initial_state) to a dump file.
+void write_initial_state(const std::string& path, const InitialState& s);
+
+int run(const Config& c, const RunOptions& options);
+
+}  // namespace rheodem

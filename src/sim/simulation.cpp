@@ -1,0 +1,165 @@
+#include "sim/simulation.hpp"
+
+#include <sstream>
+
+#include "box/wrap.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "io/config.hpp"
+
+namespace rheodem {
+
+SimulationSettings simulation_settings(const Config& c, double dt) {
+  SimulationSettings s;
+  s.flow = flow_kind(c.flow.type).value();
+  s.rate = c.flow.rate;
+  s.dt = dt;
+  s.skin = c.neighbours.skin * c.system.radius;
+  s.max_overlap = c.run.max_overlap;
+  s.interactions.lubrication = c.lubrication.enabled;
+  s.interactions.contacts = c.contacts.enabled;
+  s.interactions.eta_f = c.fluid.eta_f;
+  s.interactions.lub.eta_f = c.fluid.eta_f;
+  s.interactions.lub.h_cut = c.lubrication.h_cut * c.system.radius;
+  s.interactions.lub.h_min = c.lubrication.h_min * c.system.radius;
+  s.interactions.contact.k_n = c.contacts.k_n;
+  s.interactions.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
+  s.interactions.contact.mu = c.contacts.mu;
+  return s;
+}
+
+namespace {
+ImposedFlow imposed_flow(const SimulationSettings& s) {
+  switch (s.flow) {
+    case FlowKind::shear: return ImposedFlow::simple_shear(s.rate);
+    default: throw std::invalid_argument("only simple shear is implemented");
+  }
+}
+std::unique_ptr<Deformation> deformation_for(const SimulationSettings& s, const Box& initial) {
+  switch (s.flow) {
+    case FlowKind::shear: return std::make_unique<ShearDeformation>(initial);
+    default: throw std::invalid_argument("only simple shear is implemented");
+  }
+}
+// Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
+double interaction_range(const SimulationSettings& s) {
+  return s.interactions.lubrication ? s.interactions.lub.h_cut : 0.0;
+}
+}  // namespace
+
+Simulation::Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box)
+    : s_(s),
+      flow_(imposed_flow(s)),
+      deformation_(deformation_for(s, initial_box)),
+      box_(deformation_->box_at(0.0)),
+      epoch_(deformation_->epoch_at(0.0)),
+      p_(std::move(particles)),
+      nl_(interaction_range(s), s.skin),
+      initial_lattice_(initial_box.lattice()) {
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    p_.velocity[i] = flow_.velocity(p_.position[i]);
+    p_.angular_velocity[i] = flow_.angular_velocity;
+  }
+  rebuild();
+  evaluate_forces();
+}
+
+Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
+    : s_(s),
+      flow_(imposed_flow(s)),
+      deformation_(deformation_for(s, Box(snap.initial_lattice))),
+      step_(snap.step),
+      p_(snap.particles),
+      nl_(interaction_range(s), s.skin),
+      initial_lattice_(snap.initial_lattice) {
+  box_ = deformation_->box_at(strain());
+  epoch_ = deformation_->epoch_at(strain());
+  // Rebuilding from the positions of the last build reproduces its pair order exactly.
+  nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
+  if (restore_contacts(nl_.pairs(), snap.contacts, history_) != 0)
+    throw std::runtime_error("checkpoint is inconsistent: a stored contact has no listed pair");
+  buffers_.resize(nl_.pairs().size());
+  nl_builds_offset_ = snap.neighbour_builds - nl_.builds();
+}
+
+void Simulation::rebuild() {
+  const WrapReport w = wrap_particles(box_, flow_.gradient, p_);
+  if (w.largest_image > 1) {
+    std::ostringstream msg;
+    msg << "particle " << w.farthest + 1 << " escaped the periodic cell at step " << step_
+        << " (strain " << strain() << "): it moved " << w.largest_image
+        << " cell lengths since the last neighbour build";
+    throw SimulationError(msg.str(), step_);
+  }
+  const PairList old = nl_.pairs();
+  const ContactHistory old_history = history_;
+  nl_.build(box_, p_.position, p_.radius);
+  if (old.first.empty()) history_.resize(nl_.pairs().size());
+  else history_ = transfer_history(old, old_history, nl_.pairs());
+  buffers_.resize(nl_.pairs().size());
+}
+
+void Simulation::evaluate_forces() {
+  const ForceReport r =
+      compute_forces(box_, flow_, nl_.pairs(), s_.interactions, s_.dt, p_, history_, buffers_);
+  last_overlap_ = r.max_overlap;
+  if (!r.finite) {
+    std::ostringstream msg;
+    msg << "non-finite force or torque on particle " << r.first_bad + 1 << " at step " << step_
+        << " (strain " << strain() << ")";
+    throw SimulationError(msg.str(), step_);
+  }
+  if (r.max_overlap > s_.max_overlap) {
+    const int q = largest_overlap_pair(box_, p_, nl_.pairs());
+    std::ostringstream msg;
+    msg << "overlap of " << r.max_overlap << " of the smaller radius exceeds run.max_overlap = "
+        << s_.max_overlap << " at step " << step_ << " (strain " << strain() << ")";
+    if (q >= 0)
+      msg << " between particles " << nl_.pairs().owner(q) + 1 << " and "
+          << nl_.pairs().partner[q] + 1;
+    msg << "; the time step or the stiffness is too small for this rate";
+    throw SimulationError(msg.str(), step_);
+  }
+}
+
+void Simulation::step() {
+  const double half = 0.5 * s_.dt;
+  kick(p_, half);
+  drift(p_, s_.dt);
+  ++step_;
+  box_ = deformation_->box_at(strain());
+  const long epoch = deformation_->epoch_at(strain());
+  double umax = 0.0;
+  if (epoch != epoch_ || nl_.needs_rebuild(box_, p_.position, &umax)) {
+    epoch_ = epoch;
+    rebuild();
+  }
+  evaluate_forces();
+  kick(p_, half);
+}
+
+Sample Simulation::measure() const {
+  Sample m;
+  m.step = step_;
+  m.strain = strain();
+  m.time = time();
+  m.stress = measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, s_.interactions.eta_f);
+  m.flow = flow_observables(s_.flow, symmetric_part(m.stress.total()), s_.rate,
+                            s_.interactions.eta_f);
+  m.contacts = measure_contacts(box_, p_, nl_.pairs(), history_);
+  m.lattice = box_.lattice();
+  return m;
+}
+
+SimulationSnapshot Simulation::snapshot() const {
+  SimulationSnapshot s;
+  s.particles = p_;
+  s.initial_lattice = initial_lattice_;
+  s.step = step_;
+  s.reference_positions = nl_.reference_positions();
+  s.reference_lattice = nl_.reference_box().lattice();
+  s.neighbour_builds = nl_.builds() + nl_builds_offset_;
+  s.contacts = stored_contacts(nl_.pairs(), history_);
+  return s;
+}
+
+}  // namespace rheodem

@@ -1,0 +1,110 @@
+// The time loop's state and one velocity-Verlet step. The simulation composes the
+// deformation law, the neighbour list, the pair laws and the integrator; it owns the
+// state and nothing else (output, checkpoints and progress live in the runner).
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "box/deformation.hpp"
+#include "flow/imposed_flow.hpp"
+#include "forces/interactions.hpp"
+#include "neighbours/pair_list.hpp"
+#include "observables/contact_statistics.hpp"
+#include "observables/flow_observables.hpp"
+#include "observables/stress.hpp"
+#include "state/contact_history.hpp"
+#include "state/particles.hpp"
+
+namespace rheodem {
+
+struct Config;
+
+// A run stopped by a failure of the physics (NaN, excessive overlap, escape).
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(const std::string& what, long step) : std::runtime_error(what), step_(step) {}
+  long step() const { return step_; }
+
+ private:
+  long step_;
+};
+
+struct SimulationSettings {
+  FlowKind flow = FlowKind::shear;
+  double rate = 0.0;
+  double dt = 0.0;
+  double skin = 0.0;          // absolute length
+  double max_overlap = 0.1;   // fraction of the smaller radius
+  InteractionSettings interactions;
+};
+
+SimulationSettings simulation_settings(const Config& c, double dt);
+
+// Everything a checkpoint must restore for a bit-identical continuation.
+struct SimulationSnapshot {
+  Particles particles;
+  Mat3 initial_lattice;
+  long step = 0;
+  std::vector<Vec3> reference_positions;  // positions at the last neighbour build
+  Mat3 reference_lattice;                 // cell at the last neighbour build
+  long neighbour_builds = 0;
+  std::vector<StoredContact> contacts;
+};
+
+struct Sample {
+  long step = 0;
+  double strain = 0.0;
+  double time = 0.0;
+  StressParts stress;
+  FlowObservables flow;
+  ContactStatistics contacts;
+  Mat3 lattice;
+};
+
+class Simulation {
+ public:
+  // A new run: velocities are set to the imposed flow, forces evaluated once.
+  Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box);
+  // A continued run from a snapshot.
+  Simulation(const SimulationSettings& s, const SimulationSnapshot& snap);
+
+  void step();
+  Sample measure() const;
+  SimulationSnapshot snapshot() const;
+
+  long steps() const { return step_; }
+  double time() const { return double(step_) * s_.dt; }
+  double strain() const { return s_.rate * time(); }
+  const Box& box() const { return box_; }
+  const Particles& particles() const { return p_; }
+  const ImposedFlow& flow() const { return flow_; }
+  const NeighbourList& neighbours() const { return nl_; }
+  const ContactHistory& history() const { return history_; }
+  const SimulationSettings& settings() const { return s_; }
+  // Largest overlap seen at the last force evaluation (fraction of the smaller radius).
+  double last_max_overlap() const { return last_overlap_; }
+  long neighbour_builds() const { return nl_.builds() + nl_builds_offset_; }
+
+ private:
+  void rebuild();
+  void evaluate_forces();
+
+  SimulationSettings s_;
+  ImposedFlow flow_;
+  std::unique_ptr<Deformation> deformation_;
+  Box box_;
+  long epoch_ = 0;
+  long step_ = 0;
+  Particles p_;
+  NeighbourList nl_;
+  ContactHistory history_;
+  PairBuffers buffers_;
+  double last_overlap_ = 0.0;
+  long nl_builds_offset_ = 0;
+  Mat3 initial_lattice_;
+};
+
+}  // namespace rheodem

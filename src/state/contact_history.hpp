@@ -1,0 +1,46 @@
+// Tangential spring of every listed pair (aligned with the neighbour list's pair
+// order). It survives neighbour-list rebuilds by being carried over, pair by pair,
+// from the old list to the new one; a pair absent from the new list is too far
+// apart to touch, so its history is rightly dropped.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/vec3.hpp"
+#include "neighbours/pair_list.hpp"
+
+namespace rheodem {
+
+struct ContactHistory {
+  std::vector<Vec3> spring;            // tangential spring u of each listed pair
+  std::vector<std::uint8_t> touching;  // in contact at the last force evaluation
+  std::vector<std::uint8_t> sliding;   // at the Coulomb limit at the last evaluation
+
+  void resize(int pairs) {
+    spring.assign(pairs, Vec3{});
+    touching.assign(pairs, 0);
+    sliding.assign(pairs, 0);
+  }
+};
+
+// One stored contact, identified by its particles (for checkpoints and transfers).
+struct StoredContact {
+  int i = 0, j = 0;
+  Vec3 spring;
+  std::uint8_t touching = 0, sliding = 0;
+};
+
+// The contacts with a history worth keeping (touching pairs), in pair order.
+std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHistory& h);
+
+// History for `list` taking each stored contact's state (pairs not found start fresh).
+// Returns the number of stored contacts that found no pair in the list.
+int restore_contacts(const PairList& list, const std::vector<StoredContact>& stored,
+                     ContactHistory& h);
+
+// History for a rebuilt list, carried over from the previous list.
+ContactHistory transfer_history(const PairList& old_list, const ContactHistory& old_history,
+                                const PairList& new_list);
+
+}  // namespace rheodem

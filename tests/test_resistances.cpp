@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "forces/resistances.hpp"
+TEST(Resistances, Placeholder) { EXPECT_TRUE(true); }
