@@ -1,12 +1,23 @@
 find_package(GTest REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 include(GoogleTest)
 
 set(RHEODEM_TEST_SOURCES
   test_resistances.cpp
+  test_lubrication.cpp
+  test_contact.cpp
+  test_interactions.cpp
+  test_box.cpp
+  test_neighbours.cpp
+  test_packing.cpp
+  test_simulation.cpp
+  test_config.cpp
+  test_runner.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE rheodem_core rheodem_warnings GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE rheodem_core rheodem_warnings GTest::gtest_main
+                        Eigen3::Eigen nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()

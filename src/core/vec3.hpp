@@ -16,6 +16,7 @@ struct Vec3 {
   constexpr Vec3& operator+=(const Vec3& o) { x += o.x; y += o.y; z += o.z; return *this; }
   constexpr Vec3& operator-=(const Vec3& o) { x -= o.x; y -= o.y; z -= o.z; return *this; }
   constexpr Vec3& operator*=(double s) { x *= s; y *= s; z *= s; return *this; }
+  friend constexpr bool operator==(const Vec3&, const Vec3&) = default;
 };
 
 constexpr Vec3 operator+(Vec3 a, const Vec3& b) { return a += b; }

@@ -13,15 +13,18 @@ WindowAverage window_average(const std::vector<std::vector<double>>& rows,
   w.end = end;
   const std::size_t m = names.size();
   std::vector<double> sum(m, 0.0), sum2(m, 0.0);
+  // Strains on the output grid carry rounding: include rows within a hair of the ends.
+  const double tol = 1e-9 * (end - start);
+  auto inside = [&](double s) { return s >= start - tol && s <= end + tol; };
   for (const auto& r : rows) {
     const double s = r[strain_column];
     w.reached = std::max(w.reached, s);
-    if (s < start || s > end) continue;
+    if (!inside(s)) continue;
     ++w.rows;
     for (std::size_t k = 0; k < m; ++k) sum[k] += r[k];
   }
   // Tolerate rounding of the last strain value against the window end.
-  w.complete = w.reached >= end * (1.0 - 1e-9);
+  w.complete = w.reached >= end - tol;
   w.columns.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
     w.columns[k].name = names[k];
@@ -29,7 +32,7 @@ WindowAverage window_average(const std::vector<std::vector<double>>& rows,
   }
   for (const auto& r : rows) {
     const double s = r[strain_column];
-    if (s < start || s > end) continue;
+    if (!inside(s)) continue;
     for (std::size_t k = 0; k < m; ++k) {
       const double d = r[k] - w.columns[k].mean;
       sum2[k] += d * d;

@@ -29,7 +29,11 @@ DerivedNumbers derive(const Config& c) {
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
   } else {
-    d.dt = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+    // The largest stable step, shortened so that one output interval is a whole
+    // number of steps (rows then fall exactly on the strain grid).
+    const double raw = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+    const double per_interval = std::ceil(c.output.interval / (g * raw) - 1e-9);
+    d.dt = c.output.interval / (g * per_interval);
   }
   d.contact_steps = d.contact_time / d.dt;
   d.damping_steps = d.damping_time / d.dt;

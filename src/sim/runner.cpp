@@ -201,7 +201,7 @@ int run(const Config& c, const RunOptions& opt) {
     while (sim->steps() < total) {
       sim->step();
       const long step = sim->steps();
-      if (step % every_row == 0 || step == total) {
+      if (step % every_row == 0) {
         record();
         progress.update(step, sim->strain(), c.run.strain, rows.back()[timeseries_column("eta_rel")],
                         n);

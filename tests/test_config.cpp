@@ -1,0 +1,126 @@
+// Every class of configuration error produces a message naming where it came from,
+// the key, the value and what was expected; derived-number checks refuse unresolved
+// time steps.
+#include <gtest/gtest.h>
+
+#include "io/config.hpp"
+#include "sim/derived.hpp"
+
+using namespace rheodem;
+
+namespace {
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_config(text, "case.toml", overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+#define EXPECT_HAS(haystack, needle) \
+  EXPECT_NE(std::string(haystack).find(needle), std::string::npos) << "message: " << haystack
+}  // namespace
+
+TEST(Config, DefaultsAreThePapersValues) {
+  const Config c = parse_config("", "case.toml", {});
+  EXPECT_EQ(c.system.N, 12000);
+  EXPECT_EQ(c.system.radius, 0.5);
+  EXPECT_EQ(c.system.radius_ratio, 1.4);
+  EXPECT_EQ(c.fluid.eta_f, 0.1);
+  EXPECT_EQ(c.flow.rate, 0.001);
+  EXPECT_EQ(c.contacts.k_n, 50000.0);
+  EXPECT_DOUBLE_EQ(c.contacts.kt_over_kn, 2.0 / 7.0);
+  EXPECT_EQ(c.lubrication.h_cut, 0.05);
+  EXPECT_EQ(c.lubrication.h_min, 0.001);
+  EXPECT_EQ(c.run.window_start, 1.0);
+  EXPECT_EQ(c.run.window_end, 4.5);
+  const DerivedNumbers d = derive(c);
+  EXPECT_NEAR(d.stokes, 0.0025, 1e-15);      // rho g a^2 / eta_f
+  EXPECT_NEAR(d.rate_hat, 4.472e-6, 1e-9);   // < 1e-5 as in the paper
+  EXPECT_TRUE(d.problems.empty());
+}
+
+TEST(Config, FileValuesAndOverridesApply) {
+  const Config c = parse_config("[system]\nN = 100\nphi = 0.5\n[contacts]\nmu = 0.0\n", "case.toml",
+                                {"system.phi=0.52", "flow.type=shear", "run.dt=1e-4"});
+  EXPECT_EQ(c.system.N, 100);
+  EXPECT_EQ(c.system.phi, 0.52);
+  EXPECT_EQ(c.contacts.mu, 0.0);
+  EXPECT_EQ(c.run.dt, 1e-4);
+}
+
+TEST(Config, UnknownKeyNamesFileLineAndSuggests) {
+  const std::string m = error_of("[system]\nN = 100\nphy = 0.5\n");
+  EXPECT_HAS(m, "case.toml:3");
+  EXPECT_HAS(m, "unknown key 'system.phy'");
+  EXPECT_HAS(m, "did you mean 'system.phi'");
+}
+
+TEST(Config, UnknownSectionAndUnknownOverride) {
+  EXPECT_HAS(error_of("[sytem]\nN = 100\n"), "unknown section [sytem]");
+  EXPECT_HAS(error_of("", {"run.strian=3"}), "--set run.strian=3: unknown key 'run.strian'");
+}
+
+TEST(Config, WrongTypeIsReported) {
+  const std::string m = error_of("[system]\nN = \"many\"\n");
+  EXPECT_HAS(m, "case.toml:2: system.N = \"many\": expected");
+  EXPECT_HAS(m, "got a string");
+  EXPECT_HAS(error_of("[lubrication]\nenabled = 1\n"), "true or false, got an integer");
+}
+
+TEST(Config, OutOfRangeIsReportedNotClamped) {
+  EXPECT_HAS(error_of("[contacts]\nmu = -0.5\n"), "case.toml:2: contacts.mu = -0.5: expected");
+  EXPECT_HAS(error_of("[system]\nN = 101\n"), "expected an even number");
+  EXPECT_HAS(error_of("", {"flow.rate=0"}), "--set flow.rate=0: flow.rate = 0: expected");
+  EXPECT_HAS(error_of("[lubrication]\nh_min = 0.1\n"), "below lubrication.h_cut");
+  EXPECT_HAS(error_of("[run]\nwindow = [4.5, 1.0]\n"), "run.window");
+}
+
+TEST(Config, UnreachableVolumeFraction) {
+  const std::string m = error_of("[system]\nphi = 0.8\n");
+  EXPECT_HAS(m, "case.toml:2: system.phi = 0.8");
+  EXPECT_HAS(m, "random bidisperse packing can reach");
+}
+
+TEST(Config, SyntaxErrorsAndBadOverridesNameTheirOrigin) {
+  EXPECT_HAS(error_of("[system]\nN = = 3\n"), "case.toml:2");
+  EXPECT_HAS(error_of("", {"phi=0.5"}), "--set phi=0.5: expected section.key=value");
+  EXPECT_HAS(error_of("", {"system.phi"}), "--set system.phi: expected section.key=value");
+}
+
+TEST(Config, AlternativeParametrisationsAndTheirConflicts) {
+  const Config c = parse_config("[fluid]\nstokes = 0.01\n[contacts]\nrate_hat = 1e-4\n", "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  EXPECT_NEAR(d.stokes, 0.01, 1e-14);
+  EXPECT_NEAR(d.rate_hat, 1e-4, 1e-16);
+  EXPECT_HAS(error_of("[fluid]\neta_f = 0.1\nstokes = 0.01\n"), "not both");
+}
+
+TEST(Config, TimeStepThatCannotResolveContactOrDampingIsRefused) {
+  const Config c = parse_config("[run]\ndt = 0.002\n", "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  ASSERT_EQ(d.problems.size(), 2u);
+  EXPECT_HAS(d.problems[0], "does not resolve the contact time");
+  EXPECT_HAS(d.problems[1], "exceeds the lubrication damping time");
+  const Config ok = parse_config("[run]\ndt = 0.002\nallow_unresolved_dt = true\n", "case.toml", {});
+  EXPECT_TRUE(derive(ok).problems.empty());
+}
+
+TEST(Config, InertialOrSoftRegimesAreRefusedUnlessAllowed) {
+  const Config c = parse_config("[flow]\nrate = 1.0\n", "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  ASSERT_EQ(d.problems.size(), 2u);
+  EXPECT_HAS(d.problems[0], "Stokes number");
+  EXPECT_HAS(d.problems[1], "stiffness-scaled rate");
+  EXPECT_TRUE(derive(parse_config("[flow]\nrate = 1.0\n[limits]\nenforce = false\n", "case.toml", {}))
+                  .problems.empty());
+}
+
+TEST(Config, ResolvedConfigurationRoundTrips) {
+  const Config c = parse_config("[system]\nN = 64\nphi = 0.4\n[contacts]\nmu = 0.3\n", "case.toml", {});
+  const Config back = parse_config(to_toml(c), "resolved.toml", {});
+  EXPECT_EQ(back.system.N, 64);
+  EXPECT_EQ(back.system.phi, 0.4);
+  EXPECT_EQ(back.contacts.mu, 0.3);
+  EXPECT_EQ(back.run.dt, 0.0);
+}

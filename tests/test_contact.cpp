@@ -1,0 +1,141 @@
+// Cundall-Strack contacts: normal force, spring growth, Coulomb cap, torques about
+// each centre, the spring kept tangent as the pair rotates, and history that
+// survives neighbour-list rebuilds and is forgotten when a contact opens.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "forces/contact.hpp"
+#include "neighbours/pair_list.hpp"
+#include "state/contact_history.hpp"
+
+using namespace rheodem;
+
+namespace {
+constexpr double kA = 0.5;
+const ContactParams kParams{50000.0, 50000.0 * 2.0 / 7.0, 1.0};
+
+PairKinematics touching(double delta, const Vec3& n = {1, 0, 0}, double a2 = 1.4 * kA) {
+  PairKinematics k;
+  k.a1 = kA;
+  k.a2 = a2;
+  k.r = (kA + a2 - delta) * n;
+  return k;
+}
+}  // namespace
+
+TEST(Contact, NormalForceIsStiffnessTimesOverlap) {
+  const double delta = 1e-4;
+  const ContactResult c = contact_force(touching(delta), {}, 1e-4, kParams);
+  EXPECT_NEAR(c.force.force1.x, kParams.k_n * delta, 1e-9 * kParams.k_n * delta);
+  EXPECT_EQ(c.force.force1.y, 0.0);
+  EXPECT_EQ(norm(c.spring), 0.0);
+  EXPECT_FALSE(c.sliding);
+}
+
+TEST(Contact, SpringGrowsWithSlipAndOpposesIt) {
+  const double delta = 1e-3, dt = 1e-4, v = 0.01;
+  PairKinematics k = touching(delta);
+  k.U1 = {0.05, v, 0};  // the normal part of the slip must not enter the spring
+  Vec3 u;
+  const int steps = 20;
+  ContactResult c;
+  for (int s = 0; s < steps; ++s) {
+    c = contact_force(k, u, dt, kParams);
+    u = c.spring;
+  }
+  EXPECT_NEAR(u.y, steps * v * dt, 1e-15);
+  EXPECT_NEAR(u.x, 0.0, 1e-18);
+  EXPECT_FALSE(c.sliding);
+  EXPECT_NEAR(c.force.force1.y, -kParams.k_t * steps * v * dt, 1e-9);
+  // Torques are those of the tangential force applied at the contact point.
+  const Vec3 n{1, 0, 0};
+  const Vec3 f = c.force.force1;
+  EXPECT_LT(norm(c.force.torque1 - cross(-k.a1 * n, f)), 1e-12);
+  EXPECT_LT(norm(c.force.torque2 - cross(k.a2 * n, -f)), 1e-12);
+}
+
+TEST(Contact, RotationDrivesTheSpringThroughTheSurfaceVelocity) {
+  PairKinematics k = touching(1e-3);
+  k.W1 = {0, 0, 2.0};  // surface of 1 at the contact moves along -y
+  const ContactResult c = contact_force(k, {}, 1e-4, kParams);
+  EXPECT_NEAR(c.spring.y, -k.a1 * 2.0 * 1e-4, 1e-15);
+  EXPECT_LT(dot(c.force.torque1, k.W1), 0.0) << "friction opposes the rotation";
+}
+
+TEST(Contact, CoulombLimitCapsTheTangentialForceAndSlides) {
+  const double delta = 1e-4, dt = 1e-3;
+  PairKinematics k = touching(delta);
+  k.U1 = {0, 0, 5.0};
+  const ContactResult c = contact_force(k, {}, dt, kParams);
+  EXPECT_TRUE(c.sliding);
+  const double ft = std::hypot(c.force.force1.y, c.force.force1.z);
+  EXPECT_NEAR(ft, kParams.mu * kParams.k_n * delta, 1e-9 * kParams.k_n * delta);
+  EXPECT_LT(c.force.force1.z, 0.0);
+  EXPECT_NEAR(kParams.k_t * norm(c.spring), kParams.mu * kParams.k_n * delta, 1e-9);
+}
+
+TEST(Contact, FrictionlessContactsHaveNoTangentialForce) {
+  ContactParams p = kParams;
+  p.mu = 0.0;
+  PairKinematics k = touching(1e-4);
+  k.U1 = {0, 0.3, 0};
+  k.W2 = {0.2, 0.1, 0};
+  const ContactResult c = contact_force(k, {0, 1e-6, 0}, 1e-4, p);
+  EXPECT_EQ(c.force.force1.y, 0.0);
+  EXPECT_EQ(c.force.force1.z, 0.0);
+  EXPECT_EQ(norm(c.force.torque1), 0.0);
+}
+
+TEST(Contact, SpringIsKeptTangentAndItsLengthKeptAsThePairRotates) {
+  const Vec3 u{0, 3e-5, 0};
+  for (double angle : {0.01, 0.3, 1.0}) {
+    const Vec3 n{std::cos(angle), std::sin(angle), 0};
+    const Vec3 p = project_spring(u, n);
+    EXPECT_NEAR(dot(p, n), 0.0, 1e-20);
+    EXPECT_NEAR(norm(p), norm(u), 1e-18);
+    EXPECT_GT(dot(p, u), 0.0);
+  }
+}
+
+TEST(ContactHistory, SurvivesARebuildWithDifferentPairOrder) {
+  // Four particles; pair (0,2) touches and carries a spring.
+  const Box box = Box::triclinic(10, 10, 10);
+  std::vector<Vec3> x = {{-4.9, 0, 0}, {3, 3, 3}, {4.0, 0, 0}, {0, -4, 2}};
+  const std::vector<double> r = {0.5, 0.5, 0.55, 0.7};
+  // x0 and x2 touch across the periodic boundary (distance 1.1 - 0.05).
+  x[2] = {4.05 - 0.0, 0, 0};
+  NeighbourList nl(0.025, 0.2);
+  nl.build(box, x, r);
+  ContactHistory h;
+  h.resize(nl.pairs().size());
+  int p02 = -1;
+  for (int q = nl.pairs().first[0]; q < nl.pairs().first[1]; ++q)
+    if (nl.pairs().partner[q] == 2) p02 = q;
+  ASSERT_GE(p02, 0);
+  h.spring[p02] = {0, 1e-5, -2e-5};
+  h.touching[p02] = 1;
+  h.sliding[p02] = 1;
+  const PairList old = nl.pairs();
+  // Move particle 3 near particle 0 so the new list gains a pair and changes order.
+  x[3] = {-4.9, 1.0, 0.2};
+  nl.build(box, x, r);
+  ASSERT_NE(nl.pairs().size(), old.size());
+  const ContactHistory moved = transfer_history(old, h, nl.pairs());
+  int found = 0;
+  for (int q = nl.pairs().first[0]; q < nl.pairs().first[1]; ++q)
+    if (nl.pairs().partner[q] == 2) {
+      ++found;
+      EXPECT_EQ(moved.spring[q].y, 1e-5);
+      EXPECT_EQ(moved.spring[q].z, -2e-5);
+      EXPECT_EQ(moved.touching[q], 1);
+      EXPECT_EQ(moved.sliding[q], 1);
+    } else {
+      EXPECT_EQ(norm(moved.spring[q]), 0.0);
+    }
+  EXPECT_EQ(found, 1);
+  // And through a checkpoint-style store / restore.
+  ContactHistory restored;
+  EXPECT_EQ(restore_contacts(nl.pairs(), stored_contacts(nl.pairs(), moved), restored), 0);
+  EXPECT_EQ(restored.spring, moved.spring);
+}

@@ -1,0 +1,211 @@
+// The pair loop and the stress built from it: Newton's third law over a dense
+// random system, Stokes drag relative to the imposed flow, contact history reset on
+// opening, the momentum budget of velocity-Verlet, and the signs of the stresslets.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "box/wrap.hpp"
+#include "core/constants.hpp"
+#include "flow/imposed_flow.hpp"
+#include "forces/drag.hpp"
+#include "forces/interactions.hpp"
+#include "init/packing.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "observables/flow_observables.hpp"
+#include "observables/stress.hpp"
+
+using namespace rheodem;
+
+namespace {
+constexpr double kA = 0.5, kEta = 0.1;
+
+InteractionSettings settings(double mu = 1.0) {
+  InteractionSettings s;
+  s.eta_f = kEta;
+  s.lub = {kEta, 0.05 * kA, 0.001 * kA};
+  s.contact = {5000.0, 5000.0 * 2.0 / 7.0, mu};
+  return s;
+}
+
+// A dense random packing with random velocities (many lubricated and touching pairs).
+struct Dense {
+  Particles p;
+  Box box;
+};
+Dense dense(int n, double phi, std::uint64_t seed) {
+  PackingSpec spec;
+  spec.n = n;
+  spec.phi = phi;
+  spec.seed = seed;
+  spec.overlap_tolerance = 0.02;  // keep some contacts
+  spec.max_iterations = 30;
+  PackingResult r = random_packing(spec);
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 0.01);
+  for (std::size_t i = 0; i < r.particles.size(); ++i) {
+    r.particles.velocity[i] = {g(rng), g(rng), g(rng)};
+    r.particles.angular_velocity[i] = {g(rng), g(rng), g(rng)};
+  }
+  return {r.particles, r.box};
+}
+
+Vec3 drag_sum(const Particles& p, const ImposedFlow& flow) {
+  Vec3 s;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    s += stokes_drag(p.radius[i], kEta, p.velocity[i], p.angular_velocity[i],
+                     flow.velocity(p.position[i]), flow.angular_velocity)
+             .force;
+  return s;
+}
+}  // namespace
+
+TEST(Interactions, PairForcesCancelSoTotalForceIsTheDrag) {
+  Dense d = dense(400, 0.55, 5);
+  const ImposedFlow flow = ImposedFlow::simple_shear(0.01);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(d.box, d.p.position, d.p.radius);
+  ContactHistory h;
+  PairBuffers b;
+  compute_forces(d.box, flow, nl.pairs(), settings(), 1e-4, d.p, h, b);
+  Vec3 total;
+  double scale = 0.0;
+  for (std::size_t i = 0; i < d.p.size(); ++i) {
+    total += d.p.force[i];
+    scale = std::max(scale, norm(d.p.force[i]));
+  }
+  int touching = 0;
+  for (auto t : h.touching) touching += t;
+  ASSERT_GT(touching, 10) << "the test needs contacts";
+  EXPECT_LT(norm(total - drag_sum(d.p, flow)), 1e-11 * scale * double(d.p.size()));
+}
+
+TEST(Interactions, MomentumChangeEqualsTheDragImpulse) {
+  Dense d = dense(300, 0.5, 9);
+  const ImposedFlow flow = ImposedFlow::simple_shear(0.05);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(d.box, d.p.position, d.p.radius);
+  ContactHistory h;
+  PairBuffers b;
+  const InteractionSettings s = settings();
+  const double dt = 2e-4;
+  auto momentum = [&] {
+    Vec3 m;
+    for (std::size_t i = 0; i < d.p.size(); ++i) m += d.p.mass[i] * d.p.velocity[i];
+    return m;
+  };
+  compute_forces(d.box, flow, nl.pairs(), s, dt, d.p, h, b);
+  // The drag on the state each force evaluation saw (half-step velocities).
+  Vec3 drag = drag_sum(d.p, flow);
+  const Vec3 m0 = momentum();
+  Vec3 impulse;
+  for (int step = 0; step < 50; ++step) {
+    impulse += (0.5 * dt) * drag;
+    kick(d.p, 0.5 * dt);
+    drift(d.p, dt);
+    ASSERT_FALSE(nl.needs_rebuild(d.box, d.p.position));
+    compute_forces(d.box, flow, nl.pairs(), s, dt, d.p, h, b);
+    drag = drag_sum(d.p, flow);
+    impulse += (0.5 * dt) * drag;
+    kick(d.p, 0.5 * dt);
+  }
+  const Vec3 dm = momentum() - m0;
+  EXPECT_GT(norm(impulse), 0.0);
+  EXPECT_LT(norm(dm - impulse), 1e-9 * norm(impulse) + 1e-15);
+}
+
+TEST(Interactions, DragIsRelativeToTheImposedFlow) {
+  const ImposedFlow flow = ImposedFlow::simple_shear(0.2);
+  const Vec3 x{0.3, 1.5, -0.2};
+  // A sphere moving and spinning with the fluid feels nothing.
+  DragResult d = stokes_drag(kA, kEta, flow.velocity(x), flow.angular_velocity, flow.velocity(x),
+                             flow.angular_velocity);
+  EXPECT_EQ(norm(d.force), 0.0);
+  EXPECT_EQ(norm(d.torque), 0.0);
+  // At rest it is pulled along U_x = g y with 6 pi eta a g y, and turned with Omega_z = -g/2.
+  d = stokes_drag(kA, kEta, {}, {}, flow.velocity(x), flow.angular_velocity);
+  EXPECT_NEAR(d.force.x, 6 * kPi * kEta * kA * 0.2 * 1.5, 1e-15);
+  EXPECT_NEAR(d.torque.z, 8 * kPi * kEta * kA * kA * kA * (-0.1), 1e-15);
+}
+
+TEST(Interactions, ContactHistoryIsForgottenWhenTheContactOpens) {
+  Particles p;
+  p.add({-0.49, 0, 0}, kA, 1, 1.0);
+  p.add({0.49, 0, 0}, kA, 1, 1.0);
+  p.velocity[0] = {0, 0.1, 0};
+  const Box box = Box::triclinic(8, 8, 8);
+  const ImposedFlow still = ImposedFlow::from_gradient(Mat3::zero(), 0.0);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, p.position, p.radius);
+  ContactHistory h;
+  PairBuffers b;
+  compute_forces(box, still, nl.pairs(), settings(), 1e-3, p, h, b);
+  ASSERT_EQ(h.touching[0], 1);
+  ASSERT_GT(norm(h.spring[0]), 0.0);
+  p.position[1].x = 0.51;  // open the contact
+  compute_forces(box, still, nl.pairs(), settings(), 1e-3, p, h, b);
+  EXPECT_EQ(h.touching[0], 0);
+  EXPECT_EQ(norm(h.spring[0]), 0.0);
+  p.position[1].x = 0.49;  // touch again: the spring starts from zero
+  compute_forces(box, still, nl.pairs(), settings(), 1e-3, p, h, b);
+  EXPECT_NEAR(h.spring[0].y, 0.1 * 1e-3, 1e-15);
+}
+
+TEST(Stress, PairsApproachingAlongTheCompressionalAxisGivePositiveShearStressAndPressure) {
+  // Shear U_x = g y compresses along (1,-1)/sqrt2. Two spheres on that axis, moving
+  // affinely, close their gap: lubrication pushes them apart, the stresslet is
+  // compressive (P > 0) and adds to sigma_xy > 0.
+  const double g = 0.1;
+  const ImposedFlow flow = ImposedFlow::simple_shear(g);
+  Particles p;
+  const Vec3 n = Vec3{1, -1, 0} / std::sqrt(2.0);
+  const double sep = 2 * kA + 0.01 * kA;
+  p.add(0.5 * sep * n, kA, 1, 1.0);
+  p.add(-0.5 * sep * n, kA, 1, 1.0);
+  for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
+  const Box box = Box::triclinic(8, 8, 8);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, p.position, p.radius);
+  ContactHistory h;
+  PairBuffers b;
+  compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
+  const StressParts s = measure_stress(box, flow, p, nl.pairs(), b, kEta);
+  EXPECT_GT(s.lubrication(0, 1), 0.0);
+  EXPECT_GT(-trace(s.lubrication) / 3.0, 0.0);
+  // Overlapping pair: contact stress is compressive.
+  p.position[0] = {0.45, 0, 0};
+  p.position[1] = {-0.45, 0, 0};
+  for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
+  compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
+  const StressParts c = measure_stress(box, flow, p, nl.pairs(), b, kEta);
+  EXPECT_NEAR(-trace(c.contact) / 3.0, 5000.0 * 0.1 * 0.9 / 3.0 / box.volume(), 1e-12);
+}
+
+TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
+  // No pairs: sigma = 2 eta_f E (1 + 5/2 phi); Trouton's ratio is 4, 3, 6.
+  Particles p;
+  p.add({0, 0, 0}, kA, 1, 1.0);
+  p.add({2, 2, 2}, 1.4 * kA, 2, 1.0);
+  const Box box = Box::triclinic(6, 6, 6);
+  const double phi = solid_volume(p) / box.volume();
+  const double g = 0.01;
+  NeighbourList nl(0.0, 0.1);
+  nl.build(box, p.position, p.radius);
+  PairBuffers b;
+  b.resize(nl.pairs().size());
+  auto viscosity = [&](FlowKind kind, const Mat3& grad) {
+    const ImposedFlow f = ImposedFlow::from_gradient(grad, g);
+    const StressParts s = measure_stress(box, f, p, nl.pairs(), b, kEta);
+    return flow_observables(kind, s.total(), g, kEta).viscosity;
+  };
+  Mat3 shear, planar, uni, bi;
+  shear(0, 1) = g;
+  planar(0, 0) = -g, planar(1, 1) = g;
+  uni(0, 0) = uni(1, 1) = -g / 2, uni(2, 2) = g;
+  bi(0, 0) = bi(1, 1) = g, bi(2, 2) = -2 * g;
+  const double eta_s = viscosity(FlowKind::shear, shear);
+  EXPECT_NEAR(eta_s, 1.0 + 2.5 * phi, 1e-12);
+  EXPECT_NEAR(viscosity(FlowKind::planar, planar) / eta_s, 4.0, 1e-12);
+  EXPECT_NEAR(viscosity(FlowKind::uniaxial, uni) / eta_s, 3.0, 1e-12);
+  EXPECT_NEAR(viscosity(FlowKind::biaxial, bi) / eta_s, 6.0, 1e-12);
+}

@@ -1,0 +1,116 @@
+// The cell-list Verlet list against brute force over all images, in strongly tilted
+// cells, and the rebuild criterion: while it says "valid", no interacting pair is
+// missing, however the cell deforms.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <tuple>
+
+#include "box/deformation.hpp"
+#include "box/wrap.hpp"
+#include "neighbours/pair_list.hpp"
+
+using namespace rheodem;
+
+namespace {
+using Key = std::tuple<int, int, int, int, int>;
+
+std::set<Key> listed(const PairList& l) {
+  std::set<Key> s;
+  for (int i = 0; i + 1 < int(l.first.size()); ++i)
+    for (int q = l.first[i]; q < l.first[i + 1]; ++q)
+      s.insert({i, l.partner[q], l.image[q][0], l.image[q][1], l.image[q][2]});
+  return s;
+}
+
+struct Cloud {
+  std::vector<Vec3> x;
+  std::vector<double> r;
+};
+
+Cloud random_cloud(const Box& b, int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  Cloud c;
+  for (int i = 0; i < n; ++i) {
+    c.x.push_back(b.to_cartesian({u(rng), u(rng), u(rng)}));
+    c.r.push_back(i % 2 ? 0.7 : 0.5);
+  }
+  return c;
+}
+}  // namespace
+
+TEST(NeighbourList, EqualsBruteForceInStronglyTiltedCells) {
+  for (double tilt : {0.0, 0.49, -0.5}) {
+    const Box b = Box::triclinic(9, 8, 10, tilt * 9, 0.3 * 9, -0.4 * 8);
+    const Cloud c = random_cloud(b, 500, 17);
+    const double range = 0.025, skin = 0.1;
+    NeighbourList nl(range, skin);
+    nl.build(b, c.x, c.r);
+    std::set<Key> want;
+    for (const auto& p : brute_force_pairs(b, c.x, c.r, range + skin))
+      want.insert({p.i, p.j, p.image[0], p.image[1], p.image[2]});
+    EXPECT_GT(want.size(), 100u);
+    EXPECT_EQ(listed(nl.pairs()), want) << "tilt " << tilt;
+    // Reverse index: every pair appears once under its second particle.
+    std::vector<int> seen(nl.pairs().size(), 0);
+    for (int j = 0; j < 500; ++j)
+      for (int m = nl.pairs().rev_first[j]; m < nl.pairs().rev_first[j + 1]; ++m) {
+        EXPECT_EQ(nl.pairs().partner[nl.pairs().rev_pair[m]], j);
+        ++seen[nl.pairs().rev_pair[m]];
+      }
+    EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
+  }
+}
+
+TEST(NeighbourList, NoInteractingPairIsMissedWhileTheListIsDeclaredValid) {
+  const Box b0 = Box::triclinic(9, 9, 9);
+  const ShearDeformation def(b0);
+  Cloud c = random_cloud(b0, 400, 23);
+  const double range = 0.025, skin = 0.15;
+  NeighbourList nl(range, skin);
+  nl.build(b0, c.x, c.r);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> jitter(0.0, 0.002);
+  const Mat3 grad = [] {
+    Mat3 g;
+    g(0, 1) = 1.0;
+    return g;
+  }();
+  int checks = 0, rebuilds = 0;
+  long epoch = 0;
+  for (int step = 1; step <= 400; ++step) {
+    const double strain = 0.002 * step;
+    const Box b = def.box_at(strain);
+    for (auto& x : c.x) x += Vec3{grad(0, 1) * 0.002 * x.y + jitter(rng), jitter(rng), jitter(rng)};
+    if (def.epoch_at(strain) != epoch || nl.needs_rebuild(b, c.x)) {
+      epoch = def.epoch_at(strain);
+      Particles p;
+      for (std::size_t i = 0; i < c.x.size(); ++i) p.add(c.x[i], c.r[i], 1, 1.0);
+      wrap_particles(b, grad, p);
+      c.x = p.position;
+      nl.build(b, c.x, c.r);
+      ++rebuilds;
+      continue;
+    }
+    if (step % 4 != 0) continue;
+    // Every pair within the interaction range (without skin) must be listed, with its image.
+    const auto have = listed(nl.pairs());
+    for (const auto& p : brute_force_pairs(b, c.x, c.r, range)) {
+      ASSERT_TRUE(have.count({p.i, p.j, p.image[0], p.image[1], p.image[2]}))
+          << "pair " << p.i << "-" << p.j << " missing at step " << step;
+      ++checks;
+    }
+  }
+  EXPECT_GT(rebuilds, 2);
+  EXPECT_GT(checks, 300);
+}
+
+TEST(NeighbourList, RefusesACellTooSmallForTheInteractionRange) {
+  const Box b = Box::triclinic(3, 3, 3);
+  const Cloud c = random_cloud(b, 10, 1);
+  NeighbourList nl(0.025, 0.1);
+  EXPECT_THROW(nl.build(b, c.x, c.r), std::runtime_error);
+}

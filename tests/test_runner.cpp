@@ -1,0 +1,110 @@
+// Whole runs through the runner: checkpoint/resume is bit-identical to an
+// uninterrupted run (time series and state, across a change of thread count), the
+// summary averages the window, and a state written by `init` starts a run.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/checkpoint.hpp"
+#include "io/config.hpp"
+#include "io/dump.hpp"
+#include "sim/runner.hpp"
+
+using namespace rheodem;
+namespace fs = std::filesystem;
+
+namespace {
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A small, quick, contact-rich system (reduced cost: soft particles, higher rate).
+Config small_config(const fs::path& dir, double strain) {
+  return parse_config("[system]\nN = 200\nphi = 0.56\nseed = 3\n"
+                      "[contacts]\nk_n = 2000.0\n"
+                      "[flow]\nrate = 0.05\n"
+                      "[limits]\nenforce = false\n"
+                      "[run]\nwindow = [0.01, 0.02]\n"
+                      "[output]\ninterval = 0.002\ncheckpoint_interval = 0.005\ndump_interval = 0.01\n",
+                      "test.toml",
+                      {"output.dir=\"" + dir.string() + "\"", "run.strain=" + std::to_string(strain)});
+}
+}  // namespace
+
+TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
+  const fs::path base = fs::temp_directory_path() / "rheodem_test_resume";
+  fs::remove_all(base);
+  RunOptions quiet;
+  quiet.verbosity = 0;
+  omp_set_num_threads(2);
+  ASSERT_EQ(run(small_config(base / "full", 0.02), quiet), kExitOk);
+  omp_set_num_threads(1);
+  ASSERT_EQ(run(small_config(base / "split", 0.011), quiet), kExitOk);
+  omp_set_num_threads(2);
+  RunOptions resume = quiet;
+  resume.resume = true;
+  ASSERT_EQ(run(small_config(base / "split", 0.02), resume), kExitOk);
+
+  const std::string full = slurp(base / "full" / "timeseries.csv");
+  EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 8);
+  EXPECT_EQ(full, slurp(base / "split" / "timeseries.csv"));
+  EXPECT_EQ(slurp(base / "full" / "trajectory.lammpstrj"), slurp(base / "split" / "trajectory.lammpstrj"));
+  const Config c = small_config(base / "full", 0.02);
+  const DerivedNumbers d = derive(c);
+  const std::string sig = trajectory_signature(c, d.dt);
+  const SimulationSnapshot a = read_checkpoint((base / "full" / "checkpoint.bin").string(), sig);
+  const SimulationSnapshot b = read_checkpoint((base / "split" / "checkpoint.bin").string(), sig);
+  ASSERT_EQ(a.step, b.step);
+  ASSERT_GT(a.contacts.size(), 0u);
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (std::size_t k = 0; k < a.contacts.size(); ++k) {
+    EXPECT_EQ(a.contacts[k].spring.x, b.contacts[k].spring.x);
+    EXPECT_EQ(a.contacts[k].spring.y, b.contacts[k].spring.y);
+  }
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.position[i].x, b.particles.position[i].x);
+    ASSERT_EQ(a.particles.velocity[i].z, b.particles.velocity[i].z);
+    ASSERT_EQ(a.particles.angular_velocity[i].y, b.particles.angular_velocity[i].y);
+  }
+
+  // The summary averages exactly the rows inside the window.
+  const auto j = nlohmann::json::parse(slurp(base / "full" / "summary.json"));
+  EXPECT_TRUE(j["steady"]["window_complete"].get<bool>());
+  EXPECT_EQ(j["steady"]["rows"].get<long>(), 6);  // strains 0.010, 0.012, ..., 0.020
+  EXPECT_EQ(j["run"]["stop"], "completed");
+
+  // Resuming with different physics is refused.
+  Config other = small_config(base / "split", 0.03);
+  other.contacts.mu = 0.5;
+  EXPECT_THROW(run(other, resume), std::runtime_error);
+  fs::remove_all(base);
+}
+
+TEST(Runner, AnInitialStateFileStartsARunAndMustMatchTheConfiguration) {
+  const fs::path base = fs::temp_directory_path() / "rheodem_test_init";
+  fs::remove_all(base);
+  Config c = small_config(base / "run", 0.004);
+  const InitialState s = make_initial_state(c, 0);
+  const std::string state = (base / "state.lammpstrj").string();
+  write_initial_state(state, s);
+  const DumpFrame f = read_dump(state, 1.0);
+  ASSERT_EQ(f.particles.size(), s.particles.size());
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    EXPECT_EQ(f.particles.position[i].x, s.particles.position[i].x);
+    EXPECT_EQ(f.particles.radius[i], s.particles.radius[i]);
+  }
+  c.system.initial_state = state;
+  RunOptions quiet;
+  quiet.verbosity = 0;
+  EXPECT_EQ(run(c, quiet), kExitOk);
+  c.system.phi = 0.5;
+  EXPECT_THROW(run(c, quiet), ConfigError);
+  fs::remove_all(base);
+}

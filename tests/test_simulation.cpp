@@ -1,0 +1,126 @@
+// The composed time loop: affine motion and the Einstein viscosity with pair forces
+// off, across many tilt remaps; independence of the thread count (bit for bit) and of
+// the neighbour-list rebuild schedule (contact history carried across rebuilds).
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include "init/packing.hpp"
+#include "sim/simulation.hpp"
+
+using namespace rheodem;
+
+namespace {
+SimulationSettings base_settings(double rate, double dt) {
+  SimulationSettings s;
+  s.flow = FlowKind::shear;
+  s.rate = rate;
+  s.dt = dt;
+  s.skin = 0.1;
+  s.max_overlap = 0.2;
+  s.interactions.eta_f = 0.1;
+  s.interactions.lub = {0.1, 0.025, 0.0005};
+  s.interactions.contact = {2000.0, 2000.0 * 2 / 7.0, 1.0};
+  return s;
+}
+
+PackingResult packing(int n, double phi, std::uint64_t seed) {
+  PackingSpec p;
+  p.n = n;
+  p.phi = phi;
+  p.seed = seed;
+  return random_packing(p);
+}
+}  // namespace
+
+TEST(Simulation, WithoutPairForcesParticlesFollowTheAffineShearAndGiveEinsteinViscosity) {
+  const PackingResult init = packing(200, 0.3, 4);
+  SimulationSettings s = base_settings(1.0, 0.01);
+  s.interactions.lubrication = false;
+  s.interactions.contacts = false;
+  Simulation sim(s, init.particles, init.box);
+  const std::vector<Vec3> x0 = init.particles.position;
+  const double phi = 0.3;
+  long last_epoch_changes = 0;
+  double last_tilt = sim.box().lattice()(0, 1);
+  while (sim.strain() < 5.0 - 1e-9) {
+    sim.step();
+    const double tilt = sim.box().lattice()(0, 1);
+    if (tilt < last_tilt) ++last_epoch_changes;
+    last_tilt = tilt;
+  }
+  EXPECT_GE(last_epoch_changes, 4) << "the run must cross several tilt remaps";
+  const double strain = sim.strain();
+  double worst_x = 0.0, worst_v = 0.0;
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    const Vec3 expected = x0[i] + Vec3{strain * x0[i].y, 0, 0};
+    worst_x = std::max(worst_x, norm(sim.box().minimum_image(sim.particles().position[i], expected)));
+    worst_v = std::max(worst_v, norm(sim.particles().velocity[i] - sim.flow().velocity(sim.particles().position[i])));
+  }
+  EXPECT_LT(worst_x, 1e-9);
+  EXPECT_LT(worst_v, 1e-12);
+  const Sample m = sim.measure();
+  EXPECT_NEAR(m.flow.viscosity / (1.0 + 2.5 * phi), 1.0, 1e-6);
+  EXPECT_NEAR(m.flow.n1, 0.0, 1e-15);
+  EXPECT_NEAR(m.flow.pressure, 0.0, 1e-15);
+}
+
+TEST(Simulation, ResultsAreBitIdenticalForAnyThreadCount) {
+  const PackingResult init = packing(300, 0.55, 6);
+  const SimulationSettings s = base_settings(0.02, 2e-4);
+  auto run = [&](int threads) {
+    omp_set_num_threads(threads);
+    Simulation sim(s, init.particles, init.box);
+    for (int k = 0; k < 300; ++k) sim.step();
+    return sim.snapshot();
+  };
+  const SimulationSnapshot a = run(1), b = run(2);
+  for (std::size_t i = 0; i < a.particles.size(); ++i) {
+    ASSERT_EQ(a.particles.position[i].x, b.particles.position[i].x);
+    ASSERT_EQ(a.particles.velocity[i].y, b.particles.velocity[i].y);
+    ASSERT_EQ(a.particles.angular_velocity[i].z, b.particles.angular_velocity[i].z);
+  }
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+}
+
+TEST(Simulation, NeighbourRebuildScheduleDoesNotChangeTheFrictionalDynamics) {
+  // A small skin rebuilds far more often; if tangential springs were lost at a rebuild
+  // the frictional forces (and the trajectories) would differ at first order.
+  const PackingResult init = packing(300, 0.58, 12);
+  SimulationSettings wide = base_settings(0.05, 2e-4);
+  SimulationSettings narrow = wide;
+  narrow.skin = 0.004;
+  Simulation a(wide, init.particles, init.box), b(narrow, init.particles, init.box);
+  for (int k = 0; k < 1500; ++k) {
+    a.step();
+    b.step();
+  }
+  ASSERT_GT(b.neighbour_builds(), 5 * a.neighbour_builds());
+  const Sample sa = a.measure(), sb = b.measure();
+  ASSERT_GT(sa.contacts.contacts, 20);
+  double springs = 0.0;
+  for (const auto& c : a.snapshot().contacts) springs += norm(c.spring);
+  ASSERT_GT(springs, 0.0);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < init.particles.size(); ++i)
+    worst = std::max(worst, norm(a.box().minimum_image(a.particles().position[i], b.particles().position[i])));
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(sa.stress.contact(0, 1), sb.stress.contact(0, 1), 1e-7 * std::abs(sa.stress.contact(0, 1)));
+}
+
+TEST(Simulation, StopsWithTheParticlesNamedWhenOverlapsGrowTooLarge) {
+  const PackingResult init = packing(200, 0.55, 2);
+  SimulationSettings s = base_settings(0.5, 2e-3);
+  s.interactions.contact.k_n = 1.0;  // far too soft for this rate
+  s.interactions.contact.k_t = 0.3;
+  s.max_overlap = 0.02;
+  Simulation sim(s, init.particles, init.box);
+  try {
+    for (int k = 0; k < 20000; ++k) sim.step();
+    FAIL() << "the run should have stopped";
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("exceeds run.max_overlap"), std::string::npos) << what;
+    EXPECT_NE(what.find("between particles"), std::string::npos) << what;
+    EXPECT_GT(e.step(), 0);
+  }
+}
