@@ -252,10 +252,11 @@ int run(const Config& c, const RunOptions& opt) {
   rec.final_strain = sim->strain();
   const std::string summary = (dir / "summary.json").string();
   write_summary(summary, rec);
-  if (opt.verbosity > 0 || status == kExitOk) {
+  if (opt.verbosity > 0)
     std::fprintf(stderr, "rheodem: %s after %ld steps in %s (%.3g particle-steps/s on %d threads)\n",
                  stop_reason.c_str(), rec.steps_run, Progress::format_seconds(wall).c_str(),
                  wall > 0 ? double(rec.steps_run) * n / wall : 0.0, threads);
+  if (status == kExitOk) {
     std::printf("results in %s: timeseries.csv, summary.json%s, checkpoint.bin\n", dir.c_str(),
                 every_dump ? ", trajectory.lammpstrj" : "");
   }

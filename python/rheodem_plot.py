@@ -1,0 +1,99 @@
+#!/usr/bin/python3
+"""Plots of one rheodem run: viscosity by origin, contacts, normal stresses.
+
+Usage: /usr/bin/python3 python/rheodem_plot.py RUN_DIR   (writes RUN_DIR/plots/*.png)
+"""
+import csv
+import json
+import os
+import sys
+
+import numpy as np
+
+
+def read_timeseries(path):
+    """The time series as a dict of numpy arrays, one per column."""
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        rows = [[float(v) for v in r] for r in reader if r]
+    data = np.array(rows, dtype=float).reshape(-1, len(header))
+    return {name: data[:, k] for k, name in enumerate(header)}
+
+
+def shear_viscosity_parts(ts, rate, eta_f):
+    """eta/eta_f of each stress origin (shear: sigma_xy / (g eta_f))."""
+    return {part: ts[f"{part}_xy"] / (rate * eta_f)
+            for part in ("sigma", "fluid", "drag", "lub", "contact")}
+
+
+def window_mean(ts, column, start, end):
+    """Mean of a column over rows with start <= strain <= end."""
+    s = ts["strain"]
+    tol = 1e-9 * (end - start)
+    mask = (s >= start - tol) & (s <= end + tol)
+    return float(np.mean(ts[column][mask])) if mask.any() else float("nan")
+
+
+def plot_run(run_dir):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ts = read_timeseries(os.path.join(run_dir, "timeseries.csv"))
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    par = summary["parameters"]
+    rate, eta_f = par["rate"], par["eta_f"]
+    window = summary["steady"]["window"]
+    out = os.path.join(run_dir, "plots")
+    os.makedirs(out, exist_ok=True)
+    title = (f"{par['flow']}, N = {par['N']}, $\\phi$ = {par['phi']}, $\\mu$ = {par['mu']}, "
+             f"St = {summary['derived']['stokes']:.3g}")
+    written = []
+
+    parts = shear_viscosity_parts(ts, rate, eta_f)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    labels = {"sigma": "total", "lub": "lubrication", "contact": "contact",
+              "fluid": "fluid (2 $\\eta_f$ E)", "drag": "drag (Einstein)"}
+    skip = ts["strain"] > 0  # the first row holds the start-up relaxation of the packing
+    for part in ("sigma", "lub", "contact", "fluid", "drag"):
+        ax.plot(ts["strain"][skip], parts[part][skip], label=labels[part], lw=1.2 if part == "sigma" else 0.9)
+    ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="averaging window")
+    ax.set_yscale("symlog", linthresh=1.0)
+    ax.set_xlabel("strain $\\dot\\gamma t$")
+    ax.set_ylabel("$\\eta / \\eta_f$ (shear: $\\sigma_{xy}/\\dot\\gamma\\eta_f$)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    for ext in ("png", "pdf"):
+        path = os.path.join(out, f"viscosity.{ext}")
+        fig.savefig(path, dpi=150)
+        written.append(path)
+    plt.close(fig)
+
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.5))
+    axs[0].plot(ts["strain"], ts["Z"], label="Z (contacts per particle)")
+    axs[0].plot(ts["strain"], ts["sliding_fraction"], label="sliding fraction")
+    axs[0].set_xlabel("strain")
+    axs[0].legend(fontsize=8)
+    stress_unit = rate * eta_f
+    for col, lab in (("N1", "$N_1$"), ("N2", "$N_2$"), ("P", "$P$")):
+        axs[1].plot(ts["strain"][skip], ts[col][skip] / stress_unit, label=lab)
+    axs[1].set_xlabel("strain")
+    axs[1].set_ylabel("stress / ($\\eta_f \\dot\\gamma$)")
+    axs[1].legend(fontsize=8)
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    path = os.path.join(out, "contacts_and_normal_stresses.png")
+    fig.savefig(path, dpi=150)
+    written.append(path)
+    plt.close(fig)
+    return written
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    for p in plot_run(sys.argv[1]):
+        print(p)

@@ -1,0 +1,54 @@
+"""The plotting helper reads rheodem's time series and averages windows correctly."""
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+import rheodem_plot  # noqa: E402
+
+
+def write_run(d, n=41):
+    cols = ["step", "strain", "time"]
+    for part in ("sigma", "fluid", "drag", "lub", "contact"):
+        cols += [f"{part}_{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")]
+    cols += ["eta_rel", "N1", "N2", "P", "Z", "sliding_fraction", "max_overlap"]
+    cols += [f"A_{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")] + ["tilt_xy"]
+    with open(os.path.join(d, "timeseries.csv"), "w") as f:
+        f.write(",".join(cols) + "\n")
+        for k in range(n):
+            strain = 0.1 * k
+            row = {c: 0.0 for c in cols}
+            row.update(step=k, strain=strain, time=strain / 0.01)
+            row["sigma_xy"] = 0.01 * 0.1 * (2.0 + strain)  # eta/eta_f = 2 + strain
+            row["Z"] = 3.0
+            f.write(",".join(str(row[c]) for c in cols) + "\n")
+    summary = {"parameters": {"rate": 0.01, "eta_f": 0.1, "flow": "shear", "N": 10, "phi": 0.5, "mu": 1},
+               "derived": {"stokes": 0.01}, "steady": {"window": [1.0, 3.0]}}
+    with open(os.path.join(d, "summary.json"), "w") as f:
+        json.dump(summary, f)
+
+
+class PlotTest(unittest.TestCase):
+    def test_window_mean_and_viscosity(self):
+        with tempfile.TemporaryDirectory() as d:
+            write_run(d)
+            ts = rheodem_plot.read_timeseries(os.path.join(d, "timeseries.csv"))
+            eta = rheodem_plot.shear_viscosity_parts(ts, 0.01, 0.1)["sigma"]
+            self.assertAlmostEqual(eta[10], 3.0, places=12)
+            ts["eta"] = eta
+            # rows at strain 1.0 ... 3.0: mean of 2 + strain = 4
+            self.assertAlmostEqual(rheodem_plot.window_mean(ts, "eta", 1.0, 3.0), 4.0, places=12)
+
+    def test_plots_are_written(self):
+        with tempfile.TemporaryDirectory() as d:
+            write_run(d)
+            written = rheodem_plot.plot_run(d)
+            self.assertEqual(len(written), 3)
+            for p in written:
+                self.assertGreater(os.path.getsize(p), 1000)
+
+
+if __name__ == "__main__":
+    unittest.main()
