@@ -21,3 +21,7 @@ foreach(src ${RHEODEM_TEST_SOURCES})
                         Eigen3::Eigen nlohmann_json::nlohmann_json)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+add_test(NAME cli_interrupt_resume
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_interrupt_resume.sh $<TARGET_FILE:rheodem>)
+set_tests_properties(cli_interrupt_resume PROPERTIES TIMEOUT 300)

@@ -11,7 +11,7 @@ namespace rheodem {
 
 namespace {
 constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;
 
 class Writer {
  public:
@@ -97,7 +97,15 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s,
     w.vec(p.inertia);
     w.vec(p.type);
     w.vec(s.reference_positions);
-    w.vec(s.contacts);
+    // Field by field: the struct's padding bytes are not part of the state.
+    w.pod(std::uint64_t(s.contacts.size()));
+    for (const StoredContact& c : s.contacts) {
+      w.pod(c.i);
+      w.pod(c.j);
+      w.pod(c.spring);
+      w.pod(c.touching);
+      w.pod(c.sliding);
+    }
     if (!out) throw std::runtime_error(tmp + ": writing the checkpoint failed");
   }
   std::filesystem::rename(tmp, path);
@@ -138,7 +146,16 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
   p.inertia = r.vec<double>();
   p.type = r.vec<int>();
   s.reference_positions = r.vec<Vec3>();
-  s.contacts = r.vec<StoredContact>();
+  const auto ncontacts = r.pod<std::uint64_t>();
+  if (ncontacts > (1ull << 34)) throw std::runtime_error(path + ": corrupt checkpoint (contacts)");
+  s.contacts.resize(ncontacts);
+  for (StoredContact& c : s.contacts) {
+    c.i = r.pod<int>();
+    c.j = r.pod<int>();
+    c.spring = r.pod<Vec3>();
+    c.touching = r.pod<std::uint8_t>();
+    c.sliding = r.pod<std::uint8_t>();
+  }
   const std::size_t n = p.position.size();
   if (p.velocity.size() != n || p.radius.size() != n || p.type.size() != n ||
       s.reference_positions.size() != n)

@@ -174,6 +174,7 @@ int run(const Config& c, const RunOptions& opt) {
     const Sample s = sim->measure();
     rows.push_back(timeseries_row(s));
     ts.write(rows.back());
+    ts.flush();  // rows are rare; keep the file current for anyone watching it
     if (opt.verbosity > 1)
       std::fprintf(stderr, "  step %ld strain %.5f eta/eta_f %.6g P %.4g Z %.3f\n", s.step, s.strain,
                    s.flow.viscosity, s.flow.pressure, s.contacts.mean_contacts);
