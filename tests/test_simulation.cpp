@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <limits>
+
 #include "init/packing.hpp"
 #include "sim/simulation.hpp"
 
@@ -122,5 +124,22 @@ TEST(Simulation, StopsWithTheParticlesNamedWhenOverlapsGrowTooLarge) {
     EXPECT_NE(what.find("exceeds run.max_overlap"), std::string::npos) << what;
     EXPECT_NE(what.find("between particles"), std::string::npos) << what;
     EXPECT_GT(e.step(), 0);
+  }
+}
+
+TEST(Simulation, StopsWithTheParticleNamedOnANonFiniteState) {
+  const PackingResult init = packing(200, 0.5, 2);
+  const SimulationSettings s = base_settings(0.02, 2e-4);
+  Simulation sim(s, init.particles, init.box);
+  SimulationSnapshot snap = sim.snapshot();
+  snap.particles.velocity[41].y = std::numeric_limits<double>::quiet_NaN();
+  Simulation broken(s, snap);
+  try {
+    broken.step();
+    FAIL() << "the run should have stopped";
+  } catch (const SimulationError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("particle 42"), std::string::npos) << what;
+    EXPECT_NE(what.find("step 1"), std::string::npos) << what;
   }
 }

@@ -10,7 +10,12 @@ WrapReport wrap_particles(const Box& box, const Mat3& velocity_gradient, Particl
   WrapReport report;
   const int n = int(p.size());
   for (int i = 0; i < n; ++i) {
-    const Image m = box.image_of(p.position[i]);
+    const Vec3& x = p.position[i];
+    if (!(std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z))) {
+      if (report.non_finite < 0) report.non_finite = i;
+      continue;
+    }
+    const Image m = box.image_of(x);
     if (m[0] == 0 && m[1] == 0 && m[2] == 0) continue;
     const Vec3 shift = box.shift(m);
     p.position[i] -= shift;

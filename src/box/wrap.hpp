@@ -12,6 +12,7 @@ struct WrapReport {
   int moved = 0;            // particles translated by a lattice vector
   int farthest = -1;        // particle with the largest lattice translation
   int largest_image = 0;    // its largest |m_k|
+  int non_finite = -1;      // first particle with a non-finite position (left unwrapped)
 };
 
 WrapReport wrap_particles(const Box& box, const Mat3& velocity_gradient, Particles& p);

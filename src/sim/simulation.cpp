@@ -83,6 +83,12 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
 
 void Simulation::rebuild() {
   const WrapReport w = wrap_particles(box_, flow_.gradient, p_);
+  if (w.non_finite >= 0) {
+    std::ostringstream msg;
+    msg << "non-finite position of particle " << w.non_finite + 1 << " at step " << step_
+        << " (strain " << strain() << ")";
+    throw SimulationError(msg.str(), step_);
+  }
   if (w.largest_image > 1) {
     std::ostringstream msg;
     msg << "particle " << w.farthest + 1 << " escaped the periodic cell at step " << step_
