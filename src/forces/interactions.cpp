@@ -117,7 +117,7 @@ int largest_overlap_pair(const Box& box, const Particles& p, const PairList& lis
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
-      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      const Vec3 r = pair_vector(box, p.position, list, i, q);
       const double delta = p.radius[i] + p.radius[j] - norm(r);
       const double ratio = delta / std::min(p.radius[i], p.radius[j]);
       if (delta > 0.0 && ratio > best_ratio) {

@@ -23,6 +23,12 @@ struct PairList {
   int owner(int pair) const;  // i of a pair (binary search; for tests and output)
 };
 
+// Separation r = x_i - (x_j + H n) of listed pair q of particle i (from j to i).
+inline Vec3 pair_vector(const Box& box, const std::vector<Vec3>& x, const PairList& list, int i,
+                        int q) {
+  return x[i] - (x[list.partner[q]] + box.shift(list.image[q]));
+}
+
 class NeighbourList {
  public:
   NeighbourList(double range, double skin) : range_(range), skin_(skin) {}

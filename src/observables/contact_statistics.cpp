@@ -13,7 +13,7 @@ ContactStatistics measure_contacts(const Box& box, const Particles& p, const Pai
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
-      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      const Vec3 r = pair_vector(box, p.position, list, i, q);
       const double d = norm(r);
       const double delta = p.radius[i] + p.radius[j] - d;
       if (delta <= 0.0) continue;

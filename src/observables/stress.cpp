@@ -19,8 +19,7 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
       const Vec3& fh = buf.lubrication_force[q];
       const Vec3& fc = buf.contact_force[q];
       if (norm2(fh) == 0.0 && norm2(fc) == 0.0) continue;
-      const int j = list.partner[q];
-      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      const Vec3 r = pair_vector(box, p.position, list, i, q);
       s.lubrication -= 0.5 * (outer(fh, r) + outer(r, fh));
       s.contact -= outer(fc, r);
     }
