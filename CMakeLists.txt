@@ -30,6 +30,7 @@ target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 add_library(rheodem_core
   src/box/box.cpp
   src/box/deformation.cpp
+  src/box/matrix_exponential.cpp
   src/box/wrap.cpp
   src/flow/imposed_flow.cpp
   src/state/particles.cpp
@@ -48,6 +49,7 @@ add_library(rheodem_core
   src/io/checkpoint.cpp
   src/io/summary.cpp
   src/sim/derived.cpp
+  src/sim/initial_cell.cpp
   src/sim/simulation.cpp
   src/sim/runner.cpp
 )

@@ -196,7 +196,7 @@ TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
   auto viscosity = [&](FlowKind kind, const Mat3& grad) {
     const ImposedFlow f = ImposedFlow::from_gradient(grad, g);
     const StressParts s = measure_stress(box, f, p, nl.pairs(), b, kEta);
-    return flow_observables(kind, s.total(), g, kEta).viscosity;
+    return flow_observables(kind, s.total(), f.strain_rate, g, kEta).viscosity;
   };
   Mat3 shear, planar, uni, bi;
   shear(0, 1) = g;

@@ -15,6 +15,7 @@ namespace {
 SimulationSettings base_settings(double rate, double dt) {
   SimulationSettings s;
   s.flow = FlowKind::shear;
+  s.gradient = preset_gradient(FlowKind::shear);
   s.rate = rate;
   s.dt = dt;
   s.skin = 0.1;

@@ -1,7 +1,11 @@
 #include "box/deformation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+
+#include "box/matrix_exponential.hpp"
 
 namespace rheodem {
 
@@ -26,6 +30,39 @@ Box ShearDeformation::box_at(double strain) const {
   const double lx = h(0, 0);
   h(0, 1) = raw_tilt(strain) - double(epoch_at(strain)) * lx;
   return Box(h);
+}
+
+AffineDeformation::AffineDeformation(const Box& initial, const Mat3& gradient_per_rate)
+    : initial_(initial), g_(gradient_per_rate) {}
+
+Box AffineDeformation::box_at(double strain) const {
+  return Box(matrix_exponential(strain * g_) * initial_.lattice());
+}
+
+namespace {
+double smallest_width(const Box& b) {
+  return std::min({b.plane_width(0), b.plane_width(1), b.plane_width(2)});
+}
+}  // namespace
+
+double collapse_strain(const Deformation& d, double min_width, double max_strain) {
+  if (smallest_width(d.box_at(0.0)) < min_width) return 0.0;
+  // Scan in steps small enough to catch the first crossing, then bisect.
+  const int samples = 2000;
+  double lo = 0.0;
+  for (int k = 1; k <= samples; ++k) {
+    const double s = max_strain * double(k) / samples;
+    if (smallest_width(d.box_at(s)) < min_width) {
+      double hi = s;
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (smallest_width(d.box_at(mid)) < min_width ? hi : lo) = mid;
+      }
+      return lo;
+    }
+    lo = s;
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 }  // namespace rheodem

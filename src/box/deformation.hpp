@@ -34,4 +34,23 @@ class ShearDeformation final : public Deformation {
   Box initial_;
 };
 
+// Any constant velocity gradient Gamma = g G without remapping: H(strain) = exp(G strain) H(0).
+// For the paper's extensional flows G is diagonal and each length grows or shrinks as the
+// exact exponential L(0) exp(G_kk strain); tr G = 0 keeps the volume. The cell never
+// remaps, so contracting lengths bound the strain (see collapse_strain).
+class AffineDeformation final : public Deformation {
+ public:
+  AffineDeformation(const Box& initial, const Mat3& gradient_per_rate);
+  Box box_at(double strain) const override;
+  long epoch_at(double) const override { return 0; }
+
+ private:
+  Box initial_;
+  Mat3 g_;
+};
+
+// The first strain at which the cell's smallest plane width falls below `min_width`
+// (0 if it already is; infinity if it never does before `max_strain`).
+double collapse_strain(const Deformation& d, double min_width, double max_strain);
+
 }  // namespace rheodem

@@ -28,4 +28,18 @@ ImposedFlow ImposedFlow::simple_shear(double rate) {
   return from_gradient(g, rate);
 }
 
+namespace {
+ImposedFlow diagonal(double rate, double ex, double ey, double ez) {
+  Mat3 g;
+  g(0, 0) = ex * rate;
+  g(1, 1) = ey * rate;
+  g(2, 2) = ez * rate;
+  return ImposedFlow::from_gradient(g, rate);
+}
+}  // namespace
+
+ImposedFlow ImposedFlow::planar(double rate) { return diagonal(rate, -1.0, 1.0, 0.0); }
+ImposedFlow ImposedFlow::uniaxial(double rate) { return diagonal(rate, -0.5, -0.5, 1.0); }
+ImposedFlow ImposedFlow::biaxial(double rate) { return diagonal(rate, 1.0, 1.0, -2.0); }
+
 }  // namespace rheodem

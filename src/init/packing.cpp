@@ -68,8 +68,9 @@ PackingResult random_packing(const PackingSpec& spec,
   const int half = spec.n / 2;
   const double vs = 4.0 / 3.0 * kPi * (half * a_small * a_small * a_small +
                                       half * a_large * a_large * a_large);
-  const double length = std::cbrt(vs / spec.phi);
-  out.box = Box::triclinic(length, length, length);
+  const Vec3& r = spec.aspect;
+  const double scale = std::cbrt(vs / spec.phi / (r.x * r.y * r.z));
+  out.box = Box::triclinic(scale * r.x, scale * r.y, scale * r.z);
 
   std::mt19937_64 rng(spec.seed);
   Particles& p = out.particles;
@@ -80,7 +81,7 @@ PackingResult random_packing(const PackingSpec& spec,
   }
 
   // FIRE on unit masses with unit stiffness; lengths in units of the small radius.
-  const double skin = 0.4 * a_small;
+  const double skin = 0.2 * a_small;  // no larger than the runs' default, so thin cells pack too
   const double max_step = 0.1 * a_small;
   NeighbourList nl(0.0, skin);
   nl.build(out.box, p.position, p.radius);

@@ -11,7 +11,7 @@ namespace rheodem {
 
 namespace {
 constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kVersion = 3;
 
 class Writer {
  public:
@@ -84,6 +84,8 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s,
     w.str(signature);
     w.pod(s.step);
     w.pod(s.initial_lattice);
+    w.pod(s.lattice);
+    w.pod(s.velocity_gradient);
     w.pod(s.reference_lattice);
     w.pod(s.neighbour_builds);
     const Particles& p = s.particles;
@@ -111,6 +113,13 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s,
   std::filesystem::rename(tmp, path);
 }
 
+bool is_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  char magic[8];
+  in.read(magic, sizeof magic);
+  return in && std::memcmp(magic, kMagic, sizeof magic) == 0;
+}
+
 SimulationSnapshot read_checkpoint(const std::string& path, const std::string& signature) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": no checkpoint to resume from");
@@ -124,7 +133,7 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     throw std::runtime_error(path + ": checkpoint version " + std::to_string(version) +
                              ", this rheodem reads version " + std::to_string(kVersion));
   const std::string stored = r.str();
-  if (stored != signature)
+  if (!signature.empty() && stored != signature)
     throw std::runtime_error(path +
                              ": checkpoint was written with different physical parameters; "
                              "resume needs the same configuration (only run.strain, run.window, "
@@ -133,6 +142,8 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
   SimulationSnapshot s;
   s.step = r.pod<long>();
   s.initial_lattice = r.pod<Mat3>();
+  s.lattice = r.pod<Mat3>();
+  s.velocity_gradient = r.pod<Mat3>();
   s.reference_lattice = r.pod<Mat3>();
   s.neighbour_builds = r.pod<long>();
   Particles& p = s.particles;

@@ -284,9 +284,69 @@ Config read(Reader& r, const std::string& name) {
   r.integer("system", "seed", c.system.seed, 0, std::numeric_limits<long long>::max(),
             "a random seed");
   r.string("system", "initial_state", c.system.initial_state);
+  if (auto f = r.find("system", "box")) {
+    const toml::node& n = *f->first;
+    if (n.is_string()) {
+      const std::string v = n.as_string()->get();
+      if (v == "auto" || v == "cube" || v == "window_cube") c.system.box = v;
+      else r.error(f->second, "system.box", n, "\"auto\", \"cube\", \"window_cube\" or [lx, ly, lz]");
+    } else if (const toml::array* a = n.as_array(); a && a->size() == 3) {
+      bool ok = true;
+      for (int k = 0; k < 3; ++k) {
+        const auto v = (*a)[std::size_t(k)].value<double>();
+        if (!v || !(*v > 0.0) || !std::isfinite(*v)) ok = false;
+        else c.system.box_aspect[k] = *v;
+      }
+      if (ok) c.system.box = "aspect";
+      else r.error(f->second, "system.box", n, "three positive relative lengths [lx, ly, lz]");
+    } else {
+      r.error(f->second, "system.box", n, "\"auto\", \"cube\", \"window_cube\" or [lx, ly, lz]");
+    }
+  }
 
-  r.string("flow", "type", c.flow.type, {"shear"});
+  r.string("flow", "type", c.flow.type, {"shear", "planar", "uniaxial", "biaxial", "general"});
   r.positive("flow", "rate", c.flow.rate, "the deformation rate g");
+  const auto grad = r.find("flow", "gradient");
+  if (grad) {
+    const toml::node& n = *grad->first;
+    const toml::array* rows = n.as_array();
+    bool ok = rows && rows->size() == 3;
+    for (std::size_t i = 0; ok && i < 3; ++i) {
+      const toml::array* row = (*rows)[i].as_array();
+      ok = row && row->size() == 3;
+      for (std::size_t j = 0; ok && j < 3; ++j) {
+        const auto v = (*row)[j].value<double>();
+        ok = v && std::isfinite(*v);
+        if (ok) c.flow.gradient(int(i), int(j)) = *v;
+      }
+    }
+    if (!ok) {
+      r.error(grad->second, "flow.gradient", n, "a 3x3 array of numbers [[dUx/dx, dUx/dy, dUx/dz], ...] per unit rate");
+    } else if (c.flow.type != "general") {
+      r.error(grad->second + ": flow.gradient is only read for flow.type = \"general\" (here \"" +
+              c.flow.type + "\", whose gradient is fixed)");
+    } else {
+      const Mat3& g = c.flow.gradient;
+      double scale = 0.0;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(g(i, j)));
+      const double tr = trace(g);
+      if (scale == 0.0) {
+        r.error(grad->second, "flow.gradient", n, "a non-zero gradient");
+      } else if (std::abs(tr) > 1e-12 * scale) {
+        std::ostringstream m;
+        m << "a traceless gradient (trace " << tr << " would change the volume at rate " << tr
+          << " g, which an incompressible suspension cannot do)";
+        r.error(grad->second, "flow.gradient", n, m.str());
+      } else if (g(1, 0) != 0.0 || g(2, 0) != 0.0 || g(2, 1) != 0.0) {
+        r.error(grad->second, "flow.gradient", n,
+                "an upper-triangular gradient (dUy/dx = dUz/dx = dUz/dy = 0): the cell is kept "
+                "upper-triangular, as LAMMPS and OVITO expect; relabel the axes");
+      }
+    }
+  } else if (c.flow.type == "general") {
+    r.error(name + ": flow.type = \"general\" needs flow.gradient, a traceless 3x3 array per unit rate");
+  }
 
   // The fluid viscosity, or the Stokes number St = rho g a^2 / eta_f that fixes it.
   const bool has_eta = r.present("fluid", "eta_f");
@@ -335,6 +395,7 @@ Config read(Reader& r, const std::string& name) {
   r.number("run", "damping_fraction", c.run.damping_fraction, 0.0, 1.0, true, false,
            "the automatic time step as a fraction of the damping time,");
   r.boolean("run", "allow_unresolved_dt", c.run.allow_unresolved_dt);
+  r.boolean("run", "end_at_box_limit", c.run.end_at_box_limit);
   if (auto f = r.find("run", "window")) {
     const toml::node& n = *f->first;
     const toml::array* a = n.as_array();
@@ -419,6 +480,11 @@ std::string to_toml(const Config& c) {
                                  {"density", c.system.density},
                                  {"seed", (long long)c.system.seed},
                                  {"initial_state", c.system.initial_state}});
+  if (c.system.box == "aspect")
+    t["system"].as_table()->insert("box", toml::array{c.system.box_aspect.x, c.system.box_aspect.y,
+                                                      c.system.box_aspect.z});
+  else
+    t["system"].as_table()->insert("box", c.system.box);
   t.insert("fluid", toml::table{{"eta_f", c.fluid.eta_f}});
   t.insert("contacts", toml::table{{"enabled", c.contacts.enabled},
                                    {"k_n", c.contacts.k_n},
@@ -428,10 +494,17 @@ std::string to_toml(const Config& c) {
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});
   t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}});
+  if (c.flow.type == "general") {
+    toml::array g;
+    for (int i = 0; i < 3; ++i)
+      g.push_back(toml::array{c.flow.gradient(i, 0), c.flow.gradient(i, 1), c.flow.gradient(i, 2)});
+    t["flow"].as_table()->insert("gradient", std::move(g));
+  }
   toml::table run{{"strain", c.run.strain},
                   {"contact_steps", c.run.contact_steps},
                   {"damping_fraction", c.run.damping_fraction},
                   {"allow_unresolved_dt", c.run.allow_unresolved_dt},
+                  {"end_at_box_limit", c.run.end_at_box_limit},
                   {"window", toml::array{c.run.window_start, c.run.window_end}},
                   {"max_overlap", c.run.max_overlap},
                   {"threads", c.run.threads}};

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/constants.hpp"
+#include "core/vec3.hpp"
 
 namespace rheodem {
 
@@ -21,7 +22,14 @@ struct Config {
     double radius = paper::kSmallRadius;  // a, the small radius
     double density = paper::kDensity;
     std::uint64_t seed = 1;
-    std::string initial_state;  // a state written by `rheodem init`; empty: create one
+    // A state written by `rheodem init`, or a checkpoint of another run (the new run
+    // continues from its particles and contacts in a new flow, strain from 0); empty: create one.
+    std::string initial_state;
+    // Starting cell of a new packing: "auto" (cube for shear; for other flows the shape whose
+    // smallest length over the whole run is largest), "cube", "window_cube" (a cube at the
+    // middle of run.window), or explicit relative lengths [lx, ly, lz].
+    std::string box = "auto";
+    Vec3 box_aspect{1.0, 1.0, 1.0};
   } system;
 
   struct Fluid {
@@ -42,8 +50,9 @@ struct Config {
   } lubrication;
 
   struct Flow {
-    std::string type = "shear";
+    std::string type = "shear";  // shear, planar, uniaxial, biaxial, general
     double rate = paper::kShearRate;
+    Mat3 gradient;               // general: velocity gradient per unit rate (traceless)
   } flow;
 
   struct Run {
@@ -52,6 +61,7 @@ struct Config {
     double contact_steps = 50.0;  // automatic dt resolves the contact time in this many steps
     double damping_fraction = 0.5;  // automatic dt is at most this fraction of the damping time
     bool allow_unresolved_dt = false;
+    bool end_at_box_limit = false;  // end (not refuse) a run whose cell would get too thin
     double window_start = paper::kWindowStart;
     double window_end = paper::kWindowEnd;
     double max_overlap = 0.1;     // stop when an overlap exceeds this fraction of the smaller radius

@@ -1,5 +1,6 @@
 #include "io/summary.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -39,6 +40,8 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"h_cut_over_a", c.lubrication.h_cut},
       {"h_min_over_a", c.lubrication.h_min},
       {"flow", c.flow.type},
+      {"strain_rate_magnitude", r.strain_rate_magnitude},
+      {"box", c.system.box},
       {"rate", c.flow.rate},
       {"strain", c.run.strain},
       {"skin_over_a", c.neighbours.skin},
@@ -75,6 +78,10 @@ void write_summary(const std::string& path, const RunRecord& r) {
               {"wall_seconds", r.wall_seconds},
               {"threads", r.threads},
               {"neighbour_builds", r.neighbour_builds},
+              {"box_limit_strain", std::isfinite(r.box_limit_strain) ? json(r.box_limit_strain) : json("none")},
+              {"final_cell", {{r.lattice(0, 0), r.lattice(0, 1), r.lattice(0, 2)},
+                              {r.lattice(1, 0), r.lattice(1, 1), r.lattice(1, 2)},
+                              {r.lattice(2, 0), r.lattice(2, 1), r.lattice(2, 2)}}},
               {"particle_steps_per_second",
                r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds : 0.0},
               {"particle_steps_per_second_per_thread",

@@ -24,6 +24,9 @@ struct RunRecord {
   double initial_overlap = 0.0;
   std::string initial_state;
   std::string stop_reason;
+  double box_limit_strain = 0.0;       // strain at which the cell gets too thin (inf: never)
+  double strain_rate_magnitude = 0.0;  // abs(E) = sqrt(2 E:E)
+  Mat3 lattice;                        // the cell at the end
 };
 
 void write_summary(const std::string& path, const RunRecord& r);

@@ -20,11 +20,11 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
   const double max_radius = n ? *std::max_element(radius.begin(), radius.end()) : 0.0;
   max_list_range_ = 2.0 * max_radius + range_ + skin_;
   for (int k = 0; k < 3; ++k) {
-    if (box.plane_width(k) < 3.0 * max_list_range_) {
+    if (box.plane_width(k) < minimum_cell_width(max_list_range_)) {
       std::ostringstream msg;
       msg << "periodic cell too small for the neighbour list: width " << box.plane_width(k)
-          << " along lattice vector " << k << " is below 3 x the list range "
-          << max_list_range_ << " (use more particles)";
+          << " along lattice vector " << k << " is below 2 x the list range "
+          << max_list_range_ << " (use more particles or a less elongated cell)";
       throw std::runtime_error(msg.str());
     }
   }

@@ -4,6 +4,10 @@
 // `range` being the interaction range beyond contact (the lubrication cutoff).
 // The list stays valid until a particle has moved, relative to the affine
 // deformation of the cell, by more than half the skin (see needs_rebuild).
+// The cell must be at least 2 list ranges wide along every lattice direction, so no
+// pair can interact through two images (or a particle with itself); with fewer than
+// 3 cells along a direction the stencil reaches the same cell through two different
+// images, each checked once.
 #pragma once
 
 #include <vector>
@@ -28,6 +32,9 @@ inline Vec3 pair_vector(const Box& box, const std::vector<Vec3>& x, const PairLi
                         int q) {
   return x[i] - (x[list.partner[q]] + box.shift(list.image[q]));
 }
+
+// Smallest plane width a cell needs for a list range (see above).
+inline double minimum_cell_width(double list_range) { return 2.0 * list_range; }
 
 class NeighbourList {
  public:

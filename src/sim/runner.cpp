@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "init/packing.hpp"
@@ -15,6 +16,7 @@
 #include "io/dump.hpp"
 #include "io/summary.hpp"
 #include "io/timeseries.hpp"
+#include "sim/initial_cell.hpp"
 #include "sim/progress.hpp"
 
 #ifdef _OPENMP
@@ -50,7 +52,12 @@ std::string trajectory_signature(const Config& c, double dt) {
     << " kt/kn=" << hexfloat(c.contacts.kt_over_kn) << " mu=" << hexfloat(c.contacts.mu)
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
-    << " rate=" << hexfloat(c.flow.rate) << " dt=" << hexfloat(dt)
+    << " rate=" << hexfloat(c.flow.rate) << " dt=" << hexfloat(dt) << " box=" << c.system.box;
+  for (int k = 0; k < 3; ++k) s << ' ' << hexfloat(c.system.box_aspect[k]);
+  s << " gradient=";
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s << hexfloat(c.flow.gradient(i, j)) << ' ';
+  s
     << " skin=" << hexfloat(c.neighbours.skin) << " init_tol=" << hexfloat(c.init.overlap_tolerance)
     << " init_iter=" << c.init.max_iterations;
   return s.str();
@@ -85,6 +92,7 @@ InitialState make_initial_state(const Config& c, int verbosity) {
   spec.radius_ratio = c.system.radius_ratio;
   spec.density = c.system.density;
   spec.seed = c.system.seed;
+  spec.aspect = initial_aspect(c, simulation_settings(c, 1.0).gradient);
   spec.overlap_tolerance = c.init.overlap_tolerance;
   spec.max_iterations = c.init.max_iterations;
   if (verbosity > 0)
@@ -137,6 +145,35 @@ int run(const Config& c, const RunOptions& opt) {
   const std::string signature = trajectory_signature(c, d.dt);
   const SimulationSettings settings = simulation_settings(c, d.dt);
 
+  // A cell deformed without remapping thins: refuse (or end) a run before a pair could
+  // meet itself through two images.
+  const double min_width = minimum_cell_width(list_range(c));
+  auto box_limit = [&](const Deformation& def) {
+    return settings.flow == FlowKind::shear ? std::numeric_limits<double>::infinity()
+                                            : collapse_strain(def, min_width, c.run.strain);
+  };
+  auto limit_message = [&](double limit) {
+    std::ostringstream m;
+    if (limit == 0.0)
+      m << "the starting cell is already thinner than " << min_width << " (2 neighbour-list ranges)";
+    else
+      m << "the cell's smallest width reaches " << min_width << " (2 neighbour-list ranges) at strain "
+        << limit << ", before run.strain = " << c.run.strain;
+    return m.str();
+  };
+  auto refuse = [&](double limit) {
+    throw ConfigError({limit_message(limit) + ": shorten run.strain, start from a longer cell "
+                       "(system.box), use more particles, or set run.end_at_box_limit = true to end there"});
+  };
+  if (!opt.resume && c.system.initial_state.empty()) {
+    const Box start = initial_packing_box(c, settings.gradient);
+    const double limit = box_limit(AffineDeformation(start, settings.gradient));
+    if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) refuse(limit);
+    if (opt.verbosity > 0 && settings.flow != FlowKind::shear)
+      std::fprintf(stderr, "cell: %.4g x %.4g x %.4g at strain 0 (system.box = %s)\n", start.lattice()(0, 0),
+                   start.lattice()(1, 1), start.lattice()(2, 2), c.system.box.c_str());
+  }
+
   std::unique_ptr<Simulation> sim;
   std::vector<std::vector<double>> rows;
   double initial_overlap = 0.0;
@@ -147,11 +184,33 @@ int run(const Config& c, const RunOptions& opt) {
     if (opt.verbosity > 0)
       std::fprintf(stderr, "resuming %s at step %ld (strain %.6g)\n", ckpt.c_str(), sim->steps(),
                    sim->strain());
+  } else if (!c.system.initial_state.empty() && is_checkpoint(c.system.initial_state)) {
+    // A new flow from another run's final state (e.g. biaxial after uniaxial).
+    const SimulationSnapshot prev = read_checkpoint(c.system.initial_state, "");
+    if (int(prev.particles.size()) != c.system.N)
+      throw ConfigError({c.system.initial_state + ": holds " + std::to_string(prev.particles.size()) +
+                         " particles but system.N = " + std::to_string(c.system.N)});
+    sim = std::make_unique<Simulation>(Simulation::continue_in_new_flow(settings, prev));
+    initial_origin = c.system.initial_state;
+    if (opt.verbosity > 0)
+      std::fprintf(stderr, "continuing the state of %s (%zu contacts) in %s flow from strain 0\n",
+                   c.system.initial_state.c_str(), prev.contacts.size(), c.flow.type.c_str());
   } else {
     InitialState init = make_initial_state(c, opt.verbosity);
     initial_overlap = init.max_overlap;
     initial_origin = init.origin;
     sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
+  }
+  long total = steps_for(c.run.strain, c.flow.rate, d.dt);
+  const double limit = box_limit(sim->deformation());
+  std::string stop_at_limit;
+  if (std::isfinite(limit)) {
+    if (!c.run.end_at_box_limit) refuse(limit);
+    total = std::min(total, long(std::floor(limit / (c.flow.rate * d.dt))));
+    stop_at_limit = "ended at the box limit: " + limit_message(limit);
+    if (opt.verbosity > 0) std::fprintf(stderr, "note: %s; the run ends there\n", limit_message(limit).c_str());
+  } else if (opt.verbosity > 0 && settings.flow != FlowKind::shear) {
+    std::fprintf(stderr, "cell: stays wider than %g over the whole run\n", min_width);
   }
   TimeSeriesWriter ts(series, opt.resume ? sim->steps() : -1, &rows);
   std::ofstream dump;
@@ -166,7 +225,6 @@ int run(const Config& c, const RunOptions& opt) {
   const long every_ckpt = c.output.checkpoint_interval > 0.0
                               ? std::max(1L, steps_for(c.output.checkpoint_interval, c.flow.rate, d.dt))
                               : 0;
-  const long total = steps_for(c.run.strain, c.flow.rate, d.dt);
   const long first = sim->steps();
   const int n = int(sim->particles().size());
 
@@ -234,6 +292,7 @@ int run(const Config& c, const RunOptions& opt) {
     stop_reason = std::string("failed: ") + e.what();
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (status == kExitOk && !stop_at_limit.empty() && sim->steps() >= total) stop_reason = stop_at_limit;
   ts.flush();
   if (status == kExitOk) write_checkpoint(ckpt, sim->snapshot(), signature);
 
@@ -251,6 +310,9 @@ int run(const Config& c, const RunOptions& opt) {
   rec.stop_reason = stop_reason;
   rec.final_step = sim->steps();
   rec.final_strain = sim->strain();
+  rec.box_limit_strain = limit;
+  rec.strain_rate_magnitude = sim->flow().strain_rate_magnitude();
+  rec.lattice = sim->box().lattice();
   const std::string summary = (dir / "summary.json").string();
   write_summary(summary, rec);
   if (opt.verbosity > 0)
@@ -258,6 +320,7 @@ int run(const Config& c, const RunOptions& opt) {
                  stop_reason.c_str(), rec.steps_run, Progress::format_seconds(wall).c_str(),
                  wall > 0 ? double(rec.steps_run) * n / wall : 0.0, threads);
   if (status == kExitOk) {
+    if (opt.verbosity > 0 && !stop_at_limit.empty()) std::fprintf(stderr, "rheodem: %s\n", stop_reason.c_str());
     std::printf("results in %s: timeseries.csv, summary.json%s, checkpoint.bin\n", dir.c_str(),
                 every_dump ? ", trajectory.lammpstrj" : "");
   }

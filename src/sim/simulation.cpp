@@ -12,6 +12,7 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   SimulationSettings s;
   s.flow = flow_kind(c.flow.type).value();
   s.rate = c.flow.rate;
+  s.gradient = s.flow == FlowKind::general ? c.flow.gradient : preset_gradient(s.flow);
   s.dt = dt;
   s.skin = c.neighbours.skin * c.system.radius;
   s.max_overlap = c.run.max_overlap;
@@ -27,18 +28,26 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   return s;
 }
 
+Mat3 preset_gradient(FlowKind k) {
+  switch (k) {
+    case FlowKind::shear: return ImposedFlow::simple_shear(1.0).gradient;
+    case FlowKind::planar: return ImposedFlow::planar(1.0).gradient;
+    case FlowKind::uniaxial: return ImposedFlow::uniaxial(1.0).gradient;
+    case FlowKind::biaxial: return ImposedFlow::biaxial(1.0).gradient;
+    case FlowKind::general: break;
+  }
+  throw std::invalid_argument("a general flow has no preset gradient");
+}
+
 namespace {
 ImposedFlow imposed_flow(const SimulationSettings& s) {
-  switch (s.flow) {
-    case FlowKind::shear: return ImposedFlow::simple_shear(s.rate);
-    default: throw std::invalid_argument("only simple shear is implemented");
-  }
+  return ImposedFlow::from_gradient(s.rate * s.gradient, s.rate);
 }
+// Simple shear keeps its Lees-Edwards remap (unbounded strain); every other flow
+// deforms the cell affinely.
 std::unique_ptr<Deformation> deformation_for(const SimulationSettings& s, const Box& initial) {
-  switch (s.flow) {
-    case FlowKind::shear: return std::make_unique<ShearDeformation>(initial);
-    default: throw std::invalid_argument("only simple shear is implemented");
-  }
+  if (s.flow == FlowKind::shear) return std::make_unique<ShearDeformation>(initial);
+  return std::make_unique<AffineDeformation>(initial, s.gradient);
 }
 // Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
 double interaction_range(const SimulationSettings& s) {
@@ -60,7 +69,7 @@ Simulation::Simulation(const SimulationSettings& s, Particles particles, const B
     p_.angular_velocity[i] = flow_.angular_velocity;
   }
   rebuild();
-  evaluate_forces();
+  evaluate_forces(0.0);  // forces of the initial state; springs do not advance
 }
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
@@ -79,6 +88,36 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
     throw std::runtime_error("checkpoint is inconsistent: a stored contact has no listed pair");
   buffers_.resize(nl_.pairs().size());
   nl_builds_offset_ = snap.neighbour_builds - nl_.builds();
+}
+
+Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
+                                            const SimulationSnapshot& snap) {
+  Particles p = snap.particles;
+  const ImposedFlow flow = imposed_flow(s);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.velocity[i] += (flow.gradient - snap.velocity_gradient) * p.position[i];
+  SimulationSnapshot start = snap;
+  start.particles = std::move(p);
+  start.step = 0;
+  start.initial_lattice = snap.lattice;
+  // Build the list in the cell as it is now, then carry the springs over.
+  Simulation sim(s, start, /*fresh_list=*/true);
+  return sim;
+}
+
+Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap, bool)
+    : s_(s),
+      flow_(imposed_flow(s)),
+      deformation_(deformation_for(s, Box(snap.initial_lattice))),
+      box_(deformation_->box_at(0.0)),
+      epoch_(deformation_->epoch_at(0.0)),
+      p_(snap.particles),
+      nl_(interaction_range(s), s.skin),
+      initial_lattice_(snap.initial_lattice) {
+  rebuild();
+  if (restore_contacts(nl_.pairs(), snap.contacts, history_) != 0)
+    throw std::runtime_error("a contact of the previous run has no listed pair in the new run");
+  evaluate_forces(0.0);
 }
 
 void Simulation::rebuild() {
@@ -104,9 +143,9 @@ void Simulation::rebuild() {
   buffers_.resize(nl_.pairs().size());
 }
 
-void Simulation::evaluate_forces() {
+void Simulation::evaluate_forces(double spring_dt) {
   const ForceReport r =
-      compute_forces(box_, flow_, nl_.pairs(), s_.interactions, s_.dt, p_, history_, buffers_);
+      compute_forces(box_, flow_, nl_.pairs(), s_.interactions, spring_dt, p_, history_, buffers_);
   last_overlap_ = r.max_overlap;
   if (!r.finite) {
     std::ostringstream msg;
@@ -139,7 +178,7 @@ void Simulation::step() {
     epoch_ = epoch;
     rebuild();
   }
-  evaluate_forces();
+  evaluate_forces(s_.dt);
   kick(p_, half);
 }
 
@@ -149,7 +188,7 @@ Sample Simulation::measure() const {
   m.strain = strain();
   m.time = time();
   m.stress = measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, s_.interactions.eta_f);
-  m.flow = flow_observables(s_.flow, symmetric_part(m.stress.total()), s_.rate,
+  m.flow = flow_observables(s_.flow, symmetric_part(m.stress.total()), flow_.strain_rate, s_.rate,
                             s_.interactions.eta_f);
   m.contacts = measure_contacts(box_, p_, nl_.pairs(), history_);
   m.lattice = box_.lattice();
@@ -160,6 +199,8 @@ SimulationSnapshot Simulation::snapshot() const {
   SimulationSnapshot s;
   s.particles = p_;
   s.initial_lattice = initial_lattice_;
+  s.lattice = box_.lattice();
+  s.velocity_gradient = flow_.gradient;
   s.step = step_;
   s.reference_positions = nl_.reference_positions();
   s.reference_lattice = nl_.reference_box().lattice();

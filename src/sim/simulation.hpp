@@ -35,6 +35,7 @@ class SimulationError : public std::runtime_error {
 struct SimulationSettings {
   FlowKind flow = FlowKind::shear;
   double rate = 0.0;
+  Mat3 gradient;              // velocity gradient per unit rate (Gamma = rate * gradient)
   double dt = 0.0;
   double skin = 0.0;          // absolute length
   double max_overlap = 0.1;   // fraction of the smaller radius
@@ -43,10 +44,15 @@ struct SimulationSettings {
 
 SimulationSettings simulation_settings(const Config& c, double dt);
 
+// The velocity gradient per unit rate of a named flow (general flows give their own).
+Mat3 preset_gradient(FlowKind k);
+
 // Everything a checkpoint must restore for a bit-identical continuation.
 struct SimulationSnapshot {
   Particles particles;
   Mat3 initial_lattice;
+  Mat3 lattice;        // the cell at this step
+  Mat3 velocity_gradient;  // Gamma of the run that wrote it
   long step = 0;
   std::vector<Vec3> reference_positions;  // positions at the last neighbour build
   Mat3 reference_lattice;                 // cell at the last neighbour build
@@ -70,6 +76,10 @@ class Simulation {
   Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box);
   // A continued run from a snapshot.
   Simulation(const SimulationSettings& s, const SimulationSnapshot& snap);
+  // A new run (strain 0) of a new flow from the final state of another run, keeping
+  // every particle's non-affine velocity (U - Gamma_old x becomes U - Gamma_new x) and
+  // every contact's tangential spring; the cell starts where the other run left it.
+  static Simulation continue_in_new_flow(const SimulationSettings& s, const SimulationSnapshot& snap);
 
   void step();
   Sample measure() const;
@@ -79,6 +89,7 @@ class Simulation {
   double time() const { return double(step_) * s_.dt; }
   double strain() const { return s_.rate * time(); }
   const Box& box() const { return box_; }
+  const Deformation& deformation() const { return *deformation_; }
   const Particles& particles() const { return p_; }
   const ImposedFlow& flow() const { return flow_; }
   const NeighbourList& neighbours() const { return nl_; }
@@ -89,8 +100,9 @@ class Simulation {
   long neighbour_builds() const { return nl_.builds() + nl_builds_offset_; }
 
  private:
+  Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
   void rebuild();
-  void evaluate_forces();
+  void evaluate_forces(double spring_dt);
 
   SimulationSettings s_;
   ImposedFlow flow_;

@@ -1,0 +1,30 @@
+// The starting shape of the periodic cell and the strain it can take.
+//
+// A cell that deforms affinely without remapping (every flow but simple shear) thins
+// along its contracting directions; below `minimum_cell_width` (2 neighbour-list
+// ranges) a pair could interact through two images. For a diagonal gradient G the
+// lengths are L_k(s) = L_k(0) exp(G_kk s), so over a run of strain S the smallest
+// length of direction k is L_k(0) min(1, exp(G_kk S)). Choices:
+//   "auto" (shear: a cube; otherwise the shape maximising the smallest length over
+//          [0, S]: L_k(0) proportional to exp(max(0, -G_kk S)), e.g. 9.5 : 9.5 : 1 for
+//          uniaxial extension to S = 4.5),
+//   "cube", "window_cube" (a cube at the middle s_m of the averaging window:
+//          L_k(0) proportional to exp(-G_kk s_m)), or explicit relative lengths.
+#pragma once
+
+#include "box/box.hpp"
+#include "core/vec3.hpp"
+#include "io/config.hpp"
+
+namespace rheodem {
+
+// Relative lengths of the starting orthogonal cell for a fresh packing.
+Vec3 initial_aspect(const Config& c, const Mat3& gradient_per_rate);
+
+// The cell a fresh packing of this configuration starts in.
+Box initial_packing_box(const Config& c, const Mat3& gradient_per_rate);
+
+// The neighbour-list range of the configuration (largest pair cutoff plus skin).
+double list_range(const Config& c);
+
+}  // namespace rheodem
