@@ -13,6 +13,7 @@ set(RHEODEM_TEST_SOURCES
   test_simulation.cpp
   test_config.cpp
   test_runner.cpp
+  test_extension.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -124,3 +124,23 @@ TEST(Config, ResolvedConfigurationRoundTrips) {
   EXPECT_EQ(back.contacts.mu, 0.3);
   EXPECT_EQ(back.run.dt, 0.0);
 }
+
+TEST(Config, FlowsAndGradients) {
+  EXPECT_EQ(parse_config("[flow]\ntype = \"biaxial\"\n", "case.toml", {}).flow.type, "biaxial");
+  const Config g = parse_config("[flow]\ntype = \"general\"\ngradient = [[-0.5, 1, 0], [0, 0.5, 0], [0, 0, 0]]\n",
+                                "case.toml", {});
+  EXPECT_EQ(g.flow.gradient(0, 1), 1.0);
+  EXPECT_EQ(g.flow.gradient(1, 1), 0.5);
+  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[1, 0, 0], [0, 0, 0], [0, 0, 0]]\n"),
+             "case.toml:3: flow.gradient");
+  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[1, 0, 0], [0, 0, 0], [0, 0, 0]]\n"),
+             "traceless");
+  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n"),
+             "upper-triangular");
+  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\n"), "needs flow.gradient");
+  EXPECT_HAS(error_of("[flow]\ntype = \"planar\"\ngradient = [[0, 1, 0], [0, 0, 0], [0, 0, 0]]\n"),
+             "only read for flow.type = \"general\"");
+  EXPECT_HAS(error_of("[flow]\ntype = \"elongational\"\n"), "one of \"shear\" \"planar\"");
+  EXPECT_HAS(error_of("[system]\nbox = [1, -2, 3]\n"), "three positive relative lengths");
+  EXPECT_EQ(parse_config("[system]\nbox = [17.14, 17.14, 1]\n", "case.toml", {}).system.box, "aspect");
+}

@@ -108,3 +108,31 @@ TEST(Runner, AnInitialStateFileStartsARunAndMustMatchTheConfiguration) {
   EXPECT_THROW(run(c, quiet), ConfigError);
   fs::remove_all(base);
 }
+
+TEST(Runner, AnExtensionalRunThatWouldCollapseTheCellIsRefusedOrEndedThere) {
+  const fs::path base = fs::temp_directory_path() / "rheodem_test_collapse";
+  fs::remove_all(base);
+  Config c = small_config(base / "uni", 3.0);
+  c.flow.type = "uniaxial";
+  c.system.box = "cube";
+  c.system.phi = 0.4;  // dilute enough that the thinning cell does not jam these soft spheres
+  RunOptions quiet;
+  quiet.verbosity = 0;
+  try {
+    run(c, quiet);
+    FAIL() << "a cube of 200 spheres cannot take a uniaxial strain of 3";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("before run.strain = 3"), std::string::npos) << e.what();
+  }
+  c.run.end_at_box_limit = true;
+  c.run.strain = 2.5;  // the cube's x and y widths reach 2 list ranges near strain 1.9
+  c.output.dump_interval = 0.0;
+  ASSERT_EQ(run(c, quiet), kExitOk);
+  const auto j = nlohmann::json::parse(slurp(base / "uni" / "summary.json"));
+  EXPECT_NE(j["run"]["stop"].get<std::string>().find("ended at the box limit"), std::string::npos);
+  const double limit = j["run"]["box_limit_strain"].get<double>();
+  EXPECT_GT(limit, 0.0);
+  EXPECT_LT(limit, 2.5);
+  EXPECT_LE(j["run"]["final_strain"].get<double>(), limit);
+  fs::remove_all(base);
+}

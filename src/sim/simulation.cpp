@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include "box/matrix_exponential.hpp"
 #include "box/wrap.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "io/config.hpp"
@@ -41,7 +42,9 @@ Mat3 preset_gradient(FlowKind k) {
 
 namespace {
 ImposedFlow imposed_flow(const SimulationSettings& s) {
-  return ImposedFlow::from_gradient(s.rate * s.gradient, s.rate);
+  ImposedFlow f = ImposedFlow::from_gradient(s.rate * s.gradient, s.rate);
+  f.stagnation_point = s.stagnation_point;
+  return f;
 }
 // Simple shear keeps its Lees-Edwards remap (unbounded strain); every other flow
 // deforms the cell affinely.
@@ -58,6 +61,7 @@ double interaction_range(const SimulationSettings& s) {
 Simulation::Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box)
     : s_(s),
       flow_(imposed_flow(s)),
+      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
       deformation_(deformation_for(s, initial_box)),
       box_(deformation_->box_at(0.0)),
       epoch_(deformation_->epoch_at(0.0)),
@@ -75,6 +79,7 @@ Simulation::Simulation(const SimulationSettings& s, Particles particles, const B
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
     : s_(s),
       flow_(imposed_flow(s)),
+      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
       deformation_(deformation_for(s, Box(snap.initial_lattice))),
       step_(snap.step),
       p_(snap.particles),
@@ -95,7 +100,7 @@ Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
   Particles p = snap.particles;
   const ImposedFlow flow = imposed_flow(s);
   for (std::size_t i = 0; i < p.size(); ++i)
-    p.velocity[i] += (flow.gradient - snap.velocity_gradient) * p.position[i];
+    p.velocity[i] += flow.velocity(p.position[i]) - snap.velocity_gradient * p.position[i];
   SimulationSnapshot start = snap;
   start.particles = std::move(p);
   start.step = 0;
@@ -108,6 +113,7 @@ Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap, bool)
     : s_(s),
       flow_(imposed_flow(s)),
+      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
       deformation_(deformation_for(s, Box(snap.initial_lattice))),
       box_(deformation_->box_at(0.0)),
       epoch_(deformation_->epoch_at(0.0)),
@@ -168,8 +174,9 @@ void Simulation::evaluate_forces(double spring_dt) {
 
 void Simulation::step() {
   const double half = 0.5 * s_.dt;
-  kick(p_, half);
-  drift(p_, s_.dt);
+  const Vec3& x0 = flow_.stagnation_point;
+  kick(p_, half, flow_.gradient, x0);
+  drift(p_, s_.dt, flow_.gradient, affine_step_, x0);
   ++step_;
   box_ = deformation_->box_at(strain());
   const long epoch = deformation_->epoch_at(strain());
@@ -179,7 +186,7 @@ void Simulation::step() {
     rebuild();
   }
   evaluate_forces(s_.dt);
-  kick(p_, half);
+  kick(p_, half, flow_.gradient, x0);
 }
 
 Sample Simulation::measure() const {

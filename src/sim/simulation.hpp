@@ -36,6 +36,7 @@ struct SimulationSettings {
   FlowKind flow = FlowKind::shear;
   double rate = 0.0;
   Mat3 gradient;              // velocity gradient per unit rate (Gamma = rate * gradient)
+  Vec3 stagnation_point;      // of the imposed flow (the cell centre unless a test moves it)
   double dt = 0.0;
   double skin = 0.0;          // absolute length
   double max_overlap = 0.1;   // fraction of the smaller radius
@@ -106,6 +107,7 @@ class Simulation {
 
   SimulationSettings s_;
   ImposedFlow flow_;
+  Mat3 affine_step_;  // exp(Gamma dt): the affine part of one drift
   std::unique_ptr<Deformation> deformation_;
   Box box_;
   long epoch_ = 0;
