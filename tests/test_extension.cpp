@@ -18,31 +18,15 @@
 #include "neighbours/pair_list.hpp"
 #include "observables/stress.hpp"
 #include "sim/simulation.hpp"
+#include "test_support.hpp"
 
 using namespace rheodem;
 
+using fixtures::packing;
+
 namespace {
 SimulationSettings settings_for(FlowKind k, double rate, double dt) {
-  SimulationSettings s;
-  s.flow = k;
-  s.gradient = preset_gradient(k);
-  s.rate = rate;
-  s.dt = dt;
-  s.skin = 0.1;
-  s.max_overlap = 0.2;
-  s.interactions.eta_f = 0.1;
-  s.interactions.lub = {0.1, 0.025, 0.0005};
-  s.interactions.contact = {2000.0, 2000.0 * 2 / 7.0, 1.0};
-  return s;
-}
-
-PackingResult packing(int n, double phi, std::uint64_t seed, Vec3 aspect = {1, 1, 1}) {
-  PackingSpec p;
-  p.n = n;
-  p.phi = phi;
-  p.seed = seed;
-  p.aspect = aspect;
-  return random_packing(p);
+  return fixtures::model_settings(k, rate, dt);
 }
 }  // namespace
 

@@ -8,30 +8,15 @@
 
 #include "init/packing.hpp"
 #include "sim/simulation.hpp"
+#include "test_support.hpp"
 
 using namespace rheodem;
 
+using fixtures::packing;
+
 namespace {
 SimulationSettings base_settings(double rate, double dt) {
-  SimulationSettings s;
-  s.flow = FlowKind::shear;
-  s.gradient = preset_gradient(FlowKind::shear);
-  s.rate = rate;
-  s.dt = dt;
-  s.skin = 0.1;
-  s.max_overlap = 0.2;
-  s.interactions.eta_f = 0.1;
-  s.interactions.lub = {0.1, 0.025, 0.0005};
-  s.interactions.contact = {2000.0, 2000.0 * 2 / 7.0, 1.0};
-  return s;
-}
-
-PackingResult packing(int n, double phi, std::uint64_t seed) {
-  PackingSpec p;
-  p.n = n;
-  p.phi = phi;
-  p.seed = seed;
-  return random_packing(p);
+  return fixtures::model_settings(FlowKind::shear, rate, dt);
 }
 }  // namespace
 
