@@ -1,11 +1,14 @@
 // rheodem command line: `run`, `init` and `check` subcommands.
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "io/config.hpp"
 #include "sim/derived.hpp"
+#include "sim/initial_cell.hpp"
+#include "sim/simulation.hpp"
 #include "sim/runner.hpp"
 
 using namespace rheodem;
@@ -46,6 +49,21 @@ int main(int argc, char** argv) {
       const DerivedNumbers d = derive(c);
       std::printf("%s", describe(d, c).c_str());
       if (!d.problems.empty()) throw ConfigError(d.problems);
+      if (c.flow.type != "shear" && c.system.initial_state.empty()) {
+        const double limit = fresh_box_limit(c);
+        const Box b = initial_packing_box(c, simulation_settings(c, 1.0).gradient);
+        std::printf("  starting cell %.4g x %.4g x %.4g; ", b.lattice()(0, 0), b.lattice()(1, 1),
+                    b.lattice()(2, 2));
+        if (std::isfinite(limit)) {
+          std::printf("it gets thinner than 2 list ranges at strain %.4g (run.strain = %g)\n", limit,
+                      c.run.strain);
+          if (limit == 0.0 || !c.run.end_at_box_limit)
+            throw ConfigError({"the cell would get too thin for the requested strain: shorten run.strain, "
+                               "choose system.box, use more particles, or set run.end_at_box_limit = true"});
+          std::printf("  the run will end at strain %.4g (run.end_at_box_limit)\n", limit);
+        } else
+          std::printf("it stays wide enough up to run.strain = %g\n", c.run.strain);
+      }
       std::printf("configuration is valid\n");
       return kExitOk;
     }

@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
+#include "box/deformation.hpp"
 #include "core/constants.hpp"
+#include "neighbours/pair_list.hpp"
+#include "sim/simulation.hpp"
 
 namespace rheodem {
 
@@ -28,6 +32,13 @@ Box initial_packing_box(const Config& c, const Mat3& g) {
   const Vec3 r = initial_aspect(c, g);
   const double scale = std::cbrt(solid / c.system.phi / (r.x * r.y * r.z));
   return Box::triclinic(scale * r.x, scale * r.y, scale * r.z);
+}
+
+double fresh_box_limit(const Config& c) {
+  const SimulationSettings s = simulation_settings(c, 1.0);
+  if (s.flow == FlowKind::shear) return std::numeric_limits<double>::infinity();
+  const AffineDeformation d(initial_packing_box(c, s.gradient), s.gradient);
+  return collapse_strain(d, minimum_cell_width(list_range(c)), c.run.strain);
 }
 
 double list_range(const Config& c) {

@@ -24,6 +24,11 @@ Vec3 initial_aspect(const Config& c, const Mat3& gradient_per_rate);
 // The cell a fresh packing of this configuration starts in.
 Box initial_packing_box(const Config& c, const Mat3& gradient_per_rate);
 
+// For a fresh packing: the strain at which its cell's smallest width falls below
+// minimum_cell_width(list_range(c)) (0: already at the start; infinity: never before
+// run.strain, and always for simple shear, whose cell is remapped).
+double fresh_box_limit(const Config& c);
+
 // The neighbour-list range of the configuration (largest pair cutoff plus skin).
 double list_range(const Config& c);
 

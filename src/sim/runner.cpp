@@ -167,7 +167,7 @@ int run(const Config& c, const RunOptions& opt) {
   };
   if (!opt.resume && c.system.initial_state.empty()) {
     const Box start = initial_packing_box(c, settings.gradient);
-    const double limit = box_limit(AffineDeformation(start, settings.gradient));
+    const double limit = fresh_box_limit(c);
     if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) refuse(limit);
     if (opt.verbosity > 0 && settings.flow != FlowKind::shear)
       std::fprintf(stderr, "cell: %.4g x %.4g x %.4g at strain 0 (system.box = %s)\n", start.lattice()(0, 0),
