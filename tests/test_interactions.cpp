@@ -12,6 +12,7 @@
 #include "forces/interactions.hpp"
 #include "init/packing.hpp"
 #include "integrate/velocity_verlet.hpp"
+#include "observables/contact_statistics.hpp"
 #include "observables/flow_observables.hpp"
 #include "observables/stress.hpp"
 
@@ -208,4 +209,27 @@ TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
   EXPECT_NEAR(viscosity(FlowKind::planar, planar) / eta_s, 4.0, 1e-12);
   EXPECT_NEAR(viscosity(FlowKind::uniaxial, uni) / eta_s, 3.0, 1e-12);
   EXPECT_NEAR(viscosity(FlowKind::biaxial, bi) / eta_s, 6.0, 1e-12);
+}
+
+TEST(ContactStatistics, FabricOfAPairAlongXAndItsScalarPerFlow) {
+  Particles p;
+  p.add({-0.49, 0, 0}, kA, 1, 1.0);
+  p.add({0.49, 0, 0}, kA, 1, 1.0);
+  p.add({0, 2.5, 0}, kA, 1, 1.0);  // a third, untouched sphere
+  const Box box = Box::triclinic(8, 8, 8);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, p.position, p.radius);
+  ContactHistory h;
+  h.resize(nl.pairs().size());
+  const ContactStatistics s = measure_contacts(box, p, nl.pairs(), h);
+  EXPECT_EQ(s.contacts, 1);
+  EXPECT_NEAR(s.mean_contacts, 2.0 / 3.0, 1e-15);
+  EXPECT_NEAR(s.max_overlap, 0.02 / kA, 1e-12);
+  EXPECT_NEAR(s.fabric(0, 0), 2.0 / 3.0, 1e-15);
+  EXPECT_NEAR(s.fabric(1, 1), -1.0 / 3.0, 1e-15);
+  const Mat3 e = ImposedFlow::uniaxial(1.0).strain_rate;
+  EXPECT_NEAR(scalar_component(FlowKind::uniaxial, s.fabric, e), -1.0, 1e-15);  // A_zz - A_xx
+  EXPECT_NEAR(scalar_component(FlowKind::planar, s.fabric, e), -1.0, 1e-15);    // A_yy - A_xx
+  EXPECT_NEAR(scalar_component(FlowKind::biaxial, s.fabric, e), 1.0, 1e-15);    // A_xx - A_zz
+  EXPECT_NEAR(scalar_component(FlowKind::shear, s.fabric, e), 0.0, 1e-15);      // A_xy
 }

@@ -22,6 +22,7 @@ std::vector<std::string> make_columns() {
   for (const char* name : {"eta_rel", "N1", "N2", "P", "Z", "sliding_fraction", "max_overlap"})
     c.push_back(name);
   for (const char* comp : kComponents) c.push_back(std::string("A_") + comp);
+  c.push_back("A_scalar");
   for (const char* name : {"L_x", "L_y", "L_z", "tilt_xy"}) c.push_back(name);
   return c;
 }
@@ -63,6 +64,7 @@ std::vector<double> timeseries_row(const Sample& s) {
   row.push_back(s.contacts.sliding_fraction);
   row.push_back(s.contacts.max_overlap);
   add_tensor(row, s.contacts.fabric);
+  row.push_back(s.scalar_fabric);
   row.push_back(s.lattice(0, 0));
   row.push_back(s.lattice(1, 1));
   row.push_back(s.lattice(2, 2));

@@ -198,6 +198,7 @@ Sample Simulation::measure() const {
   m.flow = flow_observables(s_.flow, symmetric_part(m.stress.total()), flow_.strain_rate, s_.rate,
                             s_.interactions.eta_f);
   m.contacts = measure_contacts(box_, p_, nl_.pairs(), history_);
+  m.scalar_fabric = scalar_component(s_.flow, m.contacts.fabric, flow_.strain_rate);
   m.lattice = box_.lattice();
   return m;
 }

@@ -68,6 +68,7 @@ struct Sample {
   StressParts stress;
   FlowObservables flow;
   ContactStatistics contacts;
+  double scalar_fabric = 0.0;  // the flow's scalar A (A_xy, A_yy - A_xx, ...; table in flow_observables.hpp)
   Mat3 lattice;
 };
 
