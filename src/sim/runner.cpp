@@ -262,7 +262,7 @@ int run(const Config& c, const RunOptions& opt) {
       const long step = sim->steps();
       if (step % every_row == 0) {
         record();
-        progress.update(step, sim->strain(), c.run.strain, rows.back()[timeseries_column("eta_rel")],
+        progress.update(step, sim->strain(), double(total) * c.flow.rate * d.dt, rows.back()[timeseries_column("eta_rel")],
                         n);
       }
       if (every_dump && step % every_dump == 0)
