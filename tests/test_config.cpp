@@ -135,7 +135,10 @@ TEST(Config, FlowsAndGradients) {
              "case.toml:3: flow.gradient");
   EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[1, 0, 0], [0, 0, 0], [0, 0, 0]]\n"),
              "traceless");
-  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n"),
+  EXPECT_EQ(parse_config("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n",
+                         "case.toml", {}).flow.gradient(1, 0), 1.0);
+  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n"
+                      "[output]\ndump_interval = 0.1\n"),
              "upper-triangular");
   EXPECT_HAS(error_of("[flow]\ntype = \"general\"\n"), "needs flow.gradient");
   EXPECT_HAS(error_of("[flow]\ntype = \"planar\"\ngradient = [[0, 1, 0], [0, 0, 0], [0, 0, 0]]\n"),

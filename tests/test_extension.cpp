@@ -73,10 +73,18 @@ TEST(Extension, WithoutPairForcesParticlesFollowTheAffineFlowExactlyThroughBound
     Vec3 aspect;
     double strain;
   };
+  Mat3 mixed;  // a general gradient: shear dUy/dx plus planar extension, not upper-triangular
+  mixed(1, 0) = 0.5;
+  mixed(0, 0) = 0.25;
+  mixed(1, 1) = -0.25;
   for (const Case& c : {Case{FlowKind::planar, {4, 1, 1}, 1.5}, Case{FlowKind::uniaxial, {3, 3, 1}, 2.0},
-                        Case{FlowKind::biaxial, {1, 1, 5}, 0.8}}) {
+                        Case{FlowKind::biaxial, {1, 1, 5}, 0.8}, Case{FlowKind::general, {1, 1, 1}, 1.0}}) {
     const PackingResult init = packing(400, 0.2, 5, c.aspect);
-    SimulationSettings s = settings_for(c.kind, 0.2, 0.01);
+    SimulationSettings s = settings_for(c.kind == FlowKind::general ? FlowKind::shear : c.kind, 0.2, 0.01);
+    if (c.kind == FlowKind::general) {
+      s.flow = FlowKind::general;
+      s.gradient = mixed;
+    }
     s.interactions.lubrication = false;
     s.interactions.contacts = false;
     const Mat3& h0 = init.box.lattice();

@@ -338,10 +338,6 @@ Config read(Reader& r, const std::string& name) {
         m << "a traceless gradient (trace " << tr << " would change the volume at rate " << tr
           << " g, which an incompressible suspension cannot do)";
         r.error(grad->second, "flow.gradient", n, m.str());
-      } else if (g(1, 0) != 0.0 || g(2, 0) != 0.0 || g(2, 1) != 0.0) {
-        r.error(grad->second, "flow.gradient", n,
-                "an upper-triangular gradient (dUy/dx = dUz/dx = dUz/dy = 0): the cell is kept "
-                "upper-triangular, as LAMMPS and OVITO expect; relabel the axes");
       }
     }
   } else if (c.flow.type == "general") {
@@ -425,11 +421,17 @@ Config read(Reader& r, const std::string& name) {
             "the relaxation iteration limit");
 
   r.string("output", "dir", c.output.dir);
+  const bool lower = c.flow.gradient(1, 0) != 0.0 || c.flow.gradient(2, 0) != 0.0 ||
+                     c.flow.gradient(2, 1) != 0.0;
   r.positive("output", "interval", c.output.interval, "the strain between time-series rows");
   r.non_negative("output", "dump_interval", c.output.dump_interval,
                  "the strain between trajectory frames (0: none)");
   r.non_negative("output", "checkpoint_interval", c.output.checkpoint_interval,
                  "the strain between checkpoints (0: only at the end)");
+  if (lower && c.output.dump_interval > 0.0)
+    r.error("output.dump_interval = " + std::to_string(c.output.dump_interval) +
+            ": LAMMPS-style dumps need an upper-triangular cell, which a flow.gradient with "
+            "dUy/dx, dUz/dx or dUz/dy does not keep; set output.dump_interval = 0 or relabel the axes");
 
   r.check_unknown();
   if (!r.errors().empty()) throw ConfigError(r.errors());
