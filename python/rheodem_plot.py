@@ -21,10 +21,27 @@ def read_timeseries(path):
     return {name: data[:, k] for k, name in enumerate(header)}
 
 
-def shear_viscosity_parts(ts, rate, eta_f):
-    """eta/eta_f of each stress origin (shear: sigma_xy / (g eta_f))."""
-    return {part: ts[f"{part}_xy"] / (rate * eta_f)
+# The scalar stress that defines each flow's viscosity (paper table 1).
+SCALAR = {
+    "shear": lambda ts, p: ts[f"{p}_xy"],
+    "planar": lambda ts, p: ts[f"{p}_yy"] - ts[f"{p}_xx"],
+    "uniaxial": lambda ts, p: ts[f"{p}_zz"] - ts[f"{p}_xx"],
+    "biaxial": lambda ts, p: ts[f"{p}_xx"] - ts[f"{p}_zz"],
+}
+LABEL = {"shear": "$\\sigma_{xy}$", "planar": "$\\sigma_{yy}-\\sigma_{xx}$",
+         "uniaxial": "$\\sigma_{zz}-\\sigma_{xx}$", "biaxial": "$\\sigma_{xx}-\\sigma_{zz}$"}
+
+
+def viscosity_parts(ts, rate, eta_f, flow="shear"):
+    """eta/eta_f of each stress origin: the flow's scalar stress / (g eta_f)."""
+    scalar = SCALAR[flow]
+    return {part: scalar(ts, part) / (rate * eta_f)
             for part in ("sigma", "fluid", "drag", "lub", "contact")}
+
+
+def shear_viscosity_parts(ts, rate, eta_f):
+    """eta/eta_f of each stress origin in shear (sigma_xy / (g eta_f))."""
+    return viscosity_parts(ts, rate, eta_f, "shear")
 
 
 def window_mean(ts, column, start, end):
@@ -52,7 +69,8 @@ def plot_run(run_dir):
              f"St = {summary['derived']['stokes']:.3g}")
     written = []
 
-    parts = shear_viscosity_parts(ts, rate, eta_f)
+    flow = par["flow"] if par["flow"] in SCALAR else "shear"
+    parts = viscosity_parts(ts, rate, eta_f, flow)
     fig, ax = plt.subplots(figsize=(6, 4))
     labels = {"sigma": "total", "lub": "lubrication", "contact": "contact",
               "fluid": "fluid (2 $\\eta_f$ E)", "drag": "drag (Einstein)"}
@@ -62,7 +80,7 @@ def plot_run(run_dir):
     ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="averaging window")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("strain $\\dot\\gamma t$")
-    ax.set_ylabel("$\\eta / \\eta_f$ (shear: $\\sigma_{xy}/\\dot\\gamma\\eta_f$)")
+    ax.set_ylabel("$\\eta / \\eta_f$ = %s$/\\dot\\gamma\\eta_f$" % LABEL[flow])
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()

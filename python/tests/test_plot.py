@@ -52,3 +52,16 @@ class PlotTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class FlowScalarTest(unittest.TestCase):
+    def test_extensional_scalar_stress(self):
+        import numpy as np
+        ts = {f"{p}_{c}": np.array([float(k)]) for p in ("sigma", "fluid", "drag", "lub", "contact")
+              for k, c in enumerate(("xx", "yy", "zz", "xy", "xz", "yz"))}
+        parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "uniaxial")  # (zz - xx) / (g eta_f)
+        self.assertAlmostEqual(float(parts["sigma"][0]), (2.0 - 0.0) / 1.0)
+        parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "planar")  # (yy - xx)
+        self.assertAlmostEqual(float(parts["lub"][0]), 1.0)
+        parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "biaxial")  # (xx - zz)
+        self.assertAlmostEqual(float(parts["contact"][0]), -2.0)
