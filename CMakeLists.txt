@@ -11,6 +11,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(RHEODEM_WERROR "Treat warnings as errors" OFF)
 option(RHEODEM_TESTS "Build the tests" ON)
+option(RHEODEM_BENCH "Build the micro-benchmarks (Google Benchmark)" ON)
 
 find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
@@ -64,4 +65,7 @@ target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11
 if(RHEODEM_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(RHEODEM_BENCH)
+  add_subdirectory(bench)
 endif()

@@ -1,0 +1,3 @@
+find_package(benchmark REQUIRED)
+add_executable(rheodem_micro micro_benchmarks.cpp)
+target_link_libraries(rheodem_micro PRIVATE rheodem_core rheodem_warnings benchmark::benchmark)
