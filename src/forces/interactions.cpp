@@ -46,6 +46,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       const double reach = contact_distance + s.lub.h_cut;
       const double d2 = norm2(k.r);
       Vec3 fl, fc, t1, t2;
+      bool touching = false;
       if (d2 <= reach * reach) {
         if (s.lubrication) {
           const PairForce lf = lubrication_force(k, s.lub);
@@ -60,17 +61,14 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           t1 += cr.force.torque1;
           t2 += cr.force.torque2;
           history.spring[q] = cr.spring;
-          history.touching[q] = 1;
           history.sliding[q] = cr.sliding ? 1 : 0;
+          touching = true;
           max_overlap = std::max(max_overlap, delta / std::min(k.a1, k.a2));
-        } else {
-          history.spring[q] = Vec3{};
-          history.touching[q] = 0;
-          history.sliding[q] = 0;
         }
-      } else {
+      }
+      history.touching[q] = touching ? 1 : 0;
+      if (!touching) {  // an open contact forgets its spring
         history.spring[q] = Vec3{};
-        history.touching[q] = 0;
         history.sliding[q] = 0;
       }
       buf.lubrication_force[q] = fl;

@@ -31,7 +31,7 @@ inline PairForce lubrication_force(const PairKinematics& k, const LubricationPar
   const double xi = 2.0 * h / (k.a1 + k.a2);
   const double L = std::log(1.0 / xi);
   const Resistances r1 = lubrication_resistances(k.a1, k.a2, xi, L);
-  const Resistances r2 = lubrication_resistances(k.a2, k.a1, xi, L);
+  const double yc11_2 = yc11_resistance(k.a2, k.a1, L);  // YC11 seen from sphere 2
   const Vec3 n = k.r / dist;
   const Vec3 dU = k.U2 - k.U1;
   const double dUn = dot(dU, n);
@@ -45,7 +45,7 @@ inline PairForce lubrication_force(const PairKinematics& k, const LubricationPar
                           yb21 * cross(k.W2, n));
   const Vec3 dUxn = cross(dU, n);
   out.torque1 = p.eta_f * (yb11 * dUxn - tangential(r1.YC11 * k.W1 + r1.YC12 * k.W2));
-  out.torque2 = p.eta_f * (yb21 * dUxn - tangential(r2.YC11 * k.W2 + r1.YC12 * k.W1));
+  out.torque2 = p.eta_f * (yb21 * dUxn - tangential(yc11_2 * k.W2 + r1.YC12 * k.W1));
   return out;
 }
 

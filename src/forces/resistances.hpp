@@ -22,6 +22,13 @@ struct Resistances {
   double YC12 = 0.0;  // rotation, other             [8 pi a1^3 ...]
 };
 
+// YC11 alone (sphere 2's view of a pair needs only this one).
+inline double yc11_resistance(double a1, double a2, double log_inv_xi) {
+  const double b = a2 / a1;
+  const double opb = 1.0 + b;
+  return 8.0 * kPi * a1 * a1 * a1 * (2.0 * b / (5.0 * opb) * log_inv_xi);
+}
+
 // ln(1/xi) is passed in so a pair evaluated from both sides computes it once.
 inline Resistances lubrication_resistances(double a1, double a2, double xi, double log_inv_xi) {
   const double b = a2 / a1;
@@ -35,7 +42,7 @@ inline Resistances lubrication_resistances(double a1, double a2, double xi, doub
   r.YA11 = 6.0 * kPi * a1 * (4.0 * b * (2.0 + b + 2.0 * b * b) / (15.0 * opb3) * L);
   r.YB11 = -4.0 * kPi * a1 * a1 * (b * (4.0 + b) / (5.0 * opb2) * L);
   r.YB21 = -4.0 * kPi * a2 * a2 * (bp * (4.0 + bp) / (5.0 * (1.0 + bp) * (1.0 + bp)) * L);
-  r.YC11 = 8.0 * kPi * a1 * a1 * a1 * (2.0 * b / (5.0 * opb) * L);
+  r.YC11 = yc11_resistance(a1, a2, L);
   r.YC12 = 8.0 * kPi * a1 * a1 * a1 * (b * b / (10.0 * opb) * L);
   return r;
 }

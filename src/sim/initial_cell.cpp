@@ -34,11 +34,14 @@ Box initial_packing_box(const Config& c, const Mat3& g) {
   return Box::triclinic(scale * r.x, scale * r.y, scale * r.z);
 }
 
-double fresh_box_limit(const Config& c) {
-  const SimulationSettings s = simulation_settings(c, 1.0);
-  if (s.flow == FlowKind::shear) return std::numeric_limits<double>::infinity();
-  const AffineDeformation d(initial_packing_box(c, s.gradient), s.gradient);
+double box_limit_strain(const Deformation& d, const Config& c) {
+  if (c.flow.type == "shear") return std::numeric_limits<double>::infinity();
   return collapse_strain(d, minimum_cell_width(list_range(c)), c.run.strain);
+}
+
+double fresh_box_limit(const Config& c) {
+  const Mat3 g = simulation_settings(c, 1.0).gradient;
+  return box_limit_strain(AffineDeformation(initial_packing_box(c, g), g), c);
 }
 
 double list_range(const Config& c) {

@@ -13,6 +13,7 @@
 #pragma once
 
 #include "box/box.hpp"
+#include "box/deformation.hpp"
 #include "core/vec3.hpp"
 #include "io/config.hpp"
 
@@ -23,6 +24,11 @@ Vec3 initial_aspect(const Config& c, const Mat3& gradient_per_rate);
 
 // The cell a fresh packing of this configuration starts in.
 Box initial_packing_box(const Config& c, const Mat3& gradient_per_rate);
+
+// The strain at which a deforming cell's smallest width falls below
+// minimum_cell_width(list_range(c)) (0: already at the start; infinity: never before
+// run.strain, and always for simple shear, whose cell is remapped).
+double box_limit_strain(const Deformation& d, const Config& c);
 
 // For a fresh packing: the strain at which its cell's smallest width falls below
 // minimum_cell_width(list_range(c)) (0: already at the start; infinity: never before

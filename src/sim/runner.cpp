@@ -148,10 +148,6 @@ int run(const Config& c, const RunOptions& opt) {
   // A cell deformed without remapping thins: refuse (or end) a run before a pair could
   // meet itself through two images.
   const double min_width = minimum_cell_width(list_range(c));
-  auto box_limit = [&](const Deformation& def) {
-    return settings.flow == FlowKind::shear ? std::numeric_limits<double>::infinity()
-                                            : collapse_strain(def, min_width, c.run.strain);
-  };
   auto limit_message = [&](double limit) {
     std::ostringstream m;
     if (limit == 0.0)
@@ -202,7 +198,7 @@ int run(const Config& c, const RunOptions& opt) {
     sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
   }
   long total = steps_for(c.run.strain, c.flow.rate, d.dt);
-  const double limit = box_limit(sim->deformation());
+  const double limit = box_limit_strain(sim->deformation(), c);
   std::string stop_at_limit;
   if (std::isfinite(limit)) {
     if (!c.run.end_at_box_limit) refuse(limit);

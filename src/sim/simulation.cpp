@@ -180,8 +180,7 @@ void Simulation::step() {
   ++step_;
   box_ = deformation_->box_at(strain());
   const long epoch = deformation_->epoch_at(strain());
-  double umax = 0.0;
-  if (epoch != epoch_ || nl_.needs_rebuild(box_, p_.position, &umax)) {
+  if (epoch != epoch_ || nl_.needs_rebuild(box_, p_.position)) {
     epoch_ = epoch;
     rebuild();
   }
