@@ -7,7 +7,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# -fno-math-errno lets sqrt and log compile to plain instructions (nothing here reads
+# errno); IEEE semantics are otherwise kept (no -ffast-math), so results are reproducible.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno")
 
 option(RHEODEM_WERROR "Treat warnings as errors" OFF)
 option(RHEODEM_TESTS "Build the tests" ON)
@@ -38,6 +40,7 @@ add_library(rheodem_core
   src/state/contact_history.cpp
   src/neighbours/cell_list.cpp
   src/neighbours/pair_list.cpp
+  src/neighbours/spatial_order.cpp
   src/forces/interactions.cpp
   src/observables/stress.cpp
   src/observables/contact_statistics.cpp

@@ -8,6 +8,7 @@
 #include "forces/contact.hpp"
 #include "neighbours/pair_list.hpp"
 #include "state/contact_history.hpp"
+#include "neighbours/spatial_order.hpp"
 
 using namespace rheodem;
 
@@ -136,6 +137,67 @@ TEST(ContactHistory, SurvivesARebuildWithDifferentPairOrder) {
   EXPECT_EQ(found, 1);
   // And through a checkpoint-style store / restore.
   ContactHistory restored;
-  EXPECT_EQ(restore_contacts(nl.pairs(), stored_contacts(nl.pairs(), moved), restored), 0);
+  const std::vector<int> ids = {0, 1, 2, 3};
+  EXPECT_EQ(restore_contacts(nl.pairs(), stored_contacts(nl.pairs(), moved, ids), ids, restored), 0);
+  EXPECT_EQ(restored.spring, moved.spring);
+}
+
+TEST(ContactHistory, ASortThatSwapsThePairKeepsTheSameSpringAndForces) {
+  // Pair (0, 2) touches with a spring; reversing the storage order makes the pair
+  // (1, 3) with the old particle 2 first: the spring must flip sign, and the contact
+  // force and torques on each physical particle must not change at all.
+  const Box box = Box::triclinic(10, 10, 10);
+  const std::vector<Vec3> x = {{-0.55, 0.02, 0}, {3, 3, 3}, {0.5, 0, 0.01}, {0, -4, 2}};
+  const std::vector<double> r = {0.5, 0.5, 0.7, 0.7};
+  NeighbourList nl(0.025, 0.2);
+  nl.build(box, x, r);
+  ContactHistory h;
+  h.resize(nl.pairs().size());
+  ASSERT_EQ(nl.pairs().first[1] - nl.pairs().first[0], 1);
+  const int p02 = nl.pairs().first[0];
+  ASSERT_EQ(nl.pairs().partner[p02], 2);
+  const Vec3 n = (x[0] - x[2]) / norm(x[0] - x[2]);
+  Vec3 u{0, 2e-5, -1e-5};
+  u = u - dot(u, n) * n;
+  h.spring[p02] = u;
+  h.touching[p02] = 1;
+
+  const std::vector<int> order = {3, 2, 1, 0};
+  const std::vector<int> new_index = inverse_permutation(order);
+  std::vector<Vec3> y(4);
+  std::vector<double> ry(4);
+  for (int k = 0; k < 4; ++k) {
+    y[k] = x[order[k]];
+    ry[k] = r[order[k]];
+  }
+  const PairList old = nl.pairs();
+  NeighbourList sorted(0.025, 0.2);
+  sorted.build(box, y, ry);
+  const ContactHistory moved = transfer_history(old, h, sorted.pairs(), new_index);
+  const int q = sorted.pairs().first[1];  // pair (1, 3): old particles 2 and 0
+  ASSERT_EQ(sorted.pairs().partner[q], 3);
+  EXPECT_EQ(moved.touching[q], 1);
+  EXPECT_EQ(moved.spring[q], -1.0 * u);
+
+  const ContactParams cp{5e4, 5e4 * 2.0 / 7.0, 1.0};
+  PairKinematics k_old, k_new;
+  k_old.r = x[0] - x[2];
+  k_old.a1 = r[0];
+  k_old.a2 = r[2];
+  k_new.r = y[1] - y[3];
+  k_new.a1 = ry[1];
+  k_new.a2 = ry[3];
+  const ContactResult before = contact_force(k_old, u, 0.0, cp);
+  const ContactResult after = contact_force(k_new, moved.spring[q], 0.0, cp);
+  EXPECT_LT(norm(after.force.force1 + before.force.force1), 1e-12 * norm(before.force.force1));
+  EXPECT_LT(norm(after.force.torque1 - before.force.torque2), 1e-12 * norm(before.force.torque2));
+  EXPECT_LT(norm(after.force.torque2 - before.force.torque1), 1e-12 * norm(before.force.torque1));
+  // And stored by id, restored into the sorted storage.
+  const std::vector<int> ids_before = {0, 1, 2, 3};
+  const std::vector<int> ids_after = order;  // storage k holds id order[k]
+  ContactHistory restored;
+  EXPECT_EQ(restore_contacts(sorted.pairs(), stored_contacts(old, h, ids_before),
+                             inverse_permutation(ids_after), restored),
+            0);
   EXPECT_EQ(restored.spring, moved.spring);
 }

@@ -94,13 +94,14 @@ TEST(Extension, WithoutPairForcesParticlesFollowTheAffineFlowExactlyThroughBound
     const Mat3 d = matrix_exponential(sim.strain() * s.gradient);
     int crossed = 0;
     double worst_x = 0.0, worst_v = 0.0, speed = 0.0;
+    const Particles now = in_id_order(sim.particles());
     for (std::size_t i = 0; i < init.particles.size(); ++i) {
       const Vec3 expected = s.stagnation_point + d * (init.particles.position[i] - s.stagnation_point);
       const Image m = sim.box().image_of(expected);
       crossed += (m[0] != 0 || m[1] != 0 || m[2] != 0);
-      worst_x = std::max(worst_x, norm(sim.box().minimum_image(sim.particles().position[i], expected)));
-      const Vec3 u = sim.flow().velocity(sim.particles().position[i]);
-      worst_v = std::max(worst_v, norm(sim.particles().velocity[i] - u));
+      worst_x = std::max(worst_x, norm(sim.box().minimum_image(now.position[i], expected)));
+      const Vec3 u = sim.flow().velocity(now.position[i]);
+      worst_v = std::max(worst_v, norm(now.velocity[i] - u));
       speed = std::max(speed, norm(u));
     }
     EXPECT_GT(crossed, 100) << flow_name(c.kind);
@@ -204,9 +205,10 @@ TEST(Extension, BiaxialStartedFromAUniaxialStateKeepsEveryContactsHistory) {
     EXPECT_LT(norm(c.spring - it->second), 1e-12 * norm(it->second) + 1e-300);
   }
   // Non-affine velocities carry over into the new flow.
+  const Particles before_p = in_id_order(end.particles), after_p = in_id_order(bi.particles());
   for (std::size_t i = 0; i < 300; i += 37) {
-    const Vec3 u_old = end.particles.velocity[i] - end.velocity_gradient * end.particles.position[i];
-    const Vec3 u_new = bi.particles().velocity[i] - bi.flow().velocity(bi.particles().position[i]);
+    const Vec3 u_old = before_p.velocity[i] - end.velocity_gradient * before_p.position[i];
+    const Vec3 u_new = after_p.velocity[i] - bi.flow().velocity(after_p.position[i]);
     EXPECT_LT(norm(u_new - u_old), 1e-12);
   }
   for (int k = 0; k < 50; ++k) bi.step();  // and it runs

@@ -11,6 +11,7 @@
 #include "box/deformation.hpp"
 #include "box/wrap.hpp"
 #include "neighbours/pair_list.hpp"
+#include "neighbours/spatial_order.hpp"
 
 using namespace rheodem;
 
@@ -113,4 +114,28 @@ TEST(NeighbourList, RefusesACellTooSmallForTheInteractionRange) {
   const Cloud c = random_cloud(b, 10, 1);
   NeighbourList nl(0.025, 0.1);
   EXPECT_THROW(nl.build(b, c.x, c.r), std::runtime_error);
+}
+
+TEST(SpatialOrder, IsAPermutationThatPutsNeighboursNextToEachOther) {
+  // 3000 random points in a tilted cell of side L = 20: consecutive points of a
+  // random order are ~0.5 L apart (periodic mean distance in a cube); along the
+  // Morton curve over bins of side 1.3 they are within a few bins.
+  const Box box = Box::triclinic(20, 20, 20, 6.0, 0.0, 0.0);
+  const Cloud c = random_cloud(box, 3000, 9);
+  const std::vector<int> order = spatial_order(box, c.x, 1.3);
+  ASSERT_EQ(order.size(), c.x.size());
+  std::vector<int> seen(order.size(), 0);
+  for (int k : order) ++seen[k];
+  for (int s : seen) ASSERT_EQ(s, 1);
+  const std::vector<int> inverse = inverse_permutation(order);
+  for (std::size_t k = 0; k < order.size(); ++k) ASSERT_EQ(inverse[order[k]], int(k));
+  double sorted = 0.0, unsorted = 0.0;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    sorted += norm(box.minimum_image(c.x[order[k]], c.x[order[k - 1]]));
+    unsorted += norm(box.minimum_image(c.x[k], c.x[k - 1]));
+  }
+  sorted /= double(order.size() - 1);
+  unsorted /= double(order.size() - 1);
+  EXPECT_GT(unsorted, 0.4 * 20);
+  EXPECT_LT(sorted, 0.15 * 20);
 }

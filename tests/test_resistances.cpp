@@ -117,3 +117,27 @@ TEST(Lubrication, CutoffAndMinimumGap) {
     EXPECT_NEAR(f.force1.y, at_min.force1.y, 1e-12 * std::abs(at_min.force1.y));
   }
 }
+
+TEST(Resistances, TabulatedCoefficientsReproduceEveryResistance) {
+  // The pair loop uses radius-only coefficients times 1/xi and ln(1/xi); they must give
+  // the same resistances as the closed forms, for both orders of the pair.
+  for (double a1 : {0.5, 0.7, 1.3})
+    for (double a2 : {0.5, 0.7, 2.0})
+      for (double xi : {2e-3, 0.01, 0.05}) {
+        const double L = std::log(1.0 / xi);
+        const Resistances r = lubrication_resistances(a1, a2, xi);
+        const LubricationCoefficients c = lubrication_coefficients(a1, a2);
+        const double tol = 1e-14;
+        EXPECT_NEAR((c.xa_sq / xi + c.xa_log * L) / r.XA11, 1.0, tol);
+        EXPECT_NEAR(c.ya * L / r.YA11, 1.0, tol);
+        EXPECT_NEAR(-c.yb11 * L / r.YB11, 1.0, tol);
+        EXPECT_NEAR(-c.yb21 * L / r.YB21, 1.0, tol);
+        EXPECT_NEAR(c.yc11 * L / r.YC11, 1.0, tol);
+        EXPECT_NEAR(c.yc12 * L / r.YC12, 1.0, tol);
+        EXPECT_NEAR(c.yc22 * L / yc11_resistance(a2, a1, L), 1.0, tol);
+        EXPECT_NEAR(c.inv_mean_radius * 0.5 * (a1 + a2), 1.0, tol);
+        const LubricationTable table({a1, a2});
+        EXPECT_EQ(table(0, 1).xa_sq, c.xa_sq);
+        EXPECT_EQ(table(1, 0).xa_sq, lubrication_coefficients(a2, a1).xa_sq);
+      }
+}

@@ -39,10 +39,12 @@ TEST(Simulation, WithoutPairForcesParticlesFollowTheAffineShearAndGiveEinsteinVi
   EXPECT_GE(last_epoch_changes, 4) << "the run must cross several tilt remaps";
   const double strain = sim.strain();
   double worst_x = 0.0, worst_v = 0.0;
-  for (std::size_t i = 0; i < x0.size(); ++i) {
-    const Vec3 expected = x0[i] + Vec3{strain * x0[i].y, 0, 0};
-    worst_x = std::max(worst_x, norm(sim.box().minimum_image(sim.particles().position[i], expected)));
-    worst_v = std::max(worst_v, norm(sim.particles().velocity[i] - sim.flow().velocity(sim.particles().position[i])));
+  const Particles& now = sim.particles();
+  for (std::size_t k = 0; k < x0.size(); ++k) {
+    const Vec3 x = x0[now.id[k]];
+    const Vec3 expected = x + Vec3{strain * x.y, 0, 0};
+    worst_x = std::max(worst_x, norm(sim.box().minimum_image(now.position[k], expected)));
+    worst_v = std::max(worst_v, norm(now.velocity[k] - sim.flow().velocity(now.position[k])));
   }
   EXPECT_LT(worst_x, 1e-9);
   EXPECT_LT(worst_v, 1e-12);
@@ -88,11 +90,47 @@ TEST(Simulation, NeighbourRebuildScheduleDoesNotChangeTheFrictionalDynamics) {
   double springs = 0.0;
   for (const auto& c : a.snapshot().contacts) springs += norm(c.spring);
   ASSERT_GT(springs, 0.0);
+  // The two runs sort their particles at different rebuilds: compare by id.
+  const Particles pa = in_id_order(a.particles()), pb = in_id_order(b.particles());
   double worst = 0.0;
   for (std::size_t i = 0; i < init.particles.size(); ++i)
-    worst = std::max(worst, norm(a.box().minimum_image(a.particles().position[i], b.particles().position[i])));
+    worst = std::max(worst, norm(a.box().minimum_image(pa.position[i], pb.position[i])));
   EXPECT_LT(worst, 1e-9);
   EXPECT_NEAR(sa.stress.contact(0, 1), sb.stress.contact(0, 1), 1e-7 * std::abs(sa.stress.contact(0, 1)));
+}
+
+TEST(Simulation, SpatialSortingChangesNothingButTheStorageOrder) {
+  // Sorting reorders the pair loop, so sums round differently: trajectories agree to
+  // round-off over a few hundred steps of a dense frictional system (the rebuild test
+  // above shows that a lost spring would show at first order), and the sorted run
+  // really reorders its storage.
+  const PackingResult init = packing(300, 0.58, 12);
+  SimulationSettings sorted = base_settings(0.05, 2e-4);
+  sorted.skin = 0.01;  // frequent rebuilds, hence frequent re-sorts
+  SimulationSettings unsorted = sorted;
+  unsorted.sort = false;
+  Simulation a(sorted, init.particles, init.box), b(unsorted, init.particles, init.box);
+  for (int k = 0; k < 1500; ++k) {
+    a.step();
+    b.step();
+  }
+  ASSERT_GT(a.neighbour_builds(), 5);
+  ASSERT_TRUE(consistent(a.particles()));
+  int moved = 0;
+  for (std::size_t i = 0; i < a.particles().size(); ++i) moved += a.particles().id[i] != int(i);
+  EXPECT_GT(moved, 250);
+  for (std::size_t i = 0; i < b.particles().size(); ++i) ASSERT_EQ(b.particles().id[i], int(i));
+  const Sample sa = a.measure(), sb = b.measure();
+  ASSERT_GT(sa.contacts.contacts, 20);
+  EXPECT_EQ(sa.contacts.contacts, sb.contacts.contacts);
+  const Particles pa = in_id_order(a.particles());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < init.particles.size(); ++i)
+    worst = std::max(worst, norm(a.box().minimum_image(pa.position[i], b.particles().position[i])));
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(sa.stress.contact(0, 1), sb.stress.contact(0, 1), 1e-7 * std::abs(sa.stress.contact(0, 1)));
+  EXPECT_NEAR(sa.stress.lubrication(0, 1), sb.stress.lubrication(0, 1),
+              1e-7 * std::abs(sa.stress.lubrication(0, 1)));
 }
 
 TEST(Simulation, StopsWithTheParticlesNamedWhenOverlapsGrowTooLarge) {
@@ -118,7 +156,9 @@ TEST(Simulation, StopsWithTheParticleNamedOnANonFiniteState) {
   const SimulationSettings s = base_settings(0.02, 2e-4);
   Simulation sim(s, init.particles, init.box);
   SimulationSnapshot snap = sim.snapshot();
-  snap.particles.velocity[41].y = std::numeric_limits<double>::quiet_NaN();
+  // The particle with id 41 (named 42), wherever the spatial sort stored it.
+  snap.particles.velocity[snap.particles.index_of_id()[41]].y =
+      std::numeric_limits<double>::quiet_NaN();
   Simulation broken(s, snap);
   try {
     broken.step();

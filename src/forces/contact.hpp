@@ -41,13 +41,12 @@ inline Vec3 project_spring(const Vec3& u, const Vec3& n) {
   return std::sqrt(len2 / t2) * t;
 }
 
-// Precondition: contact_overlap(k) > 0.
-inline ContactResult contact_force(const PairKinematics& k, const Vec3& spring, double dt,
-                                   const ContactParams& p) {
+// The law given the pair's unit normal n (from 2 to 1) and its overlap delta > 0
+// (what the pair loop calls).
+[[gnu::always_inline]] inline ContactResult contact_force(const PairKinematics& k, const Vec3& n,
+                                                          double delta, const Vec3& spring,
+                                                          double dt, const ContactParams& p) {
   ContactResult out;
-  const double dist = norm(k.r);
-  const double delta = (k.a1 + k.a2) - dist;
-  const Vec3 n = k.r / dist;
   const Vec3 slip = contact_slip_velocity(k, n);
   Vec3 u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
   const double limit = p.mu * p.k_n * delta;
@@ -62,6 +61,13 @@ inline ContactResult contact_force(const PairKinematics& k, const Vec3& spring, 
   out.force.torque1 = k.a1 * p.k_t * nxu;
   out.force.torque2 = k.a2 * p.k_t * nxu;
   return out;
+}
+
+// The same law from the kinematics alone. Precondition: contact_overlap(k) > 0.
+inline ContactResult contact_force(const PairKinematics& k, const Vec3& spring, double dt,
+                                   const ContactParams& p) {
+  const double dist = norm(k.r);
+  return contact_force(k, k.r / dist, (k.a1 + k.a2) - dist, spring, dt, p);
 }
 
 }  // namespace rheodem

@@ -1,7 +1,8 @@
 // The pair loop: evaluates the pair laws (lubrication, contact) on every listed
-// pair into per-pair buffers, then sums them per particle together with the
-// Stokes drag. Each pair is evaluated once (Newton's third law: particle j gets
-// -F); the per-particle sums run in a fixed order (own pairs, then pairs where the
+// pair once (Newton's third law: particle j gets -F). The first particle of a pair
+// adds the pair's force and torque to its Stokes drag right away; what the second
+// particle receives goes to per-pair buffers, which a second pass sums per
+// particle. Both sums run in a fixed order (drag, own pairs, then pairs where the
 // particle is second), so forces do not depend on the thread count at all.
 #pragma once
 
@@ -26,25 +27,30 @@ struct InteractionSettings {
   ContactParams contact;
 };
 
-// Forces of the last evaluation, per listed pair (force on the first particle).
+// Forces of the last evaluation, per listed pair (force on the first particle, torque
+// on the second: the first particle's own sums are made in the pair loop itself), and
+// the pair loop's workspace: the lubrication coefficients of each pair of distinct
+// radii and each particle's radius class (index into `radii`).
 struct PairBuffers {
   std::vector<Vec3> lubrication_force;
   std::vector<Vec3> contact_force;
-  std::vector<Vec3> torque1;
   std::vector<Vec3> torque2;
+
+  std::vector<double> radii;       // distinct radii seen so far
+  LubricationTable table;          // coefficients by pair of radius classes
+  std::vector<int> radius_class;   // per particle, refreshed at each evaluation
 
   void resize(int pairs);
 };
+
+// Systems with more distinct radii than this compute coefficients pair by pair.
+inline constexpr int kMaxRadiusClasses = 16;
 
 struct ForceReport {
   double max_overlap = 0.0;  // largest overlap / smaller radius of its pair
   bool finite = true;        // every force and torque is a finite number
   int first_bad = -1;        // a particle with a non-finite force, if any
 };
-
-// Relative position and velocity of a listed pair at the current state.
-PairKinematics pair_kinematics(const Box& box, const ImposedFlow& flow, const Particles& p,
-                               const PairList& list, int i, int pair);
 
 // Updates p.force and p.torque (and, for contacts, the springs in `history`,
 // advanced over `dt`).

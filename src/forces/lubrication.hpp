@@ -10,6 +10,7 @@
 #pragma once
 
 #include "forces/pair_kinematics.hpp"
+#include "forces/lubrication_coefficients.hpp"
 #include "forces/resistances.hpp"
 
 namespace rheodem {
@@ -22,31 +23,38 @@ struct LubricationParams {
 
 inline bool lubrication_acts(double gap, const LubricationParams& p) { return gap <= p.h_cut; }
 
-inline PairForce lubrication_force(const PairKinematics& k, const LubricationParams& p) {
+// The pair law given the pair's unit normal n (from 2 to 1), its gap and the
+// coefficients of its two radii (what the pair loop calls).
+[[gnu::always_inline]] inline PairForce lubrication_force(const PairKinematics& k, const Vec3& n,
+                                                          double gap,
+                                                          const LubricationCoefficients& c,
+                                                          const LubricationParams& p) {
   PairForce out;
-  const double dist = norm(k.r);
-  const double gap = dist - (k.a1 + k.a2);
   if (!lubrication_acts(gap, p)) return out;
   const double h = gap < p.h_min ? p.h_min : gap;
-  const double xi = 2.0 * h / (k.a1 + k.a2);
-  const double L = std::log(1.0 / xi);
-  const Resistances r1 = lubrication_resistances(k.a1, k.a2, xi, L);
-  const double yc11_2 = yc11_resistance(k.a2, k.a1, L);  // YC11 seen from sphere 2
-  const Vec3 n = k.r / dist;
+  const double xi = h * c.inv_mean_radius;
+  const double L = -std::log(xi);
+  const double xa = c.xa_sq / xi + c.xa_log * L;
+  const double ya = c.ya * L, yb11 = c.yb11 * L, yb21 = c.yb21 * L;  // |YB11|, |YB21|
   const Vec3 dU = k.U2 - k.U1;
-  const double dUn = dot(dU, n);
-  const Vec3 dU_normal = dUn * n;
+  const Vec3 dU_normal = dot(dU, n) * n;
   const Vec3 dU_tangential = dU - dU_normal;
-  const double yb11 = -r1.YB11;  // |YB11|
-  const double yb21 = -r1.YB21;  // |YB21|
   auto tangential = [&](const Vec3& v) { return v - dot(v, n) * n; };
 
-  out.force1 = p.eta_f * (r1.XA11 * dU_normal + r1.YA11 * dU_tangential + yb11 * cross(k.W1, n) +
+  out.force1 = p.eta_f * (xa * dU_normal + ya * dU_tangential + yb11 * cross(k.W1, n) +
                           yb21 * cross(k.W2, n));
   const Vec3 dUxn = cross(dU, n);
-  out.torque1 = p.eta_f * (yb11 * dUxn - tangential(r1.YC11 * k.W1 + r1.YC12 * k.W2));
-  out.torque2 = p.eta_f * (yb21 * dUxn - tangential(yc11_2 * k.W2 + r1.YC12 * k.W1));
+  const double yc11 = c.yc11 * L, yc22 = c.yc22 * L, yc12 = c.yc12 * L;
+  out.torque1 = p.eta_f * (yb11 * dUxn - tangential(yc11 * k.W1 + yc12 * k.W2));
+  out.torque2 = p.eta_f * (yb21 * dUxn - tangential(yc22 * k.W2 + yc12 * k.W1));
   return out;
+}
+
+// The same law from the kinematics alone (geometry and coefficients computed here).
+inline PairForce lubrication_force(const PairKinematics& k, const LubricationParams& p) {
+  const double dist = norm(k.r);
+  return lubrication_force(k, k.r / dist, dist - (k.a1 + k.a2), lubrication_coefficients(k.a1, k.a2),
+                           p);
 }
 
 }  // namespace rheodem

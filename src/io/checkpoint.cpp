@@ -11,7 +11,10 @@ namespace rheodem {
 
 namespace {
 constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 3;
+// Version 4 stores particle ids (the storage order follows the spatial sort) and
+// contacts by id; version 3 files (ids equal to storage indices) are still read.
+constexpr std::uint32_t kVersion = 4;
+constexpr std::uint32_t kOldestVersion = 3;
 
 class Writer {
  public:
@@ -98,6 +101,7 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s,
     w.vec(p.mass);
     w.vec(p.inertia);
     w.vec(p.type);
+    w.vec(p.id);
     w.vec(s.reference_positions);
     // Field by field: the struct's padding bytes are not part of the state.
     w.pod(std::uint64_t(s.contacts.size()));
@@ -129,15 +133,16 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     throw std::runtime_error(path + ": not a rheodem checkpoint");
   Reader r(in, path);
   const auto version = r.pod<std::uint32_t>();
-  if (version != kVersion)
+  if (version < kOldestVersion || version > kVersion)
     throw std::runtime_error(path + ": checkpoint version " + std::to_string(version) +
-                             ", this rheodem reads version " + std::to_string(kVersion));
+                             ", this rheodem reads versions " + std::to_string(kOldestVersion) +
+                             " to " + std::to_string(kVersion));
   const std::string stored = r.str();
   if (!signature.empty() && stored != signature)
     throw std::runtime_error(path +
                              ": checkpoint was written with different physical parameters; "
                              "resume needs the same configuration (only run.strain, run.window, "
-                             "run.threads and output settings may change).\n  checkpoint: " +
+                             "run.threads, neighbours.sort and output settings may change).\n  checkpoint: " +
                              stored + "\n  now:        " + signature);
   SimulationSnapshot s;
   s.step = r.pod<long>();
@@ -156,6 +161,12 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
   p.mass = r.vec<double>();
   p.inertia = r.vec<double>();
   p.type = r.vec<int>();
+  if (version >= 4) {
+    p.id = r.vec<int>();
+  } else {
+    p.id.resize(p.type.size());
+    for (std::size_t k = 0; k < p.id.size(); ++k) p.id[k] = int(k);
+  }
   s.reference_positions = r.vec<Vec3>();
   const auto ncontacts = r.pod<std::uint64_t>();
   if (ncontacts > (1ull << 34)) throw std::runtime_error(path + ": corrupt checkpoint (contacts)");
@@ -168,9 +179,11 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     c.sliding = r.pod<std::uint8_t>();
   }
   const std::size_t n = p.position.size();
-  if (p.velocity.size() != n || p.radius.size() != n || p.type.size() != n ||
-      s.reference_positions.size() != n)
-    throw std::runtime_error(path + ": corrupt checkpoint (array sizes differ)");
+  if (!consistent(p) || s.reference_positions.size() != n)
+    throw std::runtime_error(path + ": corrupt checkpoint (array sizes differ or ids are not 1..N)");
+  for (const StoredContact& c : s.contacts)
+    if (c.i < 0 || c.j < 0 || std::size_t(c.i) >= n || std::size_t(c.j) >= n || c.i == c.j)
+      throw std::runtime_error(path + ": corrupt checkpoint (a contact names no particle)");
   return s;
 }
 

@@ -409,6 +409,7 @@ Config read(Reader& r, const std::string& name) {
   r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
 
   r.positive("neighbours", "skin", c.neighbours.skin, "the Verlet skin in units of a");
+  r.boolean("neighbours", "sort", c.neighbours.sort);
 
   r.boolean("limits", "enforce", c.limits.enforce);
   r.positive("limits", "max_stokes", c.limits.max_stokes, "the largest accepted Stokes number");
@@ -513,7 +514,7 @@ std::string to_toml(const Config& c) {
   if (c.run.dt > 0.0) run.insert("dt", c.run.dt);
   else run.insert("dt", "auto");
   t.insert("run", std::move(run));
-  t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}});
+  t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}, {"sort", c.neighbours.sort}});
   t.insert("limits", toml::table{{"enforce", c.limits.enforce},
                                  {"max_stokes", c.limits.max_stokes},
                                  {"max_rate_hat", c.limits.max_rate_hat}});

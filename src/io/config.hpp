@@ -70,6 +70,7 @@ struct Config {
 
   struct Neighbours {
     double skin = 0.2;  // in units of a
+    bool sort = true;   // re-sort particles in space at each rebuild (cache locality)
   } neighbours;
 
   struct Limits {

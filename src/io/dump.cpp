@@ -27,12 +27,15 @@ void write_dump_frame(std::ostream& out, long timestep, const Box& box, const Pa
                 hi_x, 17, xy, 17, lo_y, 17, hi_y, 17, xz, 17, zlo, 17, zhi, 17, yz);
   out << buf;
   out << "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n";
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  // Rows in id order, whatever the storage order (ids are 1-based in the file).
+  const std::vector<int> index = p.index_of_id();
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const std::size_t i = std::size_t(index[k]);
     const Vec3& x = p.position[i];
     const Vec3& v = p.velocity[i];
     const Vec3& w = p.angular_velocity[i];
     std::snprintf(buf, sizeof buf, "%zu %d %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g %.*g\n",
-                  i + 1, p.type[i], precision, p.radius[i], precision, x.x, precision, x.y,
+                  k + 1, p.type[i], precision, p.radius[i], precision, x.x, precision, x.y,
                   precision, x.z, precision, v.x, precision, v.y, precision, v.z, precision, w.x,
                   precision, w.y, precision, w.z);
     out << buf;

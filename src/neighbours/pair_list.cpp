@@ -14,11 +14,15 @@ int PairList::owner(int pair) const {
   return int(it - first.begin()) - 1;
 }
 
+double NeighbourList::cell_size(const std::vector<double>& radius) const {
+  const double max_radius = radius.empty() ? 0.0 : *std::max_element(radius.begin(), radius.end());
+  return 2.0 * max_radius + range_ + skin_;
+}
+
 void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
                           const std::vector<double>& radius) {
   const int n = int(x.size());
-  const double max_radius = n ? *std::max_element(radius.begin(), radius.end()) : 0.0;
-  max_list_range_ = 2.0 * max_radius + range_ + skin_;
+  max_list_range_ = cell_size(radius);
   for (int k = 0; k < 3; ++k) {
     if (box.plane_width(k) < minimum_cell_width(max_list_range_)) {
       std::ostringstream msg;

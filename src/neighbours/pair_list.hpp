@@ -50,6 +50,8 @@ class NeighbourList {
 
   const PairList& pairs() const { return pairs_; }
   double range() const { return range_; }
+  // Side of the cells the list bins particles into (the largest list distance).
+  double cell_size(const std::vector<double>& radius) const;
   double skin() const { return skin_; }
   long builds() const { return builds_; }
   const std::vector<Vec3>& reference_positions() const { return x_ref_; }

@@ -6,6 +6,7 @@
 #include "box/wrap.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "io/config.hpp"
+#include "neighbours/spatial_order.hpp"
 
 namespace rheodem {
 
@@ -16,6 +17,7 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.gradient = s.flow == FlowKind::general ? c.flow.gradient : preset_gradient(s.flow);
   s.dt = dt;
   s.skin = c.neighbours.skin * c.system.radius;
+  s.sort = c.neighbours.sort;
   s.max_overlap = c.run.max_overlap;
   s.interactions.lubrication = c.lubrication.enabled;
   s.interactions.contacts = c.contacts.enabled;
@@ -89,7 +91,7 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
   epoch_ = deformation_->epoch_at(strain());
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
-  if (restore_contacts(nl_.pairs(), snap.contacts, history_) != 0)
+  if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("checkpoint is inconsistent: a stored contact has no listed pair");
   buffers_.resize(nl_.pairs().size());
   nl_builds_offset_ = snap.neighbour_builds - nl_.builds();
@@ -121,7 +123,7 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
       nl_(interaction_range(s), s.skin),
       initial_lattice_(snap.initial_lattice) {
   rebuild();
-  if (restore_contacts(nl_.pairs(), snap.contacts, history_) != 0)
+  if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("a contact of the previous run has no listed pair in the new run");
   evaluate_forces(0.0);
 }
@@ -130,22 +132,28 @@ void Simulation::rebuild() {
   const WrapReport w = wrap_particles(box_, flow_.gradient, p_);
   if (w.non_finite >= 0) {
     std::ostringstream msg;
-    msg << "non-finite position of particle " << w.non_finite + 1 << " at step " << step_
+    msg << "non-finite position of particle " << p_.id[w.non_finite] + 1 << " at step " << step_
         << " (strain " << strain() << ")";
     throw SimulationError(msg.str(), step_);
   }
   if (w.largest_image > 1) {
     std::ostringstream msg;
-    msg << "particle " << w.farthest + 1 << " escaped the periodic cell at step " << step_
+    msg << "particle " << p_.id[w.farthest] + 1 << " escaped the periodic cell at step " << step_
         << " (strain " << strain() << "): it moved " << w.largest_image
         << " cell lengths since the last neighbour build";
     throw SimulationError(msg.str(), step_);
+  }
+  std::vector<int> new_index;  // storage index now of the particle at each old index
+  if (s_.sort) {
+    const std::vector<int> order = spatial_order(box_, p_.position, nl_.cell_size(p_.radius));
+    p_.permute(order);
+    new_index = inverse_permutation(order);
   }
   const PairList old = nl_.pairs();
   const ContactHistory old_history = history_;
   nl_.build(box_, p_.position, p_.radius);
   if (old.first.empty()) history_.resize(nl_.pairs().size());
-  else history_ = transfer_history(old, old_history, nl_.pairs());
+  else history_ = transfer_history(old, old_history, nl_.pairs(), new_index);
   buffers_.resize(nl_.pairs().size());
 }
 
@@ -155,7 +163,7 @@ void Simulation::evaluate_forces(double spring_dt) {
   last_overlap_ = r.max_overlap;
   if (!r.finite) {
     std::ostringstream msg;
-    msg << "non-finite force or torque on particle " << r.first_bad + 1 << " at step " << step_
+    msg << "non-finite force or torque on particle " << p_.id[r.first_bad] + 1 << " at step " << step_
         << " (strain " << strain() << ")";
     throw SimulationError(msg.str(), step_);
   }
@@ -165,8 +173,8 @@ void Simulation::evaluate_forces(double spring_dt) {
     msg << "overlap of " << r.max_overlap << " of the smaller radius exceeds run.max_overlap = "
         << s_.max_overlap << " at step " << step_ << " (strain " << strain() << ")";
     if (q >= 0)
-      msg << " between particles " << nl_.pairs().owner(q) + 1 << " and "
-          << nl_.pairs().partner[q] + 1;
+      msg << " between particles " << p_.id[nl_.pairs().owner(q)] + 1 << " and "
+          << p_.id[nl_.pairs().partner[q]] + 1;
     msg << "; the time step or the stiffness is too small for this rate";
     throw SimulationError(msg.str(), step_);
   }
@@ -212,7 +220,7 @@ SimulationSnapshot Simulation::snapshot() const {
   s.reference_positions = nl_.reference_positions();
   s.reference_lattice = nl_.reference_box().lattice();
   s.neighbour_builds = nl_.builds() + nl_builds_offset_;
-  s.contacts = stored_contacts(nl_.pairs(), history_);
+  s.contacts = stored_contacts(nl_.pairs(), history_, p_.id);
   return s;
 }
 

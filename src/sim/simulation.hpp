@@ -39,6 +39,7 @@ struct SimulationSettings {
   Vec3 stagnation_point;      // of the imposed flow (the cell centre unless a test moves it)
   double dt = 0.0;
   double skin = 0.0;          // absolute length
+  bool sort = true;           // spatial re-sort of the particles at each list rebuild
   double max_overlap = 0.1;   // fraction of the smaller radius
   InteractionSettings interactions;
 };

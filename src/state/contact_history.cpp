@@ -1,36 +1,52 @@
 #include "state/contact_history.hpp"
 
+#include <algorithm>
+#include <utility>
+
 namespace rheodem {
 
 namespace {
-// Index of pair (i, j) in the list, or -1. Lists are short per particle.
+// Index of pair (i, j), i < j, in the list, or -1. Lists are short per particle.
 int find_pair(const PairList& list, int i, int j) {
   for (int p = list.first[i]; p < list.first[i + 1]; ++p)
     if (list.partner[p] == j) return p;
   return -1;
 }
+
+// The pair of particles a and b in either order, and the sign the spring takes
+// (-1 when b is the pair's first member).
+std::pair<int, double> find_either(const PairList& list, int a, int b) {
+  if (a < b) return {find_pair(list, a, b), 1.0};
+  return {find_pair(list, b, a), -1.0};
+}
 }  // namespace
 
-std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHistory& h) {
+std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHistory& h,
+                                           const std::vector<int>& id) {
   std::vector<StoredContact> out;
   const int n = int(list.first.size()) - 1;
   for (int i = 0; i < n; ++i)
     for (int p = list.first[i]; p < list.first[i + 1]; ++p)
-      if (h.touching[p]) out.push_back({i, list.partner[p], h.spring[p], h.touching[p], h.sliding[p]});
+      if (h.touching[p]) {
+        // Canonical form: the smaller id first, the spring as seen from it.
+        const int a = id[i], b = id[list.partner[p]];
+        const Vec3 u = a < b ? h.spring[p] : -1.0 * h.spring[p];
+        out.push_back({std::min(a, b), std::max(a, b), u, h.touching[p], h.sliding[p]});
+      }
   return out;
 }
 
 int restore_contacts(const PairList& list, const std::vector<StoredContact>& stored,
-                     ContactHistory& h) {
+                     const std::vector<int>& index_of_id, ContactHistory& h) {
   h.resize(list.size());
   int lost = 0;
   for (const auto& c : stored) {
-    const int p = find_pair(list, c.i, c.j);
+    const auto [p, sign] = find_either(list, index_of_id[c.i], index_of_id[c.j]);
     if (p < 0) {
       ++lost;
       continue;
     }
-    h.spring[p] = c.spring;
+    h.spring[p] = sign * c.spring;
     h.touching[p] = c.touching;
     h.sliding[p] = c.sliding;
   }
@@ -38,17 +54,22 @@ int restore_contacts(const PairList& list, const std::vector<StoredContact>& sto
 }
 
 ContactHistory transfer_history(const PairList& old_list, const ContactHistory& old_history,
-                                const PairList& new_list) {
+                                const PairList& new_list, const std::vector<int>& new_index) {
   ContactHistory h;
   h.resize(new_list.size());
-  const int n = int(new_list.first.size()) - 1;
+  const int n = int(old_list.first.size()) - 1;
+  const bool same_order = new_index.empty();
+  // Each new pair receives at most one old pair (the old list has no duplicates),
+  // so the writes below never collide.
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     for (int p = old_list.first[i]; p < old_list.first[i + 1]; ++p) {
       if (!old_history.touching[p]) continue;
-      const int q = find_pair(new_list, i, old_list.partner[p]);
+      const int j = old_list.partner[p];
+      const auto [q, sign] = same_order ? std::pair<int, double>{find_pair(new_list, i, j), 1.0}
+                                        : find_either(new_list, new_index[i], new_index[j]);
       if (q < 0) continue;
-      h.spring[q] = old_history.spring[p];
+      h.spring[q] = sign * old_history.spring[p];
       h.touching[q] = old_history.touching[p];
       h.sliding[q] = old_history.sliding[p];
     }

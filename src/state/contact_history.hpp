@@ -2,6 +2,10 @@
 // order). It survives neighbour-list rebuilds by being carried over, pair by pair,
 // from the old list to the new one; a pair absent from the new list is too far
 // apart to touch, so its history is rightly dropped.
+//
+// The spring u of pair (i, j) is the tangential displacement of i relative to j;
+// when a re-sort of the particles makes j the first member of the pair, the same
+// physical spring is -u (forces and torques are unchanged, see contact.hpp).
 #pragma once
 
 #include <cstdint>
@@ -24,23 +28,29 @@ struct ContactHistory {
   }
 };
 
-// One stored contact, identified by its particles (for checkpoints and transfers).
+// One stored contact, identified by the ids of its particles (for checkpoints and
+// for carrying contacts into a new run); spring as seen from particle i.
 struct StoredContact {
   int i = 0, j = 0;
   Vec3 spring;
   std::uint8_t touching = 0, sliding = 0;
 };
 
-// The contacts with a history worth keeping (touching pairs), in pair order.
-std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHistory& h);
+// The contacts with a history worth keeping (touching pairs), in pair order, each
+// with i < j (ids); `id` maps storage indices to particle ids.
+std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHistory& h,
+                                           const std::vector<int>& id);
 
-// History for `list` taking each stored contact's state (pairs not found start fresh).
-// Returns the number of stored contacts that found no pair in the list.
+// History for `list` taking each stored contact's state (pairs not found start fresh);
+// `index_of_id` maps ids to storage indices. Returns the number of stored contacts
+// that found no pair in the list.
 int restore_contacts(const PairList& list, const std::vector<StoredContact>& stored,
-                     ContactHistory& h);
+                     const std::vector<int>& index_of_id, ContactHistory& h);
 
-// History for a rebuilt list, carried over from the previous list.
+// History for a rebuilt list, carried over from the previous list. `new_index`
+// maps the storage index a particle had when the old list was built to its index
+// now (empty: the order did not change).
 ContactHistory transfer_history(const PairList& old_list, const ContactHistory& old_history,
-                                const PairList& new_list);
+                                const PairList& new_list, const std::vector<int>& new_index = {});
 
 }  // namespace rheodem
