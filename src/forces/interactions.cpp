@@ -62,7 +62,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
   double max_overlap = 0.0;
 
-#pragma omp parallel for schedule(dynamic, 64) reduction(max : max_overlap)
+#pragma omp parallel for schedule(static) reduction(max : max_overlap)
   for (int i = 0; i < n; ++i) {
     const Vec3 xi = p.position[i];
     const double ai = p.radius[i];
