@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <fstream>
+
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include <sys/resource.h>
 
 #include "io/timeseries.hpp"
 #include "observables/window_average.hpp"
@@ -87,6 +90,13 @@ void write_summary(const std::string& path, const RunRecord& r) {
               {"particle_steps_per_second_per_thread",
                r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds / r.threads
                                   : 0.0}};
+  // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
+  rusage usage{};
+  if (getrusage(RUSAGE_SELF, &usage) == 0) {
+    const double bytes = double(usage.ru_maxrss) * 1024.0;
+    j["run"]["peak_rss_bytes"] = bytes;
+    j["run"]["peak_rss_bytes_per_particle"] = r.particles > 0 ? bytes / r.particles : 0.0;
+  }
   std::ofstream out(path);
   if (!out) throw std::runtime_error(path + ": cannot write the summary");
   out << j.dump(2) << '\n';
