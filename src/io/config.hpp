@@ -69,7 +69,7 @@ struct Config {
   } run;
 
   struct Neighbours {
-    double skin = 0.2;  // in units of a
+    double skin = 0.05; // in units of a (bench/README.md: thinner lists, rare rebuilds)
     bool sort = true;   // re-sort particles in space at each rebuild (cache locality)
   } neighbours;
 
