@@ -46,6 +46,7 @@ add_library(rheodem_core
   src/observables/contact_statistics.cpp
   src/observables/flow_observables.cpp
   src/observables/window_average.cpp
+  src/observables/block_average.cpp
   src/init/packing.cpp
   src/io/config.cpp
   src/io/timeseries.cpp
@@ -56,6 +57,9 @@ add_library(rheodem_core
   src/sim/initial_cell.cpp
   src/sim/simulation.cpp
   src/sim/runner.cpp
+  src/sweep/sweep_spec.cpp
+  src/sweep/sweep_runner.cpp
+  src/sweep/results_table.cpp
 )
 target_include_directories(rheodem_core PUBLIC src)
 target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")

@@ -14,6 +14,8 @@ set(RHEODEM_TEST_SOURCES
   test_config.cpp
   test_runner.cpp
   test_extension.cpp
+  test_statistics.cpp
+  test_sweep.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -26,3 +28,7 @@ endforeach()
 add_test(NAME cli_interrupt_resume
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_interrupt_resume.sh $<TARGET_FILE:rheodem>)
 set_tests_properties(cli_interrupt_resume PROPERTIES TIMEOUT 300)
+
+add_test(NAME cli_sweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep.sh $<TARGET_FILE:rheodem>)
+set_tests_properties(cli_sweep PROPERTIES TIMEOUT 300)

@@ -10,6 +10,9 @@
 #include "sim/initial_cell.hpp"
 #include "sim/simulation.hpp"
 #include "sim/runner.hpp"
+#include "sweep/results_table.hpp"
+#include "sweep/sweep_runner.hpp"
+#include "sweep/sweep_spec.hpp"
 
 using namespace rheodem;
 
@@ -39,7 +42,52 @@ int main(int argc, char** argv) {
   CLI::App* check_cmd = app.add_subcommand("check", "validate a configuration and print derived numbers");
   add_common(check_cmd);
 
+  CLI::App* sweep_cmd = app.add_subcommand("sweep", "run a grid of runs (phi x flow x mu x seed ...) and tabulate them");
+  std::string sweep_path;
+  int workers = 0;
+  bool dry_run = false, table_only = false;
+  sweep_cmd->add_option("sweep", sweep_path, "sweep file (TOML with [grid]; see src/sweep/sweep_spec.hpp)")->required();
+  sweep_cmd->add_option("-w,--workers", workers, "runs at once (overrides the file's workers)");
+  sweep_cmd->add_flag("-n,--dry-run", dry_run, "list the runs, their directories and states; run nothing");
+  sweep_cmd->add_flag("--table", table_only, "only rewrite the results table from finished runs");
+  sweep_cmd->add_flag("-q,--quiet", quiet, "no progress output");
+
   CLI11_PARSE(app, argc, argv);
+  if (*sweep_cmd) {
+    try {
+      SweepSpec spec = load_sweep(sweep_path);
+      if (workers > 0) spec.workers = workers;
+      const std::vector<SweepRun> runs = expand_sweep(spec);
+      if (dry_run || table_only) {
+        std::vector<std::string> dirs;
+        for (const SweepRun& r : runs) dirs.push_back(spec.output + "/" + r.name);
+        if (table_only) {
+          const ResultsTable t = results_table(spec, runs, dirs);
+          write_results_table(t, spec.output);
+          std::printf("%zu finished runs tabulated in %s/results.csv\n", t.rows.size(), spec.output.c_str());
+          return kExitOk;
+        }
+        for (const SweepRun& r : runs) {
+          const Config c = load_config(spec.base, r.overrides);
+          const char* state[] = {"new", "resumable", "finished"};
+          std::printf("%-40s %-10s%s\n", r.name.c_str(), state[int(directory_state(dirs[r.index], c.run.strain))],
+                      r.depends_on >= 0 ? (" (starts from " + runs[r.depends_on].name + ")").c_str() : "");
+        }
+        std::printf("%zu runs in %s, %d at a time with %d threads each\n", runs.size(), spec.output.c_str(),
+                    spec.workers, spec.threads_per_run);
+        return kExitOk;
+      }
+      SweepOptions o;
+      o.verbosity = quiet ? 0 : 1;
+      return run_sweep(spec, o);
+    } catch (const ConfigError& e) {
+      std::fprintf(stderr, "rheodem: %s\n", e.what());
+      return kExitConfig;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "rheodem: error: %s\n", e.what());
+      return 1;
+    }
+  }
   if (threads >= 0) overrides.push_back("run.threads=" + std::to_string(threads));
   const int verbosity = quiet ? 0 : (verbose ? 2 : 1);
 

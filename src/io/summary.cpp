@@ -63,7 +63,11 @@ void write_summary(const std::string& path, const RunRecord& r) {
   json avg = json::object();
   for (const auto& col : w.columns) {
     if (col.name == "step" || col.name == "time") continue;
-    avg[col.name] = {{"mean", col.mean}, {"stddev", col.stddev}};
+    avg[col.name] = {{"mean", col.mean},
+                     {"stddev", col.stddev},
+                     {"sem", col.sem},
+                     {"block_rows", col.block},
+                     {"sem_converged", col.converged}};
   }
   j["steady"] = {{"window", {w.start, w.end}},
                  {"strain_reached", w.reached},

@@ -1,5 +1,7 @@
 #include "observables/window_average.hpp"
 
+#include "observables/block_average.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -40,6 +42,16 @@ WindowAverage window_average(const std::vector<std::vector<double>>& rows,
   }
   for (std::size_t k = 0; k < m; ++k)
     w.columns[k].stddev = w.rows > 1 ? std::sqrt(sum2[k] / double(w.rows - 1)) : 0.0;
+  std::vector<double> series;
+  for (std::size_t k = 0; k < m; ++k) {
+    series.clear();
+    for (const auto& r : rows)
+      if (inside(r[strain_column])) series.push_back(r[k]);
+    const BlockEstimate b = block_average(series);
+    w.columns[k].sem = b.sem;
+    w.columns[k].block = b.block_length;
+    w.columns[k].converged = b.plateau && b.enough;
+  }
   return w;
 }
 

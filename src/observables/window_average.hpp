@@ -10,6 +10,9 @@ struct ColumnAverage {
   std::string name;
   double mean = 0.0;
   double stddev = 0.0;  // sample standard deviation of the rows (not an error of the mean)
+  double sem = 0.0;     // standard error of the mean, by block averaging (block_average.hpp)
+  long block = 1;       // rows per block at the blocking plateau
+  bool converged = false;  // the blocking found a plateau (else sem is a lower bound)
 };
 
 struct WindowAverage {

@@ -1,0 +1,1 @@
+"""Analysis of rheodem runs: statistics of time series, fits, tables and figures."""

@@ -1,0 +1,366 @@
+#include "sweep/sweep_runner.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "io/config.hpp"
+#include "sim/derived.hpp"
+#include "sweep/results_table.hpp"
+
+extern char** environ;
+
+namespace rheodem {
+
+namespace {
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+std::atomic<int> g_signal{0};
+void on_signal(int s) { g_signal = s; }
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::string duration_text(double s) {
+  char buf[64];
+  const long t = long(s + 0.5);
+  if (t >= 3600) std::snprintf(buf, sizeof buf, "%ldh%02ldm", t / 3600, (t % 3600) / 60);
+  else if (t >= 60) std::snprintf(buf, sizeof buf, "%ldm%02lds", t / 60, t % 60);
+  else std::snprintf(buf, sizeof buf, "%lds", t);
+  return buf;
+}
+
+int env_int(const char* name) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return -1;
+  char* end = nullptr;
+  const long x = std::strtol(v, &end, 10);
+  return (end && *end == '\0' && x >= 0) ? int(x) : -1;
+}
+
+// Rank and size of this process among the sweep's processes (0 and 1 when not launched
+// by an MPI or Slurm launcher).
+std::pair<int, int> rank_and_size() {
+  const char* pairs[][2] = {{"OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE"},
+                            {"PMI_RANK", "PMI_SIZE"},
+                            {"SLURM_PROCID", "SLURM_NTASKS"}};
+  for (const auto& p : pairs) {
+    const int r = env_int(p[0]), n = env_int(p[1]);
+    if (r >= 0 && n > 0 && r < n) return {r, n};
+  }
+  return {0, 1};
+}
+
+std::string self_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string("rheodem") : p.string();
+}
+
+std::string tail_of(const std::string& path, std::size_t max_chars) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string s = ss.str();
+  if (s.size() > max_chars) s = "..." + s.substr(s.size() - max_chars);
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s;
+}
+
+const char* state_name(RunState s) {
+  switch (s) {
+    case RunState::pending: return "pending";
+    case RunState::waiting: return "waiting";
+    case RunState::running: return "running";
+    case RunState::done: return "done";
+    case RunState::failed: return "failed";
+    case RunState::skipped: return "skipped (finished earlier)";
+  }
+  return "?";
+}
+
+struct Job {
+  SweepRun run;
+  std::string dir;
+  bool mine = false;
+  RunState state = RunState::pending;
+  double cost = 0.0;  // particle-steps of the whole run
+  double strain = 0.0;
+  pid_t pid = -1;
+  double started = 0.0, wall = 0.0;
+  int exit_code = 0;
+  std::string message;
+};
+
+void write_status(const std::string& path, const SweepSpec& spec, const std::vector<Job>& jobs,
+                  int rank, int ranks) {
+  json j;
+  j["sweep"] = spec.source;
+  j["rank"] = rank;
+  j["ranks"] = ranks;
+  json runs = json::array();
+  for (const Job& job : jobs) {
+    if (!job.mine) continue;
+    json p = json::object();
+    for (const auto& [k, v] : job.run.point) p[k] = v;
+    json r = {{"name", job.run.name}, {"directory", job.dir}, {"state", state_name(job.state)},
+              {"point", p}, {"wall_seconds", job.wall}};
+    if (job.state == RunState::failed) {
+      r["exit_code"] = job.exit_code;
+      r["message"] = job.message;
+    }
+    runs.push_back(r);
+  }
+  j["runs"] = runs;
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(1) << '\n';
+  }
+  fs::rename(tmp, path);
+}
+}  // namespace
+
+DirectoryState directory_state(const std::string& dir, double requested_strain) {
+  const fs::path d(dir);
+  std::ifstream in(d / "summary.json");
+  if (in) {
+    try {
+      const json s = json::parse(in);
+      const std::string stop = s.at("run").at("stop").get<std::string>();
+      const double reached = s.at("run").at("final_strain").get<double>();
+      const bool at_limit = stop.rfind("ended at the box limit", 0) == 0;
+      if ((stop == "completed" && reached >= requested_strain * (1 - 1e-9)) || at_limit)
+        return DirectoryState::finished;
+    } catch (const std::exception&) {
+      // An unreadable summary: fall through to the checkpoint.
+    }
+  }
+  return fs::exists(d / "checkpoint.bin") ? DirectoryState::resumable : DirectoryState::empty;
+}
+
+int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
+  auto [rank, ranks] = rank_and_size();
+  if (opt.rank >= 0 && opt.ranks > 0) {
+    rank = opt.rank;
+    ranks = opt.ranks;
+  }
+  const std::string exe = opt.executable.empty() ? self_executable() : opt.executable;
+  fs::create_directories(spec.output);
+  const std::string status_path =
+      (fs::path(spec.output) / (ranks > 1 ? "sweep_status.rank" + std::to_string(rank) + ".json"
+                                          : std::string("sweep_status.json")))
+          .string();
+
+  std::vector<Job> jobs;
+  for (const SweepRun& r : expand_sweep(spec)) {
+    Job j;
+    j.run = r;
+    j.dir = (fs::path(spec.output) / r.name).string();
+    j.mine = r.group % ranks == rank;
+    try {
+      std::vector<std::string> ov = r.overrides;
+      ov.push_back("output.dir=\"" + j.dir + "\"");
+      const Config c = load_config(spec.base, ov);
+      const DerivedNumbers d = derive(c);
+      j.strain = c.run.strain;
+      j.cost = double(c.system.N) * double(d.steps_per_strain) * c.run.strain;
+    } catch (const ConfigError& e) {
+      j.state = RunState::failed;
+      j.exit_code = 2;
+      for (const auto& m : e.messages()) j.message += (j.message.empty() ? "" : "; ") + m;
+    }
+    if (j.state != RunState::failed && directory_state(j.dir, j.strain) == DirectoryState::finished)
+      j.state = RunState::skipped;
+    jobs.push_back(std::move(j));
+  }
+
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  struct sigaction old_int{}, old_term{};
+  sigaction(SIGINT, &sa, &old_int);
+  sigaction(SIGTERM, &sa, &old_term);
+
+  const double t0 = now();
+  double done_cost = 0.0;
+  auto count = [&](RunState s) {
+    int n = 0;
+    for (const Job& j : jobs) n += j.mine && j.state == s;
+    return n;
+  };
+  auto progress = [&](const std::string& event) {
+    write_status(status_path, spec, jobs, rank, ranks);
+    if (opt.verbosity <= 0) return;
+    const double elapsed = now() - t0;
+    double remaining = 0.0;
+    for (const Job& j : jobs)
+      if (j.mine && (j.state == RunState::pending || j.state == RunState::waiting || j.state == RunState::running))
+        remaining += j.cost;
+    std::string eta = "ETA after the first finished run";
+    if (done_cost > 0.0 && elapsed > 0.0) {
+      const double throughput = done_cost / elapsed;  // particle-steps per second, all workers
+      double running_done = 0.0;
+      for (const Job& j : jobs)
+        if (j.mine && j.state == RunState::running)
+          running_done += std::min(j.cost, (now() - j.started) * throughput / spec.workers);
+      eta = "ETA " + duration_text((remaining - running_done) / throughput) + " at " +
+            [&] { char b[32]; std::snprintf(b, sizeof b, "%.3g", throughput); return std::string(b); }() +
+            " particle-steps/s";
+    }
+    int mine = 0;
+    for (const Job& j : jobs) mine += j.mine;
+    std::fprintf(stderr, "sweep: %s | %d done, %d running, %d failed, %d to go of %d%s | %s\n",
+                 event.c_str(), count(RunState::done) + count(RunState::skipped), count(RunState::running),
+                 count(RunState::failed), count(RunState::pending) + count(RunState::waiting), mine,
+                 ranks > 1 ? (" (rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ")").c_str() : "",
+                 eta.c_str());
+  };
+
+  auto start = [&](Job& j) {
+    fs::create_directories(j.dir);
+    std::vector<std::string> args = {exe, "run"};
+    if (!spec.base.empty()) args.push_back(spec.base);
+    for (const auto& o : j.run.overrides) {
+      args.push_back("--set");
+      args.push_back(o);
+    }
+    args.push_back("--set");
+    args.push_back("output.dir=\"" + j.dir + "\"");
+    if (j.run.depends_on >= 0) {
+      args.push_back("--set");
+      args.push_back("system.initial_state=\"" + (fs::path(jobs[j.run.depends_on].dir) / "checkpoint.bin").string() + "\"");
+    }
+    args.push_back("-j");
+    args.push_back(std::to_string(spec.threads_per_run));
+    args.push_back("-q");
+    if (directory_state(j.dir, j.strain) == DirectoryState::resumable) args.push_back("--resume");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const std::string log = (fs::path(j.dir) / "log.txt").string();
+    {
+      std::ofstream l(log, std::ios::app);
+      l << "# sweep: ";
+      for (const auto& a : args) l << a << ' ';
+      l << '\n';
+    }
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid = -1;
+    const int err = posix_spawn(&pid, exe.c_str(), &fa, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (err != 0) {
+      j.state = RunState::failed;
+      j.exit_code = -1;
+      j.message = std::string("could not start ") + exe + ": " + std::strerror(err);
+      progress(j.run.name + " failed to start");
+      return;
+    }
+    j.pid = pid;
+    j.state = RunState::running;
+    j.started = now();
+    progress("started " + j.run.name);
+  };
+
+  bool interrupted = false;
+  for (;;) {
+    // Start what can start.
+    int running = count(RunState::running);
+    for (Job& j : jobs) {
+      if (!j.mine || interrupted) break;
+      if (j.state != RunState::pending && j.state != RunState::waiting) continue;
+      if (j.run.depends_on >= 0) {
+        const Job& dep = jobs[j.run.depends_on];
+        if (dep.state == RunState::failed) {
+          j.state = RunState::failed;
+          j.exit_code = -1;
+          j.message = "the run it starts from (" + dep.run.name + ") failed";
+          progress(j.run.name + " not started");
+          continue;
+        }
+        if (dep.state != RunState::done && dep.state != RunState::skipped) {
+          j.state = RunState::waiting;
+          continue;
+        }
+      }
+      if (running >= spec.workers) continue;
+      start(j);
+      running = count(RunState::running);
+    }
+    if (count(RunState::running) == 0) break;
+
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR && g_signal != 0 && !interrupted) {
+        interrupted = true;
+        for (Job& j : jobs)
+          if (j.state == RunState::running) kill(j.pid, SIGINT);  // children checkpoint and stop
+        if (opt.verbosity > 0) std::fprintf(stderr, "sweep: interrupted, waiting for the runs to checkpoint\n");
+      }
+      if (errno == ECHILD) break;
+      continue;
+    }
+    for (Job& j : jobs) {
+      if (j.pid != pid || j.state != RunState::running) continue;
+      j.wall = now() - j.started;
+      j.pid = -1;
+      const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      j.exit_code = code;
+      if (code == 0 && directory_state(j.dir, j.strain) == DirectoryState::finished) {
+        j.state = RunState::done;
+        done_cost += j.cost;
+        progress("finished " + j.run.name + " in " + duration_text(j.wall));
+      } else if (interrupted && code == 130) {
+        j.state = RunState::pending;  // resumable from its checkpoint next time
+        progress(j.run.name + " interrupted (checkpointed)");
+      } else {
+        j.state = RunState::failed;
+        j.message = code == 0 ? "exited without finishing" : tail_of((fs::path(j.dir) / "log.txt").string(), 600);
+        progress(j.run.name + " FAILED (exit " + std::to_string(code) + ")");
+      }
+    }
+  }
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
+  write_status(status_path, spec, jobs, rank, ranks);
+
+  std::vector<std::string> dirs;
+  std::vector<SweepRun> runs;
+  for (const Job& j : jobs) {
+    dirs.push_back(j.dir);
+    runs.push_back(j.run);
+  }
+  const ResultsTable table = results_table(spec, runs, dirs);
+  write_results_table(table, spec.output);
+  if (opt.verbosity > 0) {
+    std::fprintf(stderr, "sweep: %zu finished runs in %s/results.csv (ensemble over seeds in ensemble.csv)\n",
+                 table.rows.size(), spec.output.c_str());
+    for (const Job& j : jobs)
+      if (j.mine && j.state == RunState::failed)
+        std::fprintf(stderr, "sweep: FAILED %s (exit %d): %s\n", j.run.name.c_str(), j.exit_code, j.message.c_str());
+  }
+  if (interrupted) return 130;
+  return count(RunState::failed) > 0 ? 1 : 0;
+}
+
+}  // namespace rheodem

@@ -1,0 +1,35 @@
+// Runs the runs of a sweep: each in its own directory as a child `rheodem run`
+// process (so a run that fails, even by crashing, cannot take the others down),
+// `workers` at a time. A run whose summary says it finished is skipped; one with a
+// checkpoint is resumed; a chained run waits for the run whose final state it starts
+// from. Under mpirun (or srun) each process takes the chains whose group index
+// modulo the number of ranks is its rank, so an allocation fills with runs without
+// linking MPI. Progress (done / running / failed / pending, ETA from the measured
+// throughput) goes to stderr, the state of every run to sweep_status.json, and when
+// the runs of this process are over the results table is (re)written from every
+// finished run of the sweep.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sweep/sweep_spec.hpp"
+
+namespace rheodem {
+
+struct SweepOptions {
+  std::string executable;  // the rheodem binary to run (default: this process's)
+  int verbosity = 1;
+  int rank = -1, ranks = -1;  // -1: from the environment (OMPI_/PMI_/SLURM_ variables)
+};
+
+enum class RunState { pending, waiting, running, done, failed, skipped };
+
+// What a run directory holds: a finished run, a resumable one, or nothing usable.
+enum class DirectoryState { empty, resumable, finished };
+DirectoryState directory_state(const std::string& dir, double requested_strain);
+
+// Returns 0 when every run of this process finished, 1 if some failed, 130 if interrupted.
+int run_sweep(const SweepSpec& spec, const SweepOptions& options);
+
+}  // namespace rheodem

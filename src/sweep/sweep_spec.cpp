@@ -1,0 +1,281 @@
+#include "sweep/sweep_spec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "io/config.hpp"
+
+namespace rheodem {
+
+namespace {
+namespace fs = std::filesystem;
+
+std::string where(const std::string& file, const toml::source_region& r) {
+  return file + ":" + std::to_string(r.begin.line);
+}
+
+std::string number_literal(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s = buf;
+  // Keep it a TOML float ("1" would read back as an integer).
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+// TOML literal of a scalar node, or empty if it is not a scalar.
+std::string literal(const toml::node& n) {
+  if (auto v = n.as_floating_point()) return number_literal(v->get());
+  if (auto v = n.as_integer()) return std::to_string(v->get());
+  if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
+  if (auto v = n.as_string()) return quote(v->get());
+  return {};
+}
+
+// Inclusive range {from, to, step}; integers when from and step are integers.
+std::vector<std::string> range_values(const toml::table& t, const std::string& at,
+                                      const std::string& key, std::vector<std::string>& errors) {
+  std::vector<std::string> out;
+  for (const auto& [k, _] : t)
+    if (k.str() != "from" && k.str() != "to" && k.str() != "step")
+      errors.push_back(at + ": grid." + key + ": unknown range field '" + std::string(k.str()) +
+                       "' (expected from, to and optionally step)");
+  const toml::node* from = t.get("from");
+  const toml::node* to = t.get("to");
+  const toml::node* step = t.get("step");
+  if (!from || !to || !from->is_number() || !to->is_number() || (step && !step->is_number())) {
+    errors.push_back(at + ": grid." + key +
+                     ": a range needs numbers 'from' and 'to' (and optionally 'step')");
+    return out;
+  }
+  const bool integers = from->is_integer() && to->is_integer() && (!step || step->is_integer());
+  if (integers) {
+    const long long a = from->as_integer()->get(), b = to->as_integer()->get();
+    const long long s = step ? step->as_integer()->get() : 1;
+    if (s <= 0 || b < a) {
+      errors.push_back(at + ": grid." + key + ": expected from <= to and a positive step");
+      return out;
+    }
+    for (long long v = a; v <= b; v += s) out.push_back(std::to_string(v));
+    return out;
+  }
+  const double a = from->value<double>().value(), b = to->value<double>().value();
+  const double s = step ? step->value<double>().value() : 1.0;
+  if (!(s > 0.0) || b < a) {
+    errors.push_back(at + ": grid." + key + ": expected from <= to and a positive step");
+    return out;
+  }
+  const long count = long(std::floor((b - a) / s + 1e-9)) + 1;
+  if (count > 100000) {
+    errors.push_back(at + ": grid." + key + ": the range has " + std::to_string(count) + " values");
+    return out;
+  }
+  // a + k s, not repeated addition, so 0.1 steps do not drift.
+  for (long k = 0; k < count; ++k) out.push_back(number_literal(a + double(k) * s));
+  return out;
+}
+}  // namespace
+
+std::string axis_token(const std::string& key, const std::string& literal) {
+  std::string value = literal;
+  const bool is_string = !value.empty() && value.front() == '"';
+  if (is_string) value = value.substr(1, value.size() - 2);
+  if (!is_string && value != "true" && value != "false") {
+    // Shortest decimal that reads back the same double (0.55 rather than 0.55000000000000004).
+    // Fixed notation for ordinary magnitudes (50000, 0.0005), else the shortest %g
+    // without its '+' (1e-12, 1e20).
+    char buf[64];
+    const double v = std::strtod(value.c_str(), nullptr);
+    const bool fixed = std::abs(v) >= 1e-4 && std::abs(v) < 1e15;
+    for (int digits = fixed ? 0 : 1; digits <= 17; ++digits) {
+      std::snprintf(buf, sizeof buf, fixed ? "%.*f" : "%.*g", digits, v);
+      if (std::strtod(buf, nullptr) == v) break;
+    }
+    value = buf;
+    value.erase(std::remove(value.begin(), value.end(), '+'), value.end());
+  }
+  std::string token;
+  if (!is_string) {
+    const auto dot = key.rfind('.');
+    token = dot == std::string::npos ? key : key.substr(dot + 1);
+  }
+  token += value;
+  for (char& c : token)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')) c = '-';
+  return token;
+}
+
+SweepSpec load_sweep(const std::string& path) {
+  SweepSpec s;
+  s.source = path;
+  toml::table t;
+  try {
+    t = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    std::ostringstream m;
+    m << path << ":" << e.source().begin.line << ": " << e.description();
+    throw ConfigError({m.str()});
+  } catch (const std::exception& e) {
+    throw ConfigError({path + ": cannot read the sweep file (" + e.what() + ")"});
+  }
+  const fs::path dir = fs::path(path).parent_path();
+  auto resolve = [&](const std::string& p) { return (fs::path(p).is_absolute() ? fs::path(p) : dir / p).lexically_normal().string(); };
+  std::vector<std::string> errors;
+  for (const auto& [k, node] : t) {
+    const std::string key(k.str());
+    const std::string at = where(path, k.source());
+    if (key == "base") {
+      if (auto v = node.value<std::string>()) s.base = resolve(*v);
+      else errors.push_back(at + ": base: expected the path of a configuration file (a string)");
+    } else if (key == "output") {
+      if (auto v = node.value<std::string>()) s.output = resolve(*v);
+      else errors.push_back(at + ": output: expected a directory (a string)");
+    } else if (key == "workers" || key == "threads_per_run") {
+      auto v = node.as_integer();
+      if (!v || v->get() < 1 || v->get() > 4096)
+        errors.push_back(at + ": " + key + ": expected an integer from 1 to 4096");
+      else (key == "workers" ? s.workers : s.threads_per_run) = int(v->get());
+    } else if (key == "chain_biaxial") {
+      if (auto v = node.value<bool>()) s.chain_biaxial = *v;
+      else errors.push_back(at + ": chain_biaxial: expected true or false");
+    } else if (key == "fixed") {
+      const toml::table* f = node.as_table();
+      if (!f) {
+        errors.push_back(at + ": [fixed] must be a table of \"section.key\" = value");
+        continue;
+      }
+      for (const auto& [fk, fv] : *f) {
+        const std::string lit = literal(fv);
+        if (lit.empty())
+          errors.push_back(where(path, fk.source()) + ": fixed." + std::string(fk.str()) +
+                           ": expected a number, string or boolean");
+        else s.fixed.push_back(std::string(fk.str()) + "=" + lit);
+      }
+    } else if (key == "grid") {
+      const toml::table* g = node.as_table();
+      if (!g) {
+        errors.push_back(at + ": [grid] must be a table of \"section.key\" = [values] or {from, to, step}");
+        continue;
+      }
+      std::vector<std::pair<int, SweepAxis>> axes;
+      for (const auto& [gk, gv] : *g) {
+        SweepAxis a;
+        a.key = std::string(gk.str());
+        const std::string gat = where(path, gk.source());
+        if (const toml::array* arr = gv.as_array()) {
+          for (const auto& e : *arr) {
+            const std::string lit = literal(e);
+            if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": values must be numbers, strings or booleans");
+            else a.values.push_back(lit);
+          }
+        } else if (const toml::table* r = gv.as_table()) {
+          a.values = range_values(*r, gat, a.key, errors);
+        } else {
+          const std::string lit = literal(gv);
+          if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": expected a list or a range");
+          else a.values.push_back(lit);
+        }
+        if (a.values.empty()) errors.push_back(gat + ": grid." + a.key + ": no values");
+        for (const auto& v : a.values) a.tokens.push_back(axis_token(a.key, v));
+        std::vector<std::string> sorted = a.values;
+        std::sort(sorted.begin(), sorted.end());
+        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+          errors.push_back(gat + ": grid." + a.key + ": a value is listed twice");
+        axes.push_back({int(gk.source().begin.line), std::move(a)});
+      }
+      std::stable_sort(axes.begin(), axes.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+      for (auto& [line, a] : axes) s.axes.push_back(std::move(a));
+    } else {
+      errors.push_back(at + ": unknown key '" + key +
+                       "'; known: base, output, workers, threads_per_run, chain_biaxial, [fixed], [grid]");
+    }
+  }
+  if (s.output.empty()) errors.push_back(path + ": output: the sweep needs an output directory");
+  if (s.axes.empty()) errors.push_back(path + ": [grid]: the sweep needs at least one axis");
+  for (const auto& a : s.axes)
+    if (a.key == "output.dir")
+      errors.push_back(path + ": grid.output.dir: run directories are named by the sweep");
+  // Every run's configuration must load: check the first and the last point now, so a
+  // typo in a key fails before any run starts (each run is checked again when it runs).
+  if (errors.empty()) {
+    const std::vector<SweepRun> runs = expand_sweep(s);
+    std::vector<std::string> names;
+    for (const SweepRun& r : runs) names.push_back(r.name);
+    std::sort(names.begin(), names.end());
+    const auto dup = std::adjacent_find(names.begin(), names.end());
+    if (dup != names.end())
+      errors.push_back(path + ": two runs would share the directory name " + *dup);
+    for (const SweepRun& r : runs) {
+      if (r.index != 0 && r.index + 1 != int(runs.size())) continue;
+      try {
+        load_config(s.base, r.overrides);
+      } catch (const ConfigError& e) {
+        for (const auto& m : e.messages()) errors.push_back(path + ": run " + r.name + ": " + m);
+      }
+    }
+  }
+  if (!errors.empty()) throw ConfigError(errors);
+  return s;
+}
+
+std::vector<SweepRun> expand_sweep(const SweepSpec& spec) {
+  std::vector<SweepRun> runs;
+  std::size_t total = 1;
+  for (const auto& a : spec.axes) total *= a.values.size();
+  std::map<std::string, int> by_name;
+  for (std::size_t k = 0; k < total; ++k) {
+    SweepRun r;
+    r.index = int(k);
+    r.overrides = spec.fixed;
+    std::size_t rest = k;
+    std::vector<std::size_t> choice(spec.axes.size());
+    for (std::size_t ax = spec.axes.size(); ax-- > 0;) {
+      choice[ax] = rest % spec.axes[ax].values.size();
+      rest /= spec.axes[ax].values.size();
+    }
+    for (std::size_t ax = 0; ax < spec.axes.size(); ++ax) {
+      const SweepAxis& a = spec.axes[ax];
+      const std::string& v = a.values[choice[ax]];
+      r.overrides.push_back(a.key + "=" + v);
+      r.point.push_back({a.key, v});
+      r.name += (r.name.empty() ? "" : "_") + a.tokens[choice[ax]];
+      if (a.key == "flow.type") r.flow = v.substr(1, v.size() - 2);
+    }
+    runs.push_back(std::move(r));
+  }
+  for (auto& r : runs) by_name[r.name] = r.index;
+  for (auto& r : runs) r.group = r.index;
+  if (spec.chain_biaxial) {
+    for (auto& r : runs) {
+      if (r.flow != "biaxial") continue;
+      // The same point with flow.type = "uniaxial".
+      std::string name;
+      for (std::size_t ax = 0; ax < spec.axes.size(); ++ax) {
+        const auto& [key, v] = r.point[ax];
+        name += (name.empty() ? "" : "_") + axis_token(key, key == "flow.type" ? "\"uniaxial\"" : v);
+      }
+      const auto it = by_name.find(name);
+      if (it != by_name.end()) {
+        r.depends_on = it->second;
+        r.group = runs[it->second].group;
+      }
+    }
+  }
+  return runs;
+}
+
+}  // namespace rheodem

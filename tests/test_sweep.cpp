@@ -1,0 +1,101 @@
+// Sweep files: expansion of the grid, run names, chains and located errors.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/config.hpp"
+#include "sweep/sweep_spec.hpp"
+
+using namespace rheodem;
+
+namespace {
+std::string write_file(const std::string& name, const std::string& text) {
+  const auto dir = std::filesystem::temp_directory_path() / "rheodem_test_sweep";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+std::string first_error(const std::string& path) {
+  try {
+    load_sweep(path);
+  } catch (const ConfigError& e) {
+    return e.messages().front();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Sweep, ExpandsTheGridInFileOrderWithReadableStableNames) {
+  const std::string path = write_file("grid.toml", R"(output = "out"
+workers = 3
+[fixed]
+"run.strain" = 0.5
+[grid]
+"system.phi" = [0.5, 0.55]
+"flow.type" = ["shear", "uniaxial"]
+"contacts.mu" = {from = 0.0, to = 1.0, step = 0.5}
+"system.seed" = {from = 1, to = 2}
+)");
+  const SweepSpec s = load_sweep(path);
+  EXPECT_EQ(s.workers, 3);
+  ASSERT_EQ(s.axes.size(), 4u);
+  EXPECT_EQ(s.axes[0].key, "system.phi");  // file order, not alphabetical
+  EXPECT_EQ(s.axes[2].values, (std::vector<std::string>{"0.0", "0.5", "1.0"}));
+  const std::vector<SweepRun> runs = expand_sweep(s);
+  ASSERT_EQ(runs.size(), 2u * 2u * 3u * 2u);
+  EXPECT_EQ(runs[0].name, "phi0.5_shear_mu0_seed1");
+  EXPECT_EQ(runs[1].name, "phi0.5_shear_mu0_seed2");   // the last axis varies fastest
+  EXPECT_EQ(runs.back().name, "phi0.55_uniaxial_mu1_seed2");
+  EXPECT_EQ(runs[1].overrides.front(), "run.strain=0.5");
+  EXPECT_EQ(runs[1].overrides.back(), "system.seed=2");
+  EXPECT_EQ(runs[7].flow, "uniaxial");
+  // The same file expands to the same names (a rerun finds its runs).
+  const std::vector<SweepRun> again = expand_sweep(load_sweep(path));
+  for (std::size_t k = 0; k < runs.size(); ++k) EXPECT_EQ(again[k].name, runs[k].name);
+}
+
+TEST(Sweep, BiaxialRunsChainToTheMatchingUniaxialRun) {
+  const std::string path = write_file("chain.toml", R"(output = "out"
+chain_biaxial = true
+[grid]
+"flow.type" = ["uniaxial", "biaxial", "shear"]
+"system.seed" = [1, 2]
+)");
+  const std::vector<SweepRun> runs = expand_sweep(load_sweep(path));
+  ASSERT_EQ(runs.size(), 6u);
+  EXPECT_EQ(runs[2].name, "biaxial_seed1");
+  EXPECT_EQ(runs[2].depends_on, 0);  // uniaxial_seed1
+  EXPECT_EQ(runs[3].depends_on, 1);
+  EXPECT_EQ(runs[2].group, runs[0].group);
+  EXPECT_EQ(runs[0].depends_on, -1);
+  EXPECT_EQ(runs[4].depends_on, -1);
+}
+
+TEST(Sweep, TokensAreShortAndSafe) {
+  EXPECT_EQ(axis_token("system.phi", "0.55000000000000004"), "phi0.55");
+  EXPECT_EQ(axis_token("contacts.mu", "1.0"), "mu1");
+  EXPECT_EQ(axis_token("flow.type", "\"planar\""), "planar");
+  EXPECT_EQ(axis_token("system.initial_state", "\"a/b c.dump\""), "a-b-c.dump");
+  EXPECT_EQ(axis_token("contacts.k_n", "50000.0"), "k_n50000");
+}
+
+TEST(Sweep, ErrorsNameTheFileLineAndKey) {
+  EXPECT_NE(first_error(write_file("e1.toml", "output = \"o\"\n[grid]\n\"system.phi\" = {from = 0.5}\n"))
+                .find("e1.toml:3: grid.system.phi: a range needs"),
+            std::string::npos);
+  EXPECT_NE(first_error(write_file("e2.toml", "output = \"o\"\nworkerz = 2\n[grid]\n\"system.seed\" = [1]\n"))
+                .find("e2.toml:2: unknown key 'workerz'"),
+            std::string::npos);
+  // A typo in a configuration key is caught before any run starts.
+  EXPECT_NE(first_error(write_file("e3.toml", "output = \"o\"\n[grid]\n\"system.phii\" = [0.5]\n"))
+                .find("phii"),
+            std::string::npos);
+  EXPECT_NE(first_error(write_file("e4.toml", "output = \"o\"\n[grid]\n\"system.seed\" = [1, 1]\n"))
+                .find("listed twice"),
+            std::string::npos);
+  EXPECT_NE(first_error(write_file("e5.toml", "[grid]\n\"system.seed\" = [1]\n")).find("output"),
+            std::string::npos);
+}
