@@ -68,6 +68,7 @@ target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE rheodem_war
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)
+target_compile_definitions(rheodem PRIVATE RHEODEM_PYTHON_DIR="${CMAKE_SOURCE_DIR}/python")
 
 if(RHEODEM_TESTS)
   enable_testing()

@@ -1,5 +1,9 @@
 // rheodem command line: `run`, `init` and `check` subcommands.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -52,7 +56,25 @@ int main(int argc, char** argv) {
   sweep_cmd->add_flag("--table", table_only, "only rewrite the results table from finished runs");
   sweep_cmd->add_flag("-q,--quiet", quiet, "no progress output");
 
+  // Analysis lives in Python (numpy/scipy/matplotlib): these hand over to it.
+  std::string analysis_dir;
+  CLI::App* plot_cmd = app.add_subcommand("plot", "figures of a sweep (the paper's panels + report) or of one run");
+  plot_cmd->add_option("dir", analysis_dir, "sweep or run directory")->required();
+  CLI::App* fit_cmd = app.add_subcommand("fit", "fit a sweep's results table (viscosity divergence, phi(I'), tau'(I'))");
+  fit_cmd->add_option("dir", analysis_dir, "sweep directory")->required();
+
   CLI11_PARSE(app, argc, argv);
+  if (*plot_cmd || *fit_cmd) {
+    const std::string script = std::string(RHEODEM_PYTHON_DIR) + "/rheodem/cli.py";
+    std::vector<std::string> args = {"/usr/bin/python3", script, *plot_cmd ? "plot" : "fit", analysis_dir};
+    std::vector<char*> argv_py;
+    for (auto& a : args) argv_py.push_back(a.data());
+    argv_py.push_back(nullptr);
+    execv(argv_py[0], argv_py.data());
+    std::fprintf(stderr, "rheodem: cannot run %s %s: %s (install python3-matplotlib and python3-scipy)\n",
+                 args[0].c_str(), script.c_str(), std::strerror(errno));
+    return 1;
+  }
   if (*sweep_cmd) {
     try {
       SweepSpec spec = load_sweep(sweep_path);

@@ -149,8 +149,11 @@ void Simulation::rebuild() {
     p_.permute(order);
     new_index = inverse_permutation(order);
   }
+  // Peak memory: the per-pair force buffers are rebuilt from scratch after the list, so
+  // release them first; the old history is moved, not copied.
+  buffers_ = PairBuffers{};
   const PairList old = nl_.pairs();
-  const ContactHistory old_history = history_;
+  const ContactHistory old_history = std::move(history_);
   nl_.build(box_, p_.position, p_.radius);
   if (old.first.empty()) history_.resize(nl_.pairs().size());
   else history_ = transfer_history(old, old_history, nl_.pairs(), new_index);

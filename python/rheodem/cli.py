@@ -1,0 +1,52 @@
+"""Command line of the analysis: `rheodem plot DIR` and `rheodem fit DIR` call this.
+
+  plot DIR   a sweep directory (with results.csv): the paper's figures and report.md
+             in DIR/figures; a run directory (with timeseries.csv): its own plots
+  fit DIR    the fits of a sweep's results table, printed as the Markdown report
+"""
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from rheodem import figures  # noqa: E402
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="rheodem", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("plot", help="figures of a sweep or of one run")
+    p.add_argument("dir")
+    p.add_argument("-o", "--output", help="figure directory (default DIR/figures or DIR/plots)")
+    f = sub.add_parser("fit", help="fit a sweep's results table and print the report")
+    f.add_argument("dir")
+    a = ap.parse_args(argv)
+    results = os.path.join(a.dir, "results.csv")
+    if a.command == "plot":
+        if os.path.exists(results):
+            out = a.output or os.path.join(a.dir, "figures")
+            written = figures.make_all(results, out)
+            print(f"{len(written)} files in {out} (report: {os.path.join(out, 'report.md')})")
+            return 0
+        if os.path.exists(os.path.join(a.dir, "timeseries.csv")):
+            import rheodem_plot
+            for path in rheodem_plot.plot_run(a.dir):
+                print(path)
+            return 0
+        sys.exit(f"rheodem plot: {a.dir} holds neither results.csv (a sweep) nor timeseries.csv (a run)")
+    if not os.path.exists(results):
+        sys.exit(f"rheodem fit: {results} not found (run `rheodem sweep` first)")
+    out = a.dir
+    points = figures.ensemble_points(figures.read_table(results))
+    fitted = figures.fit_all(points)
+    fitted_iv = {mu: figures.fit_viscous_number(points, mu) for mu in sorted({k[1] for k in points})}
+    path = figures.report(fitted, fitted_iv, os.path.join(out, "fits.md"))
+    with open(path) as fh:
+        print(fh.read(), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

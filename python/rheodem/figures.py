@@ -1,0 +1,327 @@
+"""The paper's sweep-level figures and a fit report, from a sweep's results table.
+
+  figure2_viscosity  eta/eta_f vs phi per flow (Fig. 2a mu = 0, 2b mu = 1) with the
+                     hydrodynamic and contact parts of the shear viscosity and the
+                     fitted and the paper's divergence curves
+  figure2_trouton    Tr = eta_ext / eta_shear vs phi (Fig. 2c, 2d), Newtonian values
+  figure3_fabric     scalar fabric A vs phi per flow (Fig. 3a, 3b)
+  figure4            phi(I_v), tau(I_v) (Fig. 4a-d) with the collapsed I_v', tau' insets
+                     and the fits of the paper's forms
+
+Every panel is written as PNG and PDF; error bars are the ensemble's standard error
+over seeds (or the block-averaged error of a single run), and the grey band the
+seed-to-seed min-max spread where there are several seeds. report() writes a Markdown
+table of the fitted parameters next to the paper's.
+"""
+import csv
+import math
+import os
+
+import numpy as np
+
+from . import fits
+
+FLOWS = ("shear", "planar", "uniaxial", "biaxial")
+COLOURS = {"shear": "k", "planar": "tab:blue", "uniaxial": "tab:orange", "biaxial": "tab:green"}
+NEWTONIAN_TR = {"planar": 4.0, "uniaxial": 3.0, "biaxial": 6.0}
+
+
+def read_table(path):
+    """Rows of a results.csv / ensemble.csv as dicts of floats (strings where not numeric)."""
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    out = []
+    for r in rows:
+        d = {}
+        for k, v in r.items():
+            if v == "":
+                d[k] = math.nan
+                continue
+            try:
+                d[k] = float(v)
+            except ValueError:
+                d[k] = v
+        out.append(d)
+    return out
+
+
+def ensemble_points(results):
+    """Groups results rows by (flow, mu, phi): mean, sem, min, max of each quantity."""
+    groups = {}
+    for r in results:
+        flow = r.get("param.flow", r.get("flow.type", "shear"))
+        key = (flow, float(r.get("param.mu", math.nan)), float(r.get("param.phi", math.nan)))
+        groups.setdefault(key, []).append(r)
+    points = {}
+    for key, rows in groups.items():
+        p = {"n": len(rows)}
+        for q in rows[0]:
+            vals = [x[q] for x in rows if isinstance(x.get(q), float) and math.isfinite(x[q])]
+            if not vals:
+                continue
+            v = np.array(vals)
+            p[q] = float(v.mean())
+            p[q + "_min"], p[q + "_max"] = float(v.min()), float(v.max())
+            if len(vals) > 1:
+                p[q + "_err"] = float(v.std(ddof=1) / math.sqrt(len(vals)))
+            else:  # one seed: the run's own block-averaged error
+                p[q + "_err"] = float(rows[0].get(q + "_sem", math.nan))
+        points[key] = p
+    return points
+
+
+def _series(points, flow, mu, q):
+    keys = sorted(k for k in points if k[0] == flow and k[1] == mu and q in points[k])
+    phi = np.array([k[2] for k in keys])
+    val = np.array([points[k][q] for k in keys])
+    err = np.array([points[k].get(q + "_err", math.nan) for k in keys])
+    lo = np.array([points[k].get(q + "_min", math.nan) for k in keys])
+    hi = np.array([points[k].get(q + "_max", math.nan) for k in keys])
+    n = np.array([points[k]["n"] for k in keys])
+    return phi, val, err, lo, hi, n
+
+
+def _save(fig, out_dir, name):
+    os.makedirs(out_dir, exist_ok=True)
+    paths = []
+    for ext in ("png", "pdf"):
+        p = os.path.join(out_dir, f"{name}.{ext}")
+        fig.savefig(p, dpi=150, bbox_inches="tight")
+        paths.append(p)
+    return paths
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _band(ax, phi, lo, hi, n, colour):
+    if np.any(n > 1):
+        ax.fill_between(phi, lo, hi, color="0.8", alpha=0.6, lw=0, zorder=0)
+
+
+def fit_all(points):
+    """Viscosity divergence fits per (flow, mu) with at least 4 volume fractions."""
+    out = {}
+    for flow in FLOWS:
+        for mu in sorted({k[1] for k in points}):
+            phi, eta, err, *_ = _series(points, flow, mu, "eta_rel")
+            ok = np.isfinite(eta) & (eta > 0)
+            if ok.sum() < 4:
+                continue
+            e = err[ok] if np.all(np.isfinite(err[ok])) and np.all(err[ok] > 0) else None
+            try:
+                out[(flow, mu)] = fits.fit_viscosity(phi[ok], eta[ok], eta_err=e)
+            except (ValueError, RuntimeError) as exc:
+                out[(flow, mu)] = {"error": str(exc)}
+    return out
+
+
+def figure2_viscosity(points, fitted, out_dir):
+    plt = _plt()
+    written = []
+    for mu, panel in ((0.0, "a"), (1.0, "b")):
+        if not any(k[1] == mu for k in points):
+            continue
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        for flow in FLOWS:
+            phi, eta, err, lo, hi, n = _series(points, flow, mu, "eta_rel")
+            if not phi.size:
+                continue
+            _band(ax, phi, lo, hi, n, COLOURS[flow])
+            ax.errorbar(phi, eta, yerr=err, fmt="o", ms=4, color=COLOURS[flow], label=flow, capsize=2)
+            f = fitted.get((flow, mu))
+            if f and "phi_c" in f:
+                x = np.linspace(phi.min(), min(f["phi_c"] - 1e-3, phi.max() + 0.01), 200)
+                ax.plot(x, fits.viscosity_model(x, f["alpha"], f["beta"], f["phi_c"]), "-", color=COLOURS[flow], lw=1)
+        # Hydrodynamic and contact parts of the shear viscosity.
+        phi, lub, *_ = _series(points, "shear", mu, "lub_xy")
+        _, con, *_ = _series(points, "shear", mu, "contact_xy")
+        rate = [points[k].get("param.rate") for k in points if k[0] == "shear" and k[1] == mu]
+        eta_f = [points[k].get("param.eta_f") for k in points if k[0] == "shear" and k[1] == mu]
+        if phi.size and rate and eta_f:
+            scale = 1.0 / (rate[0] * eta_f[0])
+            ax.plot(phi, lub * scale, "s", mfc="none", color="0.4", ms=4, label="shear: lubrication")
+            ax.plot(phi, con * scale, "^", mfc="none", color="0.4", ms=4, label="shear: contact")
+        paper = fits.PAPER["viscosity"][mu]
+        x = np.linspace(0.3, paper["phi_c"] - 2e-3, 300)
+        ax.plot(x, fits.viscosity_model(x, paper["alpha"], paper["beta"], paper["phi_c"]), "--", color="0.5",
+                lw=1, label="paper fit")
+        ax.set_yscale("log")
+        ax.set_xlabel(r"volume fraction $\phi$")
+        ax.set_ylabel(r"$\eta/\eta_f$ (flow's viscosity / fluid viscosity)")
+        ax.set_title(f"({panel}) mu = {mu:g}")
+        ax.legend(fontsize=7)
+        written += _save(fig, out_dir, f"fig2{panel}_viscosity_mu{mu:g}")
+        plt.close(fig)
+    return written
+
+
+def figure2_trouton(points, out_dir):
+    plt = _plt()
+    written = []
+    for mu, panel in ((0.0, "c"), (1.0, "d")):
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        drew = False
+        phis, shear, serr, *_ = _series(points, "shear", mu, "eta_rel")
+        for flow in ("planar", "uniaxial", "biaxial"):
+            phi, eta, err, lo, hi, n = _series(points, flow, mu, "eta_rel")
+            common = [p for p in phi if p in set(phis)]
+            if not common:
+                continue
+            idx = [list(phi).index(p) for p in common]
+            sidx = [list(phis).index(p) for p in common]
+            tr = eta[idx] / shear[sidx]
+            tr_err = tr * np.sqrt((err[idx] / eta[idx]) ** 2 + (serr[sidx] / shear[sidx]) ** 2)
+            ax.errorbar(common, tr, yerr=tr_err, fmt="o", ms=4, color=COLOURS[flow], label=flow, capsize=2)
+            ax.axhline(NEWTONIAN_TR[flow], color=COLOURS[flow], ls=":", lw=1)
+            drew = True
+        if not drew:
+            plt.close(fig)
+            continue
+        ax.set_xlabel(r"volume fraction $\phi$")
+        ax.set_ylabel("Trouton's ratio Tr (dotted: Newtonian 4, 3, 6)")
+        ax.set_title(f"({panel}) mu = {mu:g}")
+        ax.legend(fontsize=7)
+        written += _save(fig, out_dir, f"fig2{panel}_trouton_mu{mu:g}")
+        plt.close(fig)
+    return written
+
+
+def figure3_fabric(points, out_dir):
+    plt = _plt()
+    written = []
+    for mu, panel in ((0.0, "a"), (1.0, "b")):
+        fig, ax = plt.subplots(figsize=(4.5, 3.6))
+        drew = False
+        for flow in FLOWS:
+            phi, a, err, lo, hi, n = _series(points, flow, mu, "A_scalar")
+            if not phi.size:
+                continue
+            _band(ax, phi, lo, hi, n, COLOURS[flow])
+            ax.errorbar(phi, a, yerr=err, fmt="o-", ms=4, color=COLOURS[flow], label=flow, capsize=2)
+            drew = True
+        if not drew:
+            plt.close(fig)
+            continue
+        ax.set_xlabel(r"volume fraction $\phi$")
+        ax.set_ylabel(r"scalar fabric $A$ (dimensionless)")
+        ax.set_title(f"({panel}) mu = {mu:g}")
+        ax.legend(fontsize=7)
+        written += _save(fig, out_dir, f"fig3{panel}_fabric_mu{mu:g}")
+        plt.close(fig)
+    return written
+
+
+def fit_viscous_number(points, mu):
+    """phi(I') and tau'(I') fits over every flow at this friction (the collapsed data)."""
+    rows = [p for k, p in points.items() if k[1] == mu and "I_v_prime" in p and math.isfinite(p["I_v_prime"])]
+    rows = [p for p in rows if p["I_v_prime"] > 0]
+    if len(rows) < 4:
+        return None
+    i = np.array([p["I_v_prime"] for p in rows])
+    phi = np.array([p["param.phi"] for p in rows])
+    tau = np.array([p["tau_prime"] for p in rows])
+    out = {"phi": fits.fit_phi(i, phi)}
+    try:
+        fix = {"I0": fits.PAPER["stress_ratio"][mu]["I0"]} if len(rows) < 6 else None
+        out["tau"] = fits.fit_stress_ratio(i, tau, out["phi"]["phi_c"], fix=fix)
+    except (RuntimeError, ValueError) as exc:
+        out["tau"] = {"error": str(exc)}
+    return out
+
+
+def figure4(points, out_dir):
+    plt = _plt()
+    written = []
+    fitted = {}
+    for mu, (pa, pc) in ((0.0, ("a", "c")), (1.0, ("b", "d"))):
+        if not any(k[1] == mu for k in points):
+            continue
+        f = fit_viscous_number(points, mu)
+        fitted[mu] = f
+        for panel, y, yp, label in ((pa, "param.phi", "param.phi", r"volume fraction $\phi$"),
+                                    (pc, "tau", "tau_prime", r"stress ratio $\tau = \sigma/P$")):
+            fig, ax = plt.subplots(figsize=(4.5, 3.6))
+            inset = ax.inset_axes([0.55, 0.12, 0.4, 0.38] if panel in "ab" else [0.12, 0.55, 0.4, 0.38])
+            for flow in FLOWS:
+                keys = sorted(k for k in points if k[0] == flow and k[1] == mu)
+                if not keys:
+                    continue
+                iv = np.array([points[k].get("I_v", math.nan) for k in keys])
+                ivp = np.array([points[k].get("I_v_prime", math.nan) for k in keys])
+                yv = np.array([points[k].get(y, math.nan) for k in keys])
+                ypv = np.array([points[k].get(yp, math.nan) for k in keys])
+                ax.plot(iv, yv, "o", ms=4, color=COLOURS[flow], label=flow)
+                inset.plot(ivp, ypv, "o", ms=3, color=COLOURS[flow])
+            if f:
+                x = np.logspace(-5, 0, 200)
+                if panel in "ab":
+                    inset.plot(x, fits.phi_model(x, f["phi"]["phi_c"]), "-", color="0.3", lw=1)
+                elif "mu1" in f["tau"]:
+                    inset.plot(x, fits.stress_ratio_model(x, f["tau"]["mu1"], f["tau"]["mu2"], f["tau"]["I0"],
+                                                          f["phi"]["phi_c"]), "-", color="0.3", lw=1)
+            for a in (ax, inset):
+                a.set_xscale("log")
+            if panel in "cd":
+                ax.set_yscale("log")
+                inset.set_yscale("log")
+            ax.set_xlabel(r"viscous number $I_v = \eta_f\dot\gamma/P$")
+            ax.set_ylabel(label)
+            inset.set_xlabel(r"$I_v' = \eta_f|E|/P$", fontsize=7)
+            inset.set_ylabel(r"$\phi$" if panel in "ab" else r"$\tau'$", fontsize=7)
+            inset.tick_params(labelsize=6)
+            ax.set_title(f"({panel}) mu = {mu:g}")
+            ax.legend(fontsize=7, loc="lower left" if panel in "ab" else "lower right")
+            written += _save(fig, out_dir, f"fig4{panel}_{'phi' if panel in 'ab' else 'tau'}_mu{mu:g}")
+            plt.close(fig)
+    return written, fitted
+
+
+def report(fitted_eta, fitted_iv, path):
+    lines = ["# Fitted parameters next to the paper's", "",
+             "eta/eta_f = alpha (1 - phi/phi_c)^(-beta) per flow (one-sigma errors from the fit):", "",
+             "| flow | mu | alpha | beta | phi_c | chi2/dof | points | paper alpha | paper beta | paper phi_c |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for (flow, mu), f in sorted(fitted_eta.items()):
+        p = fits.PAPER["viscosity"].get(mu, {})
+        if "error" in f:
+            lines.append(f"| {flow} | {mu:g} | fit failed: {f['error']} | | | | | | | |")
+            continue
+        lines.append(f"| {flow} | {mu:g} | {f['alpha']:.3g} +- {f['alpha_err']:.2g} | {f['beta']:.3g} +- "
+                     f"{f['beta_err']:.2g} | {f['phi_c']:.4f} +- {f['phi_c_err']:.4f} | {f['chi2_reduced']:.2g} | "
+                     f"{f['points']} | {p.get('alpha', '')} | {p.get('beta', '')} | {p.get('phi_c', '')} |")
+    if not fitted_eta:
+        lines.append("| (fewer than 4 volume fractions per flow: no fit) | | | | | | | | | |")
+    lines += ["", "phi(I') = phi_c/(1 + I'^(1/2)) and tau'(I') = mu1 + (mu2 - mu1)/(1 + I0/I') + I' + "
+              "2.5 phi_c I'^(1/2), all flows together:", "",
+              "| mu | phi_c | mu1 | mu2 | I0 | paper mu1 | paper mu2 | paper I0 |", "|---|---|---|---|---|---|---|---|"]
+    for mu, f in sorted(fitted_iv.items()):
+        if not f:
+            lines.append(f"| {mu:g} | too few points | | | | | | |")
+            continue
+        t = f["tau"]
+        p = fits.PAPER["stress_ratio"].get(mu, {})
+        tau_txt = (" | ".join(f"{t[n]:.3g} +- {t[n + '_err']:.2g}" for n in ("mu1", "mu2", "I0"))
+                   if "mu1" in t else f"fit failed: {t.get('error')} | |")
+        lines.append(f"| {mu:g} | {f['phi']['phi_c']:.4f} +- {f['phi']['phi_c_err']:.4f} | {tau_txt} | "
+                     f"{p.get('mu1', '')} | {p.get('mu2', '')} | {p.get('I0', '')} |")
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines) + "\n")
+    return path
+
+
+def make_all(results_csv, out_dir):
+    """Every sweep-level figure and the report; returns the files written."""
+    points = ensemble_points(read_table(results_csv))
+    fitted = fit_all(points)
+    written = figure2_viscosity(points, fitted, out_dir)
+    written += figure2_trouton(points, out_dir)
+    written += figure3_fabric(points, out_dir)
+    w4, fitted_iv = figure4(points, out_dir)
+    written += w4
+    written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md")))
+    return written

@@ -1,0 +1,87 @@
+"""The sweep figures and report from a small synthetic results table whose numbers
+follow the paper's laws: every panel is written, images are not blank, and the report
+recovers the volume fractions the table was made with."""
+import csv
+import math
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+from rheodem import cli, figures, fits  # noqa: E402
+
+TR_P = {"shear": 1.0, "planar": 2.0, "uniaxial": math.sqrt(3), "biaxial": 2 * math.sqrt(3)}
+TR = {"shear": 1.0, "planar": 4.0, "uniaxial": 3.0, "biaxial": 6.0}
+
+
+def synthetic_results(path):
+    rng = np.random.default_rng(1)
+    cols = ["run", "param.flow", "param.mu", "param.phi", "param.rate", "param.eta_f", "param.seed",
+            "eta_rel", "eta_rel_sem", "lub_xy", "contact_xy", "A_scalar", "A_scalar_sem",
+            "I_v", "tau", "I_v_prime", "tau_prime", "P"]
+    rows = []
+    for mu in (0.0, 1.0):
+        law = fits.PAPER["viscosity"][mu]
+        for flow in ("shear", "planar", "uniaxial", "biaxial"):
+            for phi in (0.40, 0.45, 0.50, 0.53, 0.55):
+                for seed in (1, 2):
+                    eta = TR[flow] * fits.viscosity_model(phi, law["alpha"], law["beta"], law["phi_c"])
+                    eta *= 1 + 0.02 * rng.standard_normal()
+                    rate, eta_f = 0.02, 0.1
+                    # P from phi(I') = phi_c/(1 + sqrt(I')) with I' = eta_f |E| / P.
+                    ivp = (law["phi_c"] / phi - 1) ** 2
+                    e_mag = TR_P[flow] * rate
+                    P = eta_f * e_mag / ivp
+                    sigma = eta * eta_f * rate
+                    rows.append({"run": f"{flow}_{mu}_{phi}_{seed}", "param.flow": flow, "param.mu": mu,
+                                 "param.phi": phi, "param.rate": rate, "param.eta_f": eta_f, "param.seed": seed,
+                                 "eta_rel": eta, "eta_rel_sem": 0.02 * eta, "lub_xy": 0.3 * sigma,
+                                 "contact_xy": 0.6 * sigma, "A_scalar": -0.02 - 0.1 * mu * phi,
+                                 "A_scalar_sem": 0.002, "I_v": eta_f * rate / P, "tau": sigma / P,
+                                 "I_v_prime": ivp, "tau_prime": (sigma / TR[flow]) / (P / TR_P[flow]), "P": P})
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        w.writerows(rows)
+
+
+class Figures(unittest.TestCase):
+    def test_every_panel_and_the_report_come_out_of_a_results_table(self):
+        import matplotlib.image as mpimg
+        with tempfile.TemporaryDirectory() as d:
+            synthetic_results(os.path.join(d, "results.csv"))
+            self.assertEqual(cli.main(["plot", d]), 0)
+            out = os.path.join(d, "figures")
+            names = os.listdir(out)
+            for stem in ("fig2a_viscosity_mu0", "fig2b_viscosity_mu1", "fig2c_trouton_mu0", "fig2d_trouton_mu1",
+                         "fig3a_fabric_mu0", "fig3b_fabric_mu1", "fig4a_phi_mu0", "fig4b_phi_mu1",
+                         "fig4c_tau_mu0", "fig4d_tau_mu1"):
+                for ext in ("png", "pdf"):
+                    self.assertIn(f"{stem}.{ext}", names)
+                img = mpimg.imread(os.path.join(out, stem + ".png"))
+                self.assertGreater(img[..., :3].std(), 0.05, stem)  # not a blank canvas
+                self.assertGreater(os.path.getsize(os.path.join(out, stem + ".pdf")), 5000)
+            with open(os.path.join(out, "report.md")) as fh:
+                report = fh.read()
+            # Shear at mu = 1 was made with phi_c = 0.575: the fit must find it.
+            line = next(l for l in report.splitlines() if l.startswith("| shear | 1 |"))
+            phi_c = float(line.split("|")[5].split("+-")[0])
+            self.assertAlmostEqual(phi_c, 0.575, delta=0.01)
+            self.assertIn("0.575", line)  # the paper's value printed next to it
+
+    def test_fit_prints_the_report(self):
+        with tempfile.TemporaryDirectory() as d:
+            synthetic_results(os.path.join(d, "results.csv"))
+            self.assertEqual(cli.main(["fit", d]), 0)
+            with open(os.path.join(d, "fits.md")) as fh:
+                text = fh.read()
+            self.assertIn("| uniaxial | 0 |", text)
+            line = next(l for l in text.splitlines() if l.startswith("| 1 |"))
+            self.assertAlmostEqual(float(line.split("|")[2].split("+-")[0]), 0.575, delta=0.005)
+
+
+if __name__ == "__main__":
+    unittest.main()
