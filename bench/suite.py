@@ -101,6 +101,18 @@ checkpoint_interval = {strain}
 """
 
 
+def core_latency():
+    """One-way core-to-core latency in ns (None if the helper is not built)."""
+    exe = os.path.join(ROOT, "build", "bench", "rheodem_core_latency")
+    if not os.access(exe, os.X_OK) or (os.cpu_count() or 1) < 2:
+        return None
+    r = subprocess.run([exe], capture_output=True, text=True)
+    try:
+        return float(r.stdout.strip())
+    except ValueError:
+        return None
+
+
 def run(args, quiet=True):
     r = subprocess.run([BIN] + args, capture_output=True, text=True)
     if r.returncode != 0:
@@ -186,11 +198,15 @@ def main():
         point = {"N": n, "phi": phi, "mu": mu, "startup_strain": a.startup_strain, "timed_steps": steps,
                  "Z": row.get("Z"), "eta_rel": row.get("eta_rel"), "max_overlap": row.get("max_overlap")}
         for t in a.threads:
+            if t > 1:
+                point["core_latency_ns_before_2_threads"] = core_latency()
             r = timed(state, t, steps, a.repeats)
             point[f"particle_steps_per_s_{t}_threads"] = r["particle_steps_per_second"]
             point[f"particle_steps_per_s_per_core_{t}_threads"] = r["particle_steps_per_second_per_thread"]
             point[f"peak_rss_bytes_per_particle_{t}_threads"] = r.get("peak_rss_bytes_per_particle")
             point[f"neighbour_builds_{t}_threads"] = r["neighbour_builds"]
+        if 2 in a.threads:
+            point["core_latency_ns_after_2_threads"] = core_latency()
         if 1 in a.threads and 2 in a.threads:
             point["speedup_2_threads"] = point["particle_steps_per_s_2_threads"] / point["particle_steps_per_s_1_threads"]
         points.append(point)
@@ -221,14 +237,16 @@ def main():
             for p in points:
                 f.write(json.dumps({"date": result["date"], "revision": result["revision"],
                                     "cpu": result["machine"]["cpu"], "benchmark": "suite", **p}) + "\n")
-    print(f"| N | phi | mu | Z | 1 thread | 2 threads | speedup | cost vs smallest N | RSS/particle |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print(f"| N | phi | mu | Z | 1 thread | 2 threads | speedup | core-to-core ns | cost vs smallest N | RSS/particle |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for p in points:
         one = p.get("particle_steps_per_s_1_threads", float("nan"))
         two = p.get("particle_steps_per_s_2_threads", float("nan"))
         rss = p.get("peak_rss_bytes_per_particle_1_threads") or float("nan")
         print(f"| {p['N']} | {p['phi']:.2f} | {p['mu']:g} | {p['Z']:.2f} | {one:.3g} | {two:.3g} | "
-              f"{p.get('speedup_2_threads', float('nan')):.2f} | {p.get('cost_relative_to_smallest_N', float('nan')):.2f} | "
+              f"{p.get('speedup_2_threads', float('nan')):.2f} | "
+              f"{p.get('core_latency_ns_before_2_threads') or float('nan'):.0f}/{p.get('core_latency_ns_after_2_threads') or float('nan'):.0f} | "
+              f"{p.get('cost_relative_to_smallest_N', float('nan')):.2f} | "
               f"{rss:.0f} B |")
     print(f"\nresults in {out}")
 

@@ -38,6 +38,8 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
   return true;
 }
 
+constexpr int kPrefetchAhead = 8;  // pairs
+
 // Index of an image with components in {-1, 0, 1} (all the list produces).
 inline int image_code(const Image& m) { return (m[0] + 1) * 9 + (m[1] + 1) * 3 + (m[2] + 1); }
 }  // namespace
@@ -70,6 +72,14 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                         flow.velocity(xi), flow.angular_velocity);
     Vec3 force_i = drag.force, torque_i = drag.torque;
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      // Ask for the data of a pair a few pairs ahead: partners owned by the other thread
+      // (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
+      if (q + kPrefetchAhead < npairs) {
+        const int jf = list.partner[q + kPrefetchAhead];
+        __builtin_prefetch(&p.position[jf]);
+        __builtin_prefetch(&p.velocity[jf]);
+        __builtin_prefetch(&p.angular_velocity[jf]);
+      }
       const int j = list.partner[q];
       const int code = image_code(list.image[q]);
       const Vec3 r = xi - (p.position[j] + shift[code]);
@@ -134,6 +144,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     Vec3 f = p.force[i];
     Vec3 t = p.torque[i];
     for (int m = list.rev_first[i]; m < list.rev_first[i + 1]; ++m) {
+      if (m + kPrefetchAhead < npairs) {
+        const int qf = list.rev_pair[m + kPrefetchAhead];
+        __builtin_prefetch(&buf.lubrication_force[qf]);
+        __builtin_prefetch(&buf.contact_force[qf]);
+        __builtin_prefetch(&buf.torque2[qf]);
+      }
       const int q = list.rev_pair[m];
       f -= buf.lubrication_force[q] + buf.contact_force[q];
       t += buf.torque2[q];
