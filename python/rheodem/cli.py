@@ -3,6 +3,8 @@
   plot DIR   a sweep directory (with results.csv): the paper's figures and report.md
              in DIR/figures; a run directory (with timeseries.csv): its own plots
   fit DIR    the fits of a sweep's results table, printed as the Markdown report
+  render DIR snapshots of a run's dump (shaded spheres coloured by contact number or
+             particle pressure, the cell drawn), an MP4 (ffmpeg) and the contact network
 """
 import argparse
 import os
@@ -22,7 +24,21 @@ def main(argv=None):
     p.add_argument("-o", "--output", help="figure directory (default DIR/figures or DIR/plots)")
     f = sub.add_parser("fit", help="fit a sweep's results table and print the report")
     f.add_argument("dir")
+    r = sub.add_parser("render", help="pictures and animation of a run's particles")
+    r.add_argument("dir")
+    r.add_argument("-o", "--output", help="directory (default DIR/render)")
+    r.add_argument("--colour", choices=("contacts", "pressure"), default="contacts")
+    r.add_argument("--every", type=int, default=1, help="render every K-th frame")
+    r.add_argument("--size", type=int, default=900, help="picture size in pixels")
+    r.add_argument("--no-movie", action="store_true")
     a = ap.parse_args(argv)
+    if a.command == "render":
+        from rheodem import render
+        written = render.render_run(a.dir, out=a.output, colour_by=a.colour, every=a.every,
+                                    movie=not a.no_movie, size=a.size)
+        print(f"{len(written)} files in {os.path.dirname(written[0])}"
+              + (" (animation.mp4)" if written[-1].endswith(".mp4") else " (no ffmpeg: no animation)"))
+        return 0
     results = os.path.join(a.dir, "results.csv")
     if a.command == "plot":
         if os.path.exists(results):

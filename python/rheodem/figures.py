@@ -81,6 +81,14 @@ def _series(points, flow, mu, q):
     return phi, val, err, lo, hi, n
 
 
+def _eta_series(points, flow, mu):
+    """eta/eta_f divided by the flow's Newtonian Trouton ratio (1, 4, 3, 6): the
+    shear-equivalent viscosity the paper fits and compares across flows."""
+    phi, eta, err, lo, hi, n = _series(points, flow, mu, "eta_rel")
+    tr = NEWTONIAN_TR.get(flow, 1.0)
+    return phi, eta / tr, err / tr, lo / tr, hi / tr, n
+
+
 def _save(fig, out_dir, name):
     os.makedirs(out_dir, exist_ok=True)
     paths = []
@@ -108,7 +116,7 @@ def fit_all(points):
     out = {}
     for flow in FLOWS:
         for mu in sorted({k[1] for k in points}):
-            phi, eta, err, *_ = _series(points, flow, mu, "eta_rel")
+            phi, eta, err, *_ = _eta_series(points, flow, mu)
             ok = np.isfinite(eta) & (eta > 0)
             if ok.sum() < 4:
                 continue
@@ -117,6 +125,13 @@ def fit_all(points):
                 out[(flow, mu)] = fits.fit_viscosity(phi[ok], eta[ok], eta_err=e)
             except (ValueError, RuntimeError) as exc:
                 out[(flow, mu)] = {"error": str(exc)}
+            # With few points the exponent is poorly fixed: phi_c with the paper's beta too.
+            beta = fits.PAPER["viscosity"].get(mu, {}).get("beta")
+            if beta is not None and "error" not in out[(flow, mu)]:
+                try:
+                    out[(flow, mu)]["fixed_beta"] = fits.fit_viscosity(phi[ok], eta[ok], eta_err=e, fix_beta=beta)
+                except (ValueError, RuntimeError):
+                    pass
     return out
 
 
@@ -128,7 +143,7 @@ def figure2_viscosity(points, fitted, out_dir):
             continue
         fig, ax = plt.subplots(figsize=(4.5, 3.6))
         for flow in FLOWS:
-            phi, eta, err, lo, hi, n = _series(points, flow, mu, "eta_rel")
+            phi, eta, err, lo, hi, n = _eta_series(points, flow, mu)
             if not phi.size:
                 continue
             _band(ax, phi, lo, hi, n, COLOURS[flow])
@@ -152,7 +167,7 @@ def figure2_viscosity(points, fitted, out_dir):
                 lw=1, label="paper fit")
         ax.set_yscale("log")
         ax.set_xlabel(r"volume fraction $\phi$")
-        ax.set_ylabel(r"$\eta/\eta_f$ (flow's viscosity / fluid viscosity)")
+        ax.set_ylabel(r"$\eta/(\mathrm{Tr}_N\,\eta_f)$ (extension / Newtonian Tr 4, 3, 6)")
         ax.set_title(f"({panel}) mu = {mu:g}")
         ax.legend(fontsize=7)
         written += _save(fig, out_dir, f"fig2{panel}_viscosity_mu{mu:g}")
@@ -284,18 +299,22 @@ def figure4(points, out_dir):
 def report(fitted_eta, fitted_iv, path):
     lines = ["# Fitted parameters next to the paper's", "",
              "eta/eta_f = alpha (1 - phi/phi_c)^(-beta) per flow (one-sigma errors from the fit):", "",
-             "| flow | mu | alpha | beta | phi_c | chi2/dof | points | paper alpha | paper beta | paper phi_c |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| flow | mu | alpha | beta | phi_c | chi2/dof | points | phi_c at the paper's beta | paper alpha | paper beta | paper phi_c |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (flow, mu), f in sorted(fitted_eta.items()):
         p = fits.PAPER["viscosity"].get(mu, {})
         if "error" in f:
-            lines.append(f"| {flow} | {mu:g} | fit failed: {f['error']} | | | | | | | |")
+            lines.append(f"| {flow} | {mu:g} | fit failed: {f['error']} | | | | | | | | |")
             continue
+        fb = f.get("fixed_beta")
+        fixed = f"{fb['phi_c']:.4f} +- {fb['phi_c_err']:.4f}" if fb else ""
         lines.append(f"| {flow} | {mu:g} | {f['alpha']:.3g} +- {f['alpha_err']:.2g} | {f['beta']:.3g} +- "
                      f"{f['beta_err']:.2g} | {f['phi_c']:.4f} +- {f['phi_c_err']:.4f} | {f['chi2_reduced']:.2g} | "
-                     f"{f['points']} | {p.get('alpha', '')} | {p.get('beta', '')} | {p.get('phi_c', '')} |")
+                     f"{f['points']} | {fixed} | {p.get('alpha', '')} | {p.get('beta', '')} | {p.get('phi_c', '')} |")
     if not fitted_eta:
-        lines.append("| (fewer than 4 volume fractions per flow: no fit) | | | | | | | | | |")
+        lines.append("| (fewer than 4 volume fractions per flow: no fit) | | | | | | | | | | |")
+    lines += ["", "Extensional viscosities are divided by the Newtonian Trouton ratio (4, 3, 6) before "
+              "fitting, as in the paper, so alpha is comparable across flows."]
     lines += ["", "phi(I') = phi_c/(1 + I'^(1/2)) and tau'(I') = mu1 + (mu2 - mu1)/(1 + I0/I') + I' + "
               "2.5 phi_c I'^(1/2), all flows together:", "",
               "| mu | phi_c | mu1 | mu2 | I0 | paper mu1 | paper mu2 | paper I0 |", "|---|---|---|---|---|---|---|---|"]

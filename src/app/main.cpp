@@ -62,11 +62,18 @@ int main(int argc, char** argv) {
   plot_cmd->add_option("dir", analysis_dir, "sweep or run directory")->required();
   CLI::App* fit_cmd = app.add_subcommand("fit", "fit a sweep's results table (viscosity divergence, phi(I'), tau'(I'))");
   fit_cmd->add_option("dir", analysis_dir, "sweep directory")->required();
+  CLI::App* render_cmd = app.add_subcommand("render", "snapshots, animation and contact network of a run's dump");
+  render_cmd->add_option("dir", analysis_dir, "run directory (with trajectory.lammpstrj)")->required();
+  render_cmd->footer("Options after DIR are passed on: --colour contacts|pressure, --every K, --size PX, --no-movie, -o OUT");
+  render_cmd->prefix_command();  // everything after DIR goes to the Python side, in order
 
   CLI11_PARSE(app, argc, argv);
-  if (*plot_cmd || *fit_cmd) {
+  if (*plot_cmd || *fit_cmd || *render_cmd) {
     const std::string script = std::string(RHEODEM_PYTHON_DIR) + "/rheodem/cli.py";
-    std::vector<std::string> args = {"/usr/bin/python3", script, *plot_cmd ? "plot" : "fit", analysis_dir};
+    std::vector<std::string> args = {"/usr/bin/python3", script,
+                                     *plot_cmd ? "plot" : (*fit_cmd ? "fit" : "render"), analysis_dir};
+    if (*render_cmd)
+      for (const auto& a : render_cmd->remaining()) args.push_back(a);
     std::vector<char*> argv_py;
     for (auto& a : args) argv_py.push_back(a.data());
     argv_py.push_back(nullptr);
