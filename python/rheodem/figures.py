@@ -7,6 +7,9 @@
   figure3_fabric     scalar fabric A vs phi per flow (Fig. 3a, 3b)
   figure4            phi(I_v), tau(I_v) (Fig. 4a-d) with the collapsed I_v', tau' insets
                      and the fits of the paper's forms
+  figure1_strain     eta and Tr against strain at one phi (Fig. 1h, 1i), from the runs'
+                     time series
+  figure3_directions contact directions projected on xy (Fig. 3e, 3f), from the dumps
 
 Every panel is written as PNG and PDF; error bars are the ensemble's standard error
 over seeds (or the block-averaged error of a single run), and the grey band the
@@ -296,7 +299,118 @@ def figure4(points, out_dir):
     return written, fitted
 
 
-def report(fitted_eta, fitted_iv, path):
+def _read_timeseries(run_dir):
+    path = os.path.join(run_dir, "timeseries.csv")
+    with open(path, newline="") as f:
+        rd = csv.reader(f)
+        head = next(rd)
+        data = np.array([[float(v) for v in r] for r in rd if r])
+    return {h: data[:, k] for k, h in enumerate(head)}
+
+
+def figure1_strain(results, out_dir, phi=None, mu=1.0, seed=None):
+    """Fig. 1(h): eta/(Tr_N eta_f) against strain for each flow, and 1(i): Tr(strain) =
+    eta_ext/eta_shear, at one phi and mu (default: the median phi of the sweep)."""
+    plt = _plt()
+    rows = [r for r in results if float(r.get("param.mu", math.nan)) == mu]
+    if not rows:
+        return []
+    phis = sorted({r["param.phi"] for r in rows})
+    phi = phi if phi is not None else phis[len(phis) // 2]
+    seed = seed if seed is not None else min(r.get("param.seed", 1) for r in rows)
+    runs = {r["param.flow"]: r["directory"] for r in rows
+            if r["param.phi"] == phi and r.get("param.seed", 1) == seed and isinstance(r.get("directory"), str)}
+    if "shear" not in runs:
+        return []
+    series = {f: _read_timeseries(d) for f, d in runs.items() if os.path.exists(os.path.join(d, "timeseries.csv"))}
+    written = []
+    fig, ax = plt.subplots(figsize=(4.5, 3.6))
+    for flow in FLOWS:
+        if flow in series:
+            ts = series[flow]
+            ax.plot(ts["strain"], ts["eta_rel"] / NEWTONIAN_TR.get(flow, 1.0), "-", color=COLOURS[flow], lw=1,
+                    label=flow)
+    ax.set_yscale("log")
+    ax.set_xlabel("strain")
+    ax.set_ylabel(r"$\eta/(\mathrm{Tr}_N\,\eta_f)$")
+    ax.set_title(f"(h) phi = {phi:g}, mu = {mu:g}, seed {seed:g}")
+    ax.legend(fontsize=7)
+    written += _save(fig, out_dir, f"fig1h_viscosity_strain_phi{phi:g}_mu{mu:g}")
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(4.5, 3.6))
+    sh = series["shear"]
+    for flow in ("planar", "uniaxial", "biaxial"):
+        if flow not in series:
+            continue
+        ts = series[flow]
+        keep = (ts["strain"] > 0) & (ts["strain"] <= sh["strain"][-1])
+        tr = ts["eta_rel"][keep] / np.interp(ts["strain"][keep], sh["strain"], sh["eta_rel"])
+        ax.plot(ts["strain"][keep], tr, "-", color=COLOURS[flow], lw=1, label=flow)
+        ax.axhline(NEWTONIAN_TR[flow], color=COLOURS[flow], ls=":", lw=1)
+    ax.set_xlabel("strain")
+    ax.set_ylabel("Trouton's ratio Tr (dotted: Newtonian)")
+    ax.set_title(f"(i) phi = {phi:g}, mu = {mu:g}")
+    ax.legend(fontsize=7)
+    written += _save(fig, out_dir, f"fig1i_trouton_strain_phi{phi:g}_mu{mu:g}")
+    plt.close(fig)
+    return written
+
+
+def contact_angles(run_dir):
+    """Azimuths (in the xy plane) of the contact vectors of a run's last dump frame."""
+    from . import render
+    frame = render.read_dump(os.path.join(run_dir, "trajectory.lammpstrj"))[-1]
+    _, _, rij, *_ = render.contacts(frame)
+    return np.arctan2(rij[:, 1], rij[:, 0])
+
+
+def figure3_directions(results, out_dir, bins=36):
+    """Fig. 3(e, f): contact directions projected on xy for shear and planar flow, at the
+    largest volume fraction of each friction (the sweep's closest to jamming), as a
+    polar histogram of the projected vectors' angles. A uniform distribution on the
+    sphere projects to a uniform angle distribution (dashed circle)."""
+    plt = _plt()
+    written = []
+    for flow, panel in (("shear", "e"), ("planar", "f")):
+        for mu in sorted({r["param.mu"] for r in results}):
+            rows = [r for r in results if r.get("param.flow") == flow and r["param.mu"] == mu
+                    and isinstance(r.get("directory"), str)
+                    and os.path.exists(os.path.join(r["directory"], "trajectory.lammpstrj"))]
+            if not rows:
+                continue
+            top = max(r["param.phi"] for r in rows)
+            angles = np.concatenate([contact_angles(r["directory"]) for r in rows if r["param.phi"] == top])
+            if angles.size == 0:
+                continue
+            angles = np.concatenate([angles, angles + np.pi])  # each contact seen from both sides
+            hist, edges = np.histogram(np.mod(angles, 2 * np.pi), bins=bins, range=(0, 2 * np.pi), density=True)
+            fig = plt.figure(figsize=(3.6, 3.6))
+            ax = fig.add_subplot(projection="polar")
+            centres = 0.5 * (edges[1:] + edges[:-1])
+            ax.plot(np.append(centres, centres[0]), np.append(hist, hist[0]), "-", color=COLOURS[flow])
+            ax.plot(np.linspace(0, 2 * np.pi, 200), np.full(200, 1 / (2 * np.pi)), "k--", lw=0.8)
+            ax.set_title(f"({panel}) {flow}, mu = {mu:g}, phi = {top:g}: {angles.size // 2} contacts", fontsize=8)
+            ax.set_yticklabels([])
+            written += _save(fig, out_dir, f"fig3{panel}_contact_directions_{flow}_mu{mu:g}")
+            plt.close(fig)
+    return written
+
+
+def fabric_at_jamming(points):
+    """The scalar fabric A at each flow and friction's largest volume fraction."""
+    out = {}
+    for (flow, mu, phi), p in points.items():
+        if "A_scalar" not in p:
+            continue
+        if (flow, mu) not in out or phi > out[(flow, mu)][0]:
+            out[(flow, mu)] = (phi, p["A_scalar"], p.get("A_scalar_err", math.nan))
+    return out
+
+
+PAPER_FABRIC = {("shear", 0.0): -0.028, ("planar", 0.0): -0.029, ("shear", 1.0): -0.063, ("planar", 1.0): -0.113}
+
+
+def report(fitted_eta, fitted_iv, path, fabric=None):
     lines = ["# Fitted parameters next to the paper's", "",
              "eta/eta_f = alpha (1 - phi/phi_c)^(-beta) per flow (one-sigma errors from the fit):", "",
              "| flow | mu | alpha | beta | phi_c | chi2/dof | points | phi_c at the paper's beta | paper alpha | paper beta | paper phi_c |",
@@ -328,6 +442,11 @@ def report(fitted_eta, fitted_iv, path):
                    if "mu1" in t else f"fit failed: {t.get('error')} | |")
         lines.append(f"| {mu:g} | {f['phi']['phi_c']:.4f} +- {f['phi']['phi_c_err']:.4f} | {tau_txt} | "
                      f"{p.get('mu1', '')} | {p.get('mu2', '')} | {p.get('I0', '')} |")
+    if fabric:
+        lines += ["", "Scalar fabric A at the largest volume fraction of each flow (paper: at jamming):", "",
+                  "| flow | mu | phi | A | paper A at jamming |", "|---|---|---|---|---|"]
+        for (flow, mu), (phi, a, err) in sorted(fabric.items()):
+            lines.append(f"| {flow} | {mu:g} | {phi:g} | {a:.4f} +- {err:.4f} | {PAPER_FABRIC.get((flow, mu), '')} |")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     return path
@@ -335,12 +454,15 @@ def report(fitted_eta, fitted_iv, path):
 
 def make_all(results_csv, out_dir):
     """Every sweep-level figure and the report; returns the files written."""
-    points = ensemble_points(read_table(results_csv))
+    results = read_table(results_csv)
+    points = ensemble_points(results)
     fitted = fit_all(points)
-    written = figure2_viscosity(points, fitted, out_dir)
+    written = figure1_strain(results, out_dir)
+    written += figure2_viscosity(points, fitted, out_dir)
     written += figure2_trouton(points, out_dir)
     written += figure3_fabric(points, out_dir)
+    written += figure3_directions(results, out_dir)
     w4, fitted_iv = figure4(points, out_dir)
     written += w4
-    written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md")))
+    written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md"), fabric_at_jamming(points)))
     return written

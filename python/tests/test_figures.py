@@ -11,6 +11,7 @@ import unittest
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from rheodem import cli, figures, fits  # noqa: E402
 
 TR_P = {"shear": 1.0, "planar": 2.0, "uniaxial": math.sqrt(3), "biaxial": 2 * math.sqrt(3)}
@@ -85,3 +86,34 @@ class Figures(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class RunLevelFigures(unittest.TestCase):
+    def test_strain_series_and_contact_directions_come_from_the_run_directories(self):
+        import matplotlib.image as mpimg
+        from test_render import write_dump
+        with tempfile.TemporaryDirectory() as d:
+            rows = []
+            rng = np.random.default_rng(0)
+            for flow, tr in (("shear", 1.0), ("planar", 4.0)):
+                run = os.path.join(d, flow)
+                os.makedirs(run)
+                strain = np.linspace(0, 2, 41)
+                with open(os.path.join(run, "timeseries.csv"), "w") as f:
+                    f.write("step,strain,eta_rel\n")
+                    for k, s in enumerate(strain):
+                        f.write(f"{k},{s},{tr * (20 + rng.standard_normal())}\n")
+                # A dense random cloud so there are contacts in every direction.
+                x = rng.uniform(-4, 4, size=(400, 3))
+                write_dump(os.path.join(run, "trajectory.lammpstrj"), [(8.0, 0.0, x, [0.5] * 400)])
+                rows.append({"param.flow": flow, "param.mu": 1.0, "param.phi": 0.5, "param.seed": 1.0,
+                             "directory": run})
+            out = os.path.join(d, "figures")
+            written = figures.figure1_strain(rows, out) + figures.figure3_directions(rows, out)
+            names = [os.path.basename(w) for w in written]
+            for stem in ("fig1h_viscosity_strain_phi0.5_mu1", "fig1i_trouton_strain_phi0.5_mu1",
+                         "fig3e_contact_directions_shear_mu1", "fig3f_contact_directions_planar_mu1"):
+                self.assertIn(stem + ".png", names)
+                self.assertGreater(mpimg.imread(os.path.join(out, stem + ".png"))[..., :3].std(), 0.02, stem)
+            angles = figures.contact_angles(rows[0]["directory"])
+            self.assertGreater(angles.size, 50)
