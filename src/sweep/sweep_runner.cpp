@@ -286,8 +286,8 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     // Start what can start.
     int running = count(RunState::running);
     for (Job& j : jobs) {
-      if (!j.mine || interrupted) break;
-      if (j.state != RunState::pending && j.state != RunState::waiting) continue;
+      if (interrupted) break;
+      if (!j.mine || (j.state != RunState::pending && j.state != RunState::waiting)) continue;
       if (j.run.depends_on >= 0) {
         const Job& dep = jobs[j.run.depends_on];
         if (dep.state == RunState::failed) {
