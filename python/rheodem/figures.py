@@ -264,7 +264,7 @@ def figure4(points, out_dir):
         for panel, y, yp, label in ((pa, "param.phi", "param.phi", r"volume fraction $\phi$"),
                                     (pc, "tau", "tau_prime", r"stress ratio $\tau = \sigma/P$")):
             fig, ax = plt.subplots(figsize=(4.5, 3.6))
-            inset = ax.inset_axes([0.55, 0.12, 0.4, 0.38] if panel in "ab" else [0.12, 0.55, 0.4, 0.38])
+            inset = ax.inset_axes([0.55, 0.22, 0.4, 0.36] if panel in "ab" else [0.12, 0.55, 0.4, 0.36])
             for flow in FLOWS:
                 keys = sorted(k for k in points if k[0] == flow and k[1] == mu)
                 if not keys:
@@ -275,8 +275,14 @@ def figure4(points, out_dir):
                 ypv = np.array([points[k].get(yp, math.nan) for k in keys])
                 ax.plot(iv, yv, "o", ms=4, color=COLOURS[flow], label=flow)
                 inset.plot(ivp, ypv, "o", ms=3, color=COLOURS[flow])
+            x = np.logspace(-5, 0, 200)
+            pv, ps = fits.PAPER["viscosity"][mu], fits.PAPER["stress_ratio"][mu]
+            if panel in "ab":
+                inset.plot(x, fits.phi_model(x, pv["phi_c"]), "--", color="0.6", lw=1)
+            else:
+                inset.plot(x, fits.stress_ratio_model(x, ps["mu1"], ps["mu2"], ps["I0"], pv["phi_c"]), "--",
+                           color="0.6", lw=1)
             if f:
-                x = np.logspace(-5, 0, 200)
                 if panel in "ab":
                     inset.plot(x, fits.phi_model(x, f["phi"]["phi_c"]), "-", color="0.3", lw=1)
                 elif "mu1" in f["tau"]:
@@ -292,6 +298,7 @@ def figure4(points, out_dir):
             inset.set_xlabel(r"$I_v' = \eta_f|E|/P$", fontsize=7)
             inset.set_ylabel(r"$\phi$" if panel in "ab" else r"$\tau'$", fontsize=7)
             inset.tick_params(labelsize=6)
+            inset.set_title("collapsed; solid: fit, dashed: paper", fontsize=6)
             ax.set_title(f"({panel}) mu = {mu:g}")
             ax.legend(fontsize=7, loc="lower left" if panel in "ab" else "lower right")
             written += _save(fig, out_dir, f"fig4{panel}_{'phi' if panel in 'ab' else 'tau'}_mu{mu:g}")
