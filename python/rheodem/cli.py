@@ -22,8 +22,12 @@ def main(argv=None):
     p = sub.add_parser("plot", help="figures of a sweep or of one run")
     p.add_argument("dir")
     p.add_argument("-o", "--output", help="figure directory (default DIR/figures or DIR/plots)")
+    p.add_argument("--window", type=float, nargs=2, metavar=("START", "END"),
+                   help="recompute steady averages over this strain window (default: each run's)")
     f = sub.add_parser("fit", help="fit a sweep's results table and print the report")
     f.add_argument("dir")
+    f.add_argument("--window", type=float, nargs=2, metavar=("START", "END"),
+                   help="recompute steady averages over this strain window (default: each run's)")
     r = sub.add_parser("render", help="pictures and animation of a run's particles")
     r.add_argument("dir")
     r.add_argument("-o", "--output", help="directory (default DIR/render)")
@@ -43,7 +47,7 @@ def main(argv=None):
     if a.command == "plot":
         if os.path.exists(results):
             out = a.output or os.path.join(a.dir, "figures")
-            written = figures.make_all(results, out)
+            written = figures.make_all(results, out, window=a.window)
             print(f"{len(written)} files in {out} (report: {os.path.join(out, 'report.md')})")
             return 0
         if os.path.exists(os.path.join(a.dir, "timeseries.csv")):
@@ -55,10 +59,14 @@ def main(argv=None):
     if not os.path.exists(results):
         sys.exit(f"rheodem fit: {results} not found (run `rheodem sweep` first)")
     out = a.dir
-    points = figures.ensemble_points(figures.read_table(results))
+    rows = figures.read_table(results)
+    if a.window:
+        rows = figures.rewindow(rows, *a.window)
+    points = figures.ensemble_points(rows)
     fitted = figures.fit_all(points)
     fitted_iv = {mu: figures.fit_viscous_number(points, mu) for mu in sorted({k[1] for k in points})}
-    path = figures.report(fitted, fitted_iv, os.path.join(out, "fits.md"))
+    path = figures.report(fitted, fitted_iv, os.path.join(out, "fits.md"), figures.fabric_at_jamming(points),
+                          figures.trouton_table(points))
     with open(path) as fh:
         print(fh.read(), end="")
     return 0

@@ -417,7 +417,7 @@ def fabric_at_jamming(points):
 PAPER_FABRIC = {("shear", 0.0): -0.028, ("planar", 0.0): -0.029, ("shear", 1.0): -0.063, ("planar", 1.0): -0.113}
 
 
-def report(fitted_eta, fitted_iv, path, fabric=None):
+def report(fitted_eta, fitted_iv, path, fabric=None, trouton=None):
     lines = ["# Fitted parameters next to the paper's", "",
              "eta/eta_f = alpha (1 - phi/phi_c)^(-beta) per flow (one-sigma errors from the fit):", "",
              "| flow | mu | alpha | beta | phi_c | chi2/dof | points | phi_c at the paper's beta | paper alpha | paper beta | paper phi_c |",
@@ -449,6 +449,11 @@ def report(fitted_eta, fitted_iv, path, fabric=None):
                    if "mu1" in t else f"fit failed: {t.get('error')} | |")
         lines.append(f"| {mu:g} | {f['phi']['phi_c']:.4f} +- {f['phi']['phi_c_err']:.4f} | {tau_txt} | "
                      f"{p.get('mu1', '')} | {p.get('mu2', '')} | {p.get('I0', '')} |")
+    if trouton:
+        lines += ["", "Trouton's ratio eta_ext / eta_shear (Newtonian: planar 4, uniaxial 3, biaxial 6):", "",
+                  "| mu | phi | flow | Tr | error |", "|---|---|---|---|---|"]
+        for mu, phi, flow, tr, err in trouton:
+            lines.append(f"| {mu:g} | {phi:g} | {flow} | {tr:.3g} | {err:.2g} |")
     if fabric:
         lines += ["", "Scalar fabric A at the largest volume fraction of each flow (paper: at jamming):", "",
                   "| flow | mu | phi | A | paper A at jamming |", "|---|---|---|---|---|"]
@@ -459,9 +464,12 @@ def report(fitted_eta, fitted_iv, path, fabric=None):
     return path
 
 
-def make_all(results_csv, out_dir):
-    """Every sweep-level figure and the report; returns the files written."""
+def make_all(results_csv, out_dir, window=None):
+    """Every sweep-level figure and the report; returns the files written. `window`
+    (start, end) recomputes the steady averages over another strain window."""
     results = read_table(results_csv)
+    if window:
+        results = rewindow(results, *window)
     points = ensemble_points(results)
     fitted = fit_all(points)
     written = figure1_strain(results, out_dir)
@@ -471,5 +479,59 @@ def make_all(results_csv, out_dir):
     written += figure3_directions(results, out_dir)
     w4, fitted_iv = figure4(points, out_dir)
     written += w4
-    written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md"), fabric_at_jamming(points)))
+    written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md"), fabric_at_jamming(points),
+                          trouton_table(points)))
     return written
+
+
+def rewindow(results, start, end):
+    """The results rows with every steady mean and its block-averaged standard error
+    recomputed from each run's time series over the strain window [start, end], and
+    the viscous-number quantities rederived (for choosing the steady window after the
+    runs). Rows whose run reached less than `end` are dropped, with a warning."""
+    from .stats import block_average
+    out = []
+    for r in results:
+        d = r.get("directory")
+        if not isinstance(d, str) or not os.path.exists(os.path.join(d, "timeseries.csv")):
+            continue
+        ts = _read_timeseries(d)
+        s = ts["strain"]
+        if s[-1] < end - 1e-9:
+            print(f"rewindow: {r.get('run', d)} reached strain {s[-1]:g} < {end:g}; left out")
+            continue
+        inside = (s >= start - 1e-9) & (s <= end + 1e-9)
+        row = dict(r)
+        for col, values in ts.items():
+            if col in ("step", "time", "strain"):
+                continue
+            x = values[inside]
+            try:
+                mean, sem, _ = block_average(x, min_blocks=8)
+            except ValueError:
+                mean, sem = float(x.mean()) if x.size else math.nan, math.nan
+            row[col], row[col + "_sem"] = mean, sem
+        rate, eta_f = row.get("param.rate", math.nan), row.get("param.eta_f", math.nan)
+        e_mag = row.get("param.strain_rate_magnitude", rate)
+        tr = {"shear": 1.0, **NEWTONIAN_TR}.get(row.get("param.flow", "shear"), 1.0)
+        P, eta = row.get("P", math.nan), row.get("eta_rel", math.nan)
+        sigma = eta * eta_f * rate
+        row["I_v"], row["tau"] = eta_f * rate / P, sigma / P
+        row["I_v_prime"], row["tau_prime"] = eta_f * e_mag / P, (sigma / tr) / (P / (e_mag / rate))
+        row["window_start"], row["window_end"] = start, end
+        out.append(row)
+    return out
+
+
+def trouton_table(points):
+    """Tr = eta_ext / eta_shear per (mu, phi, flow) with its propagated standard error."""
+    rows = []
+    for (flow, mu, phi), p in sorted(points.items()):
+        if flow == "shear" or ("shear", mu, phi) not in points:
+            continue
+        s = points[("shear", mu, phi)]
+        tr = p["eta_rel"] / s["eta_rel"]
+        err = tr * math.sqrt((p.get("eta_rel_err", math.nan) / p["eta_rel"]) ** 2 +
+                             (s.get("eta_rel_err", math.nan) / s["eta_rel"]) ** 2)
+        rows.append((mu, phi, flow, tr, err))
+    return rows

@@ -117,3 +117,12 @@ class RunLevelFigures(unittest.TestCase):
                 self.assertGreater(mpimg.imread(os.path.join(out, stem + ".png"))[..., :3].std(), 0.02, stem)
             angles = figures.contact_angles(rows[0]["directory"])
             self.assertGreater(angles.size, 50)
+            # Re-windowing recomputes the steady means from the time series.
+            for r in rows:
+                r.update({"param.rate": 0.02, "param.eta_f": 0.1, "P": 1.0})
+            late = figures.rewindow(rows, 1.0, 2.0)
+            self.assertEqual(len(late), 2)
+            ts = figures._read_timeseries(rows[1]["directory"])
+            want = ts["eta_rel"][(ts["strain"] >= 1.0 - 1e-9)].mean()
+            self.assertAlmostEqual(late[1]["eta_rel"], want, places=12)
+            self.assertEqual(figures.rewindow(rows, 1.0, 3.0), [])  # the runs never got there

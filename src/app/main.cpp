@@ -20,6 +20,22 @@
 
 using namespace rheodem;
 
+namespace {
+// Runs a command, turning exceptions into the documented exit codes and messages.
+template <class F>
+int guarded(F&& command) {
+  try {
+    return command();
+  } catch (const ConfigError& e) {
+    std::fprintf(stderr, "rheodem: %s\n", e.what());
+    return kExitConfig;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "rheodem: error: %s\n", e.what());
+    return 1;
+  }
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"rheodem: rheology of dense non-Brownian suspensions (lubrication + frictional contacts)"};
   app.require_subcommand(1);
@@ -60,8 +76,12 @@ int main(int argc, char** argv) {
   std::string analysis_dir;
   CLI::App* plot_cmd = app.add_subcommand("plot", "figures of a sweep (the paper's panels + report) or of one run");
   plot_cmd->add_option("dir", analysis_dir, "sweep or run directory")->required();
+  plot_cmd->footer("Options after DIR are passed on: --window START END, -o OUT");
+  plot_cmd->prefix_command();
   CLI::App* fit_cmd = app.add_subcommand("fit", "fit a sweep's results table (viscosity divergence, phi(I'), tau'(I'))");
   fit_cmd->add_option("dir", analysis_dir, "sweep directory")->required();
+  fit_cmd->footer("Options after DIR are passed on: --window START END");
+  fit_cmd->prefix_command();
   CLI::App* render_cmd = app.add_subcommand("render", "snapshots, animation and contact network of a run's dump");
   render_cmd->add_option("dir", analysis_dir, "run directory (with trajectory.lammpstrj)")->required();
   render_cmd->footer("Options after DIR are passed on: --colour contacts|pressure, --every K, --size PX, --no-movie, -o OUT");
@@ -72,8 +92,8 @@ int main(int argc, char** argv) {
     const std::string script = std::string(RHEODEM_PYTHON_DIR) + "/rheodem/cli.py";
     std::vector<std::string> args = {"/usr/bin/python3", script,
                                      *plot_cmd ? "plot" : (*fit_cmd ? "fit" : "render"), analysis_dir};
-    if (*render_cmd)
-      for (const auto& a : render_cmd->remaining()) args.push_back(a);
+    CLI::App* cmd = *plot_cmd ? plot_cmd : (*fit_cmd ? fit_cmd : render_cmd);
+    for (const auto& a : cmd->remaining()) args.push_back(a);
     std::vector<char*> argv_py;
     for (auto& a : args) argv_py.push_back(a.data());
     argv_py.push_back(nullptr);
@@ -83,7 +103,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (*sweep_cmd) {
-    try {
+    return guarded([&]() -> int {
       SweepSpec spec = load_sweep(sweep_path);
       if (workers > 0) spec.workers = workers;
       const std::vector<SweepRun> runs = expand_sweep(spec);
@@ -109,18 +129,12 @@ int main(int argc, char** argv) {
       SweepOptions o;
       o.verbosity = quiet ? 0 : 1;
       return run_sweep(spec, o);
-    } catch (const ConfigError& e) {
-      std::fprintf(stderr, "rheodem: %s\n", e.what());
-      return kExitConfig;
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "rheodem: error: %s\n", e.what());
-      return 1;
-    }
+    });
   }
   if (threads >= 0) overrides.push_back("run.threads=" + std::to_string(threads));
   const int verbosity = quiet ? 0 : (verbose ? 2 : 1);
 
-  try {
+  return guarded([&]() -> int {
     const Config c = load_config(config_path, overrides);
     if (*check_cmd) {
       const DerivedNumbers d = derive(c);
@@ -155,11 +169,5 @@ int main(int argc, char** argv) {
     o.resume = resume;
     o.verbosity = verbosity;
     return run(c, o);
-  } catch (const ConfigError& e) {
-    std::fprintf(stderr, "rheodem: %s\n", e.what());
-    return kExitConfig;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rheodem: error: %s\n", e.what());
-    return 1;
-  }
+  });
 }
