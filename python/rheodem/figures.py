@@ -102,6 +102,19 @@ def _save(fig, out_dir, name):
     return paths
 
 
+def _finish(fig, ax, out_dir, name, xlabel, ylabel, title, legend=True):
+    """Labels, title and legend of a panel, then PNG + PDF; returns the paths."""
+    plt = _plt()
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if legend:
+        ax.legend(fontsize=7)
+    paths = _save(fig, out_dir, name)
+    plt.close(fig)
+    return paths
+
+
 def _plt():
     import matplotlib
     matplotlib.use("Agg")
@@ -169,12 +182,9 @@ def figure2_viscosity(points, fitted, out_dir):
         ax.plot(x, fits.viscosity_model(x, paper["alpha"], paper["beta"], paper["phi_c"]), "--", color="0.5",
                 lw=1, label="paper fit")
         ax.set_yscale("log")
-        ax.set_xlabel(r"volume fraction $\phi$")
-        ax.set_ylabel(r"$\eta/(\mathrm{Tr}_N\,\eta_f)$ (extension / Newtonian Tr 4, 3, 6)")
-        ax.set_title(f"({panel}) mu = {mu:g}")
-        ax.legend(fontsize=7)
-        written += _save(fig, out_dir, f"fig2{panel}_viscosity_mu{mu:g}")
-        plt.close(fig)
+        written += _finish(fig, ax, out_dir, f"fig2{panel}_viscosity_mu{mu:g}", r"volume fraction $\phi$",
+                           r"$\eta/(\mathrm{Tr}_N\,\eta_f)$ (extension / Newtonian Tr 4, 3, 6)",
+                           f"({panel}) mu = {mu:g}")
     return written
 
 
@@ -200,12 +210,8 @@ def figure2_trouton(points, out_dir):
         if not drew:
             plt.close(fig)
             continue
-        ax.set_xlabel(r"volume fraction $\phi$")
-        ax.set_ylabel("Trouton's ratio Tr (dotted: Newtonian 4, 3, 6)")
-        ax.set_title(f"({panel}) mu = {mu:g}")
-        ax.legend(fontsize=7)
-        written += _save(fig, out_dir, f"fig2{panel}_trouton_mu{mu:g}")
-        plt.close(fig)
+        written += _finish(fig, ax, out_dir, f"fig2{panel}_trouton_mu{mu:g}", r"volume fraction $\phi$",
+                           "Trouton's ratio Tr (dotted: Newtonian 4, 3, 6)", f"({panel}) mu = {mu:g}")
     return written
 
 
@@ -225,12 +231,8 @@ def figure3_fabric(points, out_dir):
         if not drew:
             plt.close(fig)
             continue
-        ax.set_xlabel(r"volume fraction $\phi$")
-        ax.set_ylabel(r"scalar fabric $A$ (dimensionless)")
-        ax.set_title(f"({panel}) mu = {mu:g}")
-        ax.legend(fontsize=7)
-        written += _save(fig, out_dir, f"fig3{panel}_fabric_mu{mu:g}")
-        plt.close(fig)
+        written += _finish(fig, ax, out_dir, f"fig3{panel}_fabric_mu{mu:g}", r"volume fraction $\phi$",
+                           r"scalar fabric $A$ (dimensionless)", f"({panel}) mu = {mu:g}")
     return written
 
 
