@@ -29,8 +29,7 @@ import subprocess
 import sys
 import time
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "rheodem")
+from continue_run import BIN, ROOT, continue_run, read_summary as summary  # noqa: E402
 
 
 def machine():
@@ -135,22 +134,10 @@ def last_row(d):
 
 def timed(state, threads, steps, repeats):
     """Best wall time for `steps` more steps from the state's checkpoint."""
-    s = summary(state)
-    dt = s["derived"]["dt"]
-    rate = s["parameters"]["rate"]
-    start = s["run"]["final_strain"]
-    target = start + steps * rate * dt
     best = None
     for _ in range(repeats):
         tmp = state + f".t{threads}"
-        shutil.rmtree(tmp, ignore_errors=True)
-        os.makedirs(tmp)
-        for f in ("config.toml", "checkpoint.bin", "timeseries.csv"):
-            shutil.copy(os.path.join(state, f), tmp)
-        run(["run", os.path.join(tmp, "config.toml"), "--resume", "-q", "-j", str(threads),
-             "--set", f'output.dir="{tmp}"', "--set", f"run.strain={target!r}",
-             "--set", "output.checkpoint_interval=0"])
-        r = summary(tmp)["run"]
+        r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0"])["run"]
         if best is None or r["wall_seconds"] < best["wall_seconds"]:
             best = r
         shutil.rmtree(tmp, ignore_errors=True)

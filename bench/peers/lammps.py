@@ -30,29 +30,16 @@ import subprocess
 import sys
 import tempfile
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-BIN = os.path.join(ROOT, "build", "rheodem")
-
-
-def read_summary(d):
-    with open(os.path.join(d, "summary.json")) as f:
-        return json.load(f)
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from continue_run import ROOT, continue_run, read_summary  # noqa: E402
 
 
 def dump_state(run_dir, work):
     """Continues the run by one step with a dump at every step; returns the last frame."""
     s = read_summary(run_dir)
+    step_strain = s["parameters"]["rate"] * s["derived"]["dt"]
     d = os.path.join(work, "dumped")
-    os.makedirs(d)
-    for f in ("config.toml", "checkpoint.bin", "timeseries.csv"):
-        shutil.copy(os.path.join(run_dir, f), d)
-    dt = s["derived"]["dt"]
-    rate = s["parameters"]["rate"]
-    target = s["run"]["final_strain"] + rate * dt
-    subprocess.run([BIN, "run", os.path.join(d, "config.toml"), "--resume", "-q", "-j", "1",
-                    "--set", f'output.dir="{d}"', "--set", f"run.strain={target!r}",
-                    "--set", f"output.dump_interval={rate * dt!r}", "--set", "output.checkpoint_interval=0"],
-                   check=True, capture_output=True)
+    continue_run(run_dir, d, 1, 1, [f"output.dump_interval={step_strain!r}", "output.checkpoint_interval=0"])
     return d, parse_last_frame(os.path.join(d, "trajectory.lammpstrj"))
 
 
@@ -134,17 +121,8 @@ def run_lammps(lmp, work, text, n):
 
 
 def run_rheodem(run_dir, work, steps, threads=1):
-    s = read_summary(run_dir)
     d = os.path.join(work, "rheodem")
-    os.makedirs(d)
-    for f in ("config.toml", "checkpoint.bin", "timeseries.csv"):
-        shutil.copy(os.path.join(run_dir, f), d)
-    dt, rate = s["derived"]["dt"], s["parameters"]["rate"]
-    target = s["run"]["final_strain"] + steps * rate * dt
-    subprocess.run([BIN, "run", os.path.join(d, "config.toml"), "--resume", "-q", "-j", str(threads),
-                    "--set", f'output.dir="{d}"', "--set", f"run.strain={target!r}",
-                    "--set", "output.checkpoint_interval=0"], check=True, capture_output=True)
-    r = read_summary(d)["run"]
+    r = continue_run(run_dir, d, steps, threads, ["output.checkpoint_interval=0"])["run"]
     shutil.rmtree(d)
     return {"seconds": r["wall_seconds"], "steps": r["steps_this_session"],
             "particle_steps_per_second": r["particle_steps_per_second"]}

@@ -194,17 +194,13 @@ def figure2_trouton(points, out_dir):
     for mu, panel in ((0.0, "c"), (1.0, "d")):
         fig, ax = plt.subplots(figsize=(4.5, 3.6))
         drew = False
-        phis, shear, serr, *_ = _series(points, "shear", mu, "eta_rel")
+        table = [row for row in trouton_table(points) if row[0] == mu]
         for flow in ("planar", "uniaxial", "biaxial"):
-            phi, eta, err, lo, hi, n = _series(points, flow, mu, "eta_rel")
-            common = [p for p in phi if p in set(phis)]
-            if not common:
+            rows = [row for row in table if row[2] == flow]
+            if not rows:
                 continue
-            idx = [list(phi).index(p) for p in common]
-            sidx = [list(phis).index(p) for p in common]
-            tr = eta[idx] / shear[sidx]
-            tr_err = tr * np.sqrt((err[idx] / eta[idx]) ** 2 + (serr[sidx] / shear[sidx]) ** 2)
-            ax.errorbar(common, tr, yerr=tr_err, fmt="o", ms=4, color=COLOURS[flow], label=flow, capsize=2)
+            phi, tr, tr_err = (np.array([row[k] for row in rows]) for k in (1, 3, 4))
+            ax.errorbar(phi, tr, yerr=tr_err, fmt="o", ms=4, color=COLOURS[flow], label=flow, capsize=2)
             ax.axhline(NEWTONIAN_TR[flow], color=COLOURS[flow], ls=":", lw=1)
             drew = True
         if not drew:

@@ -101,8 +101,9 @@ def contacts(frame):
     return i[first], j[first], rij[first], delta[first], allp[p0[first, 0]], allp[p0[first, 1]], xw
 
 
-def particle_colours(frame, quantity, k_n):
-    i, j, rij, delta, *_ = contacts(frame)
+def particle_colours(frame, quantity, k_n, found=None):
+    """Per-particle colour values; `found` is contacts(frame) if already computed."""
+    i, j, rij, delta, *_ = found if found is not None else contacts(frame)
     n = len(frame["radius"])
     if quantity == "contacts":
         z = np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
@@ -144,9 +145,10 @@ def render_frame(frame, path, colour_by="contacts", k_n=50000.0, size=900, vmax=
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    values, label = particle_colours(frame, colour_by, k_n)
+    found = contacts(frame)
+    values, label = particle_colours(frame, colour_by, k_n, found)
     H, o = frame["H"], frame["origin"]
-    _, _, _, _, _, _, xw = contacts(frame)
+    xw = found[-1]
     R = view_matrix()
     corners = np.array([o + H @ np.array(c) for c in np.ndindex(2, 2, 2)])
     pc = corners @ R.T

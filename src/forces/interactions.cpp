@@ -59,7 +59,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       for (int c = -1; c <= 1; ++c) {
         const Image m{a, b, c};
         shift[image_code(m)] = box.shift(m);
-        velocity_shift[image_code(m)] = flow.gradient * box.shift(m);
+        velocity_shift[image_code(m)] = flow.gradient * shift[image_code(m)];
       }
   const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
   double max_overlap = 0.0;

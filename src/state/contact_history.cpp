@@ -58,16 +58,14 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
   ContactHistory h;
   h.resize(new_list.size());
   const int n = int(old_list.first.size()) - 1;
-  const bool same_order = new_index.empty();
+  auto now = [&](int k) { return new_index.empty() ? k : new_index[k]; };
   // Each new pair receives at most one old pair (the old list has no duplicates),
   // so the writes below never collide.
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     for (int p = old_list.first[i]; p < old_list.first[i + 1]; ++p) {
       if (!old_history.touching[p]) continue;
-      const int j = old_list.partner[p];
-      const auto [q, sign] = same_order ? std::pair<int, double>{find_pair(new_list, i, j), 1.0}
-                                        : find_either(new_list, new_index[i], new_index[j]);
+      const auto [q, sign] = find_either(new_list, now(i), now(old_list.partner[p]));
       if (q < 0) continue;
       h.spring[q] = sign * old_history.spring[p];
       h.touching[q] = old_history.touching[p];

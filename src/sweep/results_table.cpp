@@ -98,17 +98,11 @@ ResultsTable results_table(const SweepSpec& spec, const std::vector<SweepRun>& r
     json s;
     try {
       s = json::parse(in);
+      // Finished against the strain the run itself was asked for.
+      if (!summary_finished(s, s.at("parameters").at("strain").get<double>())) continue;
     } catch (const std::exception&) {
-      continue;
+      continue;  // unreadable or incomplete summary: not a finished run
     }
-    const double strain = [&] {
-      try {
-        return s.at("parameters").at("strain").get<double>();
-      } catch (const std::exception&) {
-        return 0.0;
-      }
-    }();
-    if (directory_state(dirs[k], strain) != DirectoryState::finished) continue;
     std::map<std::string, Cell> row;
     row["run"] = runs[k].name;
     row["directory"] = dirs[k];

@@ -137,17 +137,19 @@ void write_status(const std::string& path, const SweepSpec& spec, const std::vec
 }
 }  // namespace
 
+bool summary_finished(const json& s, double requested_strain) {
+  const std::string stop = s.at("run").at("stop").get<std::string>();
+  const double reached = s.at("run").at("final_strain").get<double>();
+  const bool at_limit = stop.rfind("ended at the box limit", 0) == 0;
+  return (stop == "completed" && reached >= requested_strain * (1 - 1e-9)) || at_limit;
+}
+
 DirectoryState directory_state(const std::string& dir, double requested_strain) {
   const fs::path d(dir);
   std::ifstream in(d / "summary.json");
   if (in) {
     try {
-      const json s = json::parse(in);
-      const std::string stop = s.at("run").at("stop").get<std::string>();
-      const double reached = s.at("run").at("final_strain").get<double>();
-      const bool at_limit = stop.rfind("ended at the box limit", 0) == 0;
-      if ((stop == "completed" && reached >= requested_strain * (1 - 1e-9)) || at_limit)
-        return DirectoryState::finished;
+      if (summary_finished(json::parse(in), requested_strain)) return DirectoryState::finished;
     } catch (const std::exception&) {
       // An unreadable summary: fall through to the checkpoint.
     }

@@ -10,6 +10,7 @@
 // finished run of the sweep.
 #pragma once
 
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,9 @@ enum class RunState { pending, waiting, running, done, failed, skipped };
 // What a run directory holds: a finished run, a resumable one, or nothing usable.
 enum class DirectoryState { empty, resumable, finished };
 DirectoryState directory_state(const std::string& dir, double requested_strain);
+
+// True if a run's summary says it completed `requested_strain` or ended at its box limit.
+bool summary_finished(const nlohmann::json& summary, double requested_strain);
 
 // Returns 0 when every run of this process finished, 1 if some failed, 130 if interrupted.
 int run_sweep(const SweepSpec& spec, const SweepOptions& options);
