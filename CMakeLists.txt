@@ -19,6 +19,7 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
 
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE RHEODEM_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -32,6 +33,9 @@ target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 
 add_library(rheodem_core
   src/box/box.cpp
+  src/box/boundaries.cpp
+  src/box/kraynik_reinelt.cpp
+  src/box/lattice_reduction.cpp
   src/box/deformation.cpp
   src/box/matrix_exponential.cpp
   src/box/wrap.cpp
@@ -64,7 +68,7 @@ add_library(rheodem_core
 target_include_directories(rheodem_core PUBLIC src)
 target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")
 target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE rheodem_warnings
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Eigen3::Eigen)
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)

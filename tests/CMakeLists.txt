@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-find_package(Eigen3 REQUIRED NO_MODULE)
 include(GoogleTest)
 
 set(RHEODEM_TEST_SOURCES

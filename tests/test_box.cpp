@@ -79,9 +79,9 @@ TEST(ShearDeformation, TiltGrowsWithStrainAndIsRemappedPastHalfTheCell) {
     // The remapped cell is the sheared cell less whole lattice vectors a.
     const double k = (raw - xy) / 4.0;
     EXPECT_NEAR(k, std::round(k), 1e-12);
-    EXPECT_EQ(d.epoch_at(strain), long(std::round(k)));
+    EXPECT_EQ(d.epoch_at(strain).key[0], std::int64_t(std::round(k)));
     EXPECT_NEAR(b.volume(), b0.volume(), 1e-12 * b0.volume());
   }
-  EXPECT_EQ(d.epoch_at(0.39), 0);
-  EXPECT_EQ(d.epoch_at(0.41), 1);  // tilt 2.05 > L_x/2 = 2
+  EXPECT_EQ(d.epoch_at(0.39).key[0], 0);
+  EXPECT_EQ(d.epoch_at(0.41).key[0], 1);  // tilt 2.05 > L_x/2 = 2
 }

@@ -84,6 +84,7 @@ TEST(Extension, WithoutPairForcesParticlesFollowTheAffineFlowExactlyThroughBound
     if (c.kind == FlowKind::general) {
       s.flow = FlowKind::general;
       s.gradient = mixed;
+      s.boundaries = Boundaries::deforming;
     }
     s.interactions.lubrication = false;
     s.interactions.contacts = false;

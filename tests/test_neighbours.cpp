@@ -81,12 +81,12 @@ TEST(NeighbourList, NoInteractingPairIsMissedWhileTheListIsDeclaredValid) {
     return g;
   }();
   int checks = 0, rebuilds = 0;
-  long epoch = 0;
+  CellEpoch epoch;
   for (int step = 1; step <= 400; ++step) {
     const double strain = 0.002 * step;
     const Box b = def.box_at(strain);
     for (auto& x : c.x) x += Vec3{grad(0, 1) * 0.002 * x.y + jitter(rng), jitter(rng), jitter(rng)};
-    if (def.epoch_at(strain) != epoch || nl.needs_rebuild(b, c.x)) {
+    if (!(def.epoch_at(strain) == epoch) || nl.needs_rebuild(b, c.x)) {
       epoch = def.epoch_at(strain);
       Particles p;
       for (std::size_t i = 0; i < c.x.size(); ++i) p.add(c.x[i], c.r[i], 1, 1.0);

@@ -12,6 +12,7 @@ inline SimulationSettings model_settings(FlowKind k, double rate, double dt) {
   SimulationSettings s;
   s.flow = k;
   s.gradient = preset_gradient(k);
+  s.boundaries = k == FlowKind::shear ? Boundaries::lees_edwards : Boundaries::deforming;
   s.rate = rate;
   s.dt = dt;
   s.skin = 0.1;
@@ -27,7 +28,7 @@ inline PackingResult packing(int n, double phi, std::uint64_t seed, Vec3 aspect 
   p.n = n;
   p.phi = phi;
   p.seed = seed;
-  p.aspect = aspect;
+  p.shape = diagonal_matrix(aspect);
   return random_packing(p);
 }
 

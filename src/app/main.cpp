@@ -142,15 +142,15 @@ int main(int argc, char** argv) {
       if (!d.problems.empty()) throw ConfigError(d.problems);
       if (c.flow.type != "shear" && c.system.initial_state.empty()) {
         const double limit = fresh_box_limit(c);
-        const Box b = initial_packing_box(c, simulation_settings(c, 1.0).gradient);
-        std::printf("  starting cell %.4g x %.4g x %.4g; ", b.lattice()(0, 0), b.lattice()(1, 1),
-                    b.lattice()(2, 2));
+        const Box b = initial_packing_box(c);
+        std::printf("  starting cell: %s; ", describe_cell(b).c_str());
         if (std::isfinite(limit)) {
           std::printf("it gets thinner than 2 list ranges at strain %.4g (run.strain = %g)\n", limit,
                       c.run.strain);
           if (limit == 0.0 || !c.run.end_at_box_limit)
             throw ConfigError({"the cell would get too thin for the requested strain: shorten run.strain, "
-                               "choose system.box, use more particles, or set run.end_at_box_limit = true"});
+                               "choose system.box, use more particles, use Kraynik-Reinelt boundaries (flow.boundaries), "
+                               "or set run.end_at_box_limit = true"});
           std::printf("  the run will end at strain %.4g (run.end_at_box_limit)\n", limit);
         } else
           std::printf("it stays wide enough up to run.strain = %g\n", c.run.strain);

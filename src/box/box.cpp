@@ -1,6 +1,8 @@
 #include "box/box.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace rheodem {
@@ -55,6 +57,23 @@ Vec3 Box::minimum_image(const Vec3& x1, const Vec3& x2) const {
         }
       }
   return best;
+}
+
+std::string describe_cell(const Box& b) {
+  const Mat3& h = b.lattice();
+  char buf[256];
+  bool orthogonal = true;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (i != j && h(i, j) != 0.0) orthogonal = false;
+  if (orthogonal) {
+    std::snprintf(buf, sizeof buf, "%.4g x %.4g x %.4g", h(0, 0), h(1, 1), h(2, 2));
+  } else {
+    std::snprintf(buf, sizeof buf, "lattice vectors of length %.4g, %.4g, %.4g, thinnest width %.4g",
+                  norm(b.vector(0)), norm(b.vector(1)), norm(b.vector(2)),
+                  std::min({b.plane_width(0), b.plane_width(1), b.plane_width(2)}));
+  }
+  return buf;
 }
 
 }  // namespace rheodem

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "core/vec3.hpp"
 
@@ -55,5 +56,9 @@ class Box {
   Vec3 origin_;
   double volume_;
 };
+
+// "10 x 10 x 4" for an orthogonal cell; otherwise the lattice vectors' lengths and the
+// thinnest plane width (for messages).
+std::string describe_cell(const Box& b);
 
 }  // namespace rheodem

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "box/lattice_reduction.hpp"
 #include "box/matrix_exponential.hpp"
 
 namespace rheodem {
@@ -20,29 +21,25 @@ double ShearDeformation::raw_tilt(double strain) const {
   return h(0, 1) + h(1, 1) * strain;
 }
 
-long ShearDeformation::epoch_at(double strain) const {
-  const double lx = initial_.lattice()(0, 0);
-  return long(std::floor(raw_tilt(strain) / lx + 0.5));
-}
-
-Box ShearDeformation::box_at(double strain) const {
+CellState ShearDeformation::cell_at(double strain) const {
   Mat3 h = initial_.lattice();
   const double lx = h(0, 0);
-  h(0, 1) = raw_tilt(strain) - double(epoch_at(strain)) * lx;
-  return Box(h);
+  const double k = std::floor(raw_tilt(strain) / lx + 0.5);
+  h(0, 1) = raw_tilt(strain) - k * lx;
+  CellState c{Box(h), {}};
+  c.epoch.key[0] = std::int64_t(k);
+  return c;
 }
 
 AffineDeformation::AffineDeformation(const Box& initial, const Mat3& gradient_per_rate)
     : initial_(initial), g_(gradient_per_rate) {}
 
-Box AffineDeformation::box_at(double strain) const {
-  return Box(matrix_exponential(strain * g_) * initial_.lattice());
+CellState AffineDeformation::cell_at(double strain) const {
+  return {Box(matrix_exponential(strain * g_) * initial_.lattice()), {}};
 }
 
 namespace {
-double smallest_width(const Box& b) {
-  return std::min({b.plane_width(0), b.plane_width(1), b.plane_width(2)});
-}
+double smallest_width(const Box& b) { return smallest_plane_width(b.lattice()); }
 }  // namespace
 
 double collapse_strain(const Deformation& d, double min_width, double max_strain) {

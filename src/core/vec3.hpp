@@ -96,6 +96,14 @@ constexpr Mat3 outer(const Vec3& a, const Vec3& b) {
   return r;
 }
 
+constexpr Mat3 diagonal_matrix(const Vec3& d) {
+  Mat3 r;
+  r.m[0][0] = d.x;
+  r.m[1][1] = d.y;
+  r.m[2][2] = d.z;
+  return r;
+}
+
 constexpr double trace(const Mat3& a) { return a.m[0][0] + a.m[1][1] + a.m[2][2]; }
 
 constexpr Mat3 symmetric_part(const Mat3& a) {

@@ -68,9 +68,9 @@ PackingResult random_packing(const PackingSpec& spec,
   const int half = spec.n / 2;
   const double vs = 4.0 / 3.0 * kPi * (half * a_small * a_small * a_small +
                                       half * a_large * a_large * a_large);
-  const Vec3& r = spec.aspect;
-  const double scale = std::cbrt(vs / spec.phi / (r.x * r.y * r.z));
-  out.box = Box::triclinic(scale * r.x, scale * r.y, scale * r.z);
+  const double shape_volume = determinant(spec.shape);
+  if (!(shape_volume > 0.0)) throw std::invalid_argument("packing needs a cell shape of positive volume");
+  out.box = Box(std::cbrt(vs / spec.phi / shape_volume) * spec.shape);
 
   std::mt19937_64 rng(spec.seed);
   Particles& p = out.particles;

@@ -1,5 +1,5 @@
 // Initial state: N/2 spheres of radius a and N/2 of radius ratio*a placed uniformly at
-// random in an orthogonal periodic cell of given aspect (a cube by default) at volume fraction phi, then relaxed to minimal
+// random in a periodic cell of given shape (a cube by default; any lattice) at volume fraction phi, then relaxed to minimal
 // overlap by FIRE minimisation (Bitzek et al., PRL 97, 170201, 2006) of the harmonic
 // overlap energy sum delta^2 / 2. Below jamming the overlaps vanish; above it
 // (phi beyond ~0.65 for this mixture) the packing keeps a finite, reported overlap.
@@ -21,7 +21,7 @@ struct PackingSpec {
   double radius_ratio = 1.4;
   double density = 1.0;
   std::uint64_t seed = 1;
-  Vec3 aspect{1.0, 1.0, 1.0};  // relative lengths of the orthogonal cell
+  Mat3 shape = Mat3::identity();  // the cell's lattice vectors (columns), scaled to the volume
   double overlap_tolerance = 1e-4;  // stop when max overlap / smaller radius falls below
   int max_iterations = 200000;
 };

@@ -11,6 +11,9 @@
 #include <sstream>
 #include <toml++/toml.h>
 
+#include "box/boundaries.hpp"
+#include "observables/flow_observables.hpp"
+
 namespace rheodem {
 
 namespace {
@@ -344,6 +347,23 @@ Config read(Reader& r, const std::string& name) {
     r.error(name + ": flow.type = \"general\" needs flow.gradient, a traceless 3x3 array per unit rate");
   }
 
+  r.string("flow", "boundaries", c.flow.boundaries,
+           {"auto", "lees-edwards", "deforming", "kraynik-reinelt", "generalised-kraynik-reinelt"});
+  if (const auto b = r.find("flow", "boundaries"); b && flow_kind(c.flow.type)) {
+    const FlowKind k = *flow_kind(c.flow.type);
+    const Mat3 g = k == FlowKind::general ? c.flow.gradient : preset_gradient(k);
+    try {
+      const Boundaries resolved = resolve_boundaries(c.flow.boundaries, k == FlowKind::shear, g);
+      if (required_cell_shape(resolved, g) && c.system.box != "auto")
+        r.error(b->second + ": flow.boundaries = \"" + c.flow.boundaries +
+                "\" fixes the starting cell (a rotated lattice); system.box must be \"auto\", not \"" +
+                c.system.box + "\"");
+    } catch (const std::invalid_argument& e) {
+      r.error(b->second + ": flow.boundaries = \"" + c.flow.boundaries + "\" does not fit flow.type = \"" +
+              c.flow.type + "\": " + e.what());
+    }
+  }
+
   // The fluid viscosity, or the Stokes number St = rho g a^2 / eta_f that fixes it.
   const bool has_eta = r.present("fluid", "eta_f");
   const bool has_st = r.present("fluid", "stokes");
@@ -496,7 +516,7 @@ std::string to_toml(const Config& c) {
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});
-  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}});
+  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}, {"boundaries", c.flow.boundaries}});
   if (c.flow.type == "general") {
     toml::array g;
     for (int i = 0; i < 3; ++i)

@@ -53,6 +53,10 @@ struct Config {
     std::string type = "shear";  // shear, planar, uniaxial, biaxial, general
     double rate = paper::kShearRate;
     Mat3 gradient;               // general: velocity gradient per unit rate (traceless)
+    // Periodic boundaries (box/boundaries.hpp): "auto" (Lees-Edwards for shear, a deforming
+    // cell otherwise), "lees-edwards", "deforming", "kraynik-reinelt" (planar extension,
+    // unbounded strain), "generalised-kraynik-reinelt" (any diagonal flow, unbounded).
+    std::string boundaries = "auto";
   } flow;
 
   struct Run {

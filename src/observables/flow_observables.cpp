@@ -1,6 +1,9 @@
 #include "observables/flow_observables.hpp"
 
 #include <cmath>
+#include <stdexcept>
+
+#include "flow/imposed_flow.hpp"
 
 namespace rheodem {
 
@@ -22,6 +25,17 @@ const char* flow_name(FlowKind k) {
     case FlowKind::general: return "general";
   }
   return "?";
+}
+
+Mat3 preset_gradient(FlowKind k) {
+  switch (k) {
+    case FlowKind::shear: return ImposedFlow::simple_shear(1.0).gradient;
+    case FlowKind::planar: return ImposedFlow::planar(1.0).gradient;
+    case FlowKind::uniaxial: return ImposedFlow::uniaxial(1.0).gradient;
+    case FlowKind::biaxial: return ImposedFlow::biaxial(1.0).gradient;
+    case FlowKind::general: break;
+  }
+  throw std::invalid_argument("a general flow has no preset gradient");
 }
 
 namespace {

@@ -19,6 +19,8 @@ enum class FlowKind { shear, planar, uniaxial, biaxial, general };
 
 std::optional<FlowKind> flow_kind(const std::string& name);
 const char* flow_name(FlowKind k);
+// The velocity gradient per unit rate of a named flow (general flows give their own).
+Mat3 preset_gradient(FlowKind k);
 
 // The scalar stress (or fabric) component that defines the viscosity of a flow;
 // for a general flow the projection tensor : E / abs(E) (E the imposed rate of strain).

@@ -26,22 +26,29 @@ Vec3 initial_aspect(const Config& c, const Mat3& g) {
   return r;
 }
 
-Box initial_packing_box(const Config& c, const Mat3& g) {
+Mat3 initial_shape(const Config& c) {
+  const SimulationSettings s = simulation_settings(c, 1.0);
+  if (const auto shape = required_cell_shape(s.boundaries, s.gradient)) return *shape;
+  return diagonal_matrix(initial_aspect(c, s.gradient));
+}
+
+Box initial_packing_box(const Config& c) {
   const double a = c.system.radius, b = a * c.system.radius_ratio;
   const double solid = 0.5 * c.system.N * 4.0 / 3.0 * kPi * (a * a * a + b * b * b);
-  const Vec3 r = initial_aspect(c, g);
-  const double scale = std::cbrt(solid / c.system.phi / (r.x * r.y * r.z));
-  return Box::triclinic(scale * r.x, scale * r.y, scale * r.z);
+  const Mat3 shape = initial_shape(c);
+  return Box(std::cbrt(solid / c.system.phi / determinant(shape)) * shape);
 }
 
 double box_limit_strain(const Deformation& d, const Config& c) {
+  // A Lees-Edwards cell stays as it is; every other law is checked, Kraynik-Reinelt
+  // cells too: theirs is bounded but may still be too thin for a small system.
   if (c.flow.type == "shear") return std::numeric_limits<double>::infinity();
   return collapse_strain(d, minimum_cell_width(list_range(c)), c.run.strain);
 }
 
 double fresh_box_limit(const Config& c) {
-  const Mat3 g = simulation_settings(c, 1.0).gradient;
-  return box_limit_strain(AffineDeformation(initial_packing_box(c, g), g), c);
+  const SimulationSettings s = simulation_settings(c, 1.0);
+  return box_limit_strain(*make_deformation(s.boundaries, initial_packing_box(c), s.gradient), c);
 }
 
 double list_range(const Config& c) {

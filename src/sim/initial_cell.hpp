@@ -10,6 +10,8 @@
 //          uniaxial extension to S = 4.5),
 //   "cube", "window_cube" (a cube at the middle s_m of the averaging window:
 //          L_k(0) proportional to exp(-G_kk s_m)), or explicit relative lengths.
+// Kraynik-Reinelt boundaries fix the starting cell instead (a rotated cube or square
+// prism, kraynik_reinelt.hpp) and never thin it.
 #pragma once
 
 #include "box/box.hpp"
@@ -19,11 +21,14 @@
 
 namespace rheodem {
 
-// Relative lengths of the starting orthogonal cell for a fresh packing.
+// Relative lengths of the starting orthogonal cell for a fresh packing in a deforming cell.
 Vec3 initial_aspect(const Config& c, const Mat3& gradient_per_rate);
 
+// The lattice vectors (columns, any volume) of the cell a fresh packing starts in.
+Mat3 initial_shape(const Config& c);
+
 // The cell a fresh packing of this configuration starts in.
-Box initial_packing_box(const Config& c, const Mat3& gradient_per_rate);
+Box initial_packing_box(const Config& c);
 
 // The strain at which a deforming cell's smallest width falls below
 // minimum_cell_width(list_range(c)) (0: already at the start; infinity: never before

@@ -52,7 +52,8 @@ std::string trajectory_signature(const Config& c, double dt) {
     << " kt/kn=" << hexfloat(c.contacts.kt_over_kn) << " mu=" << hexfloat(c.contacts.mu)
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
-    << " rate=" << hexfloat(c.flow.rate) << " dt=" << hexfloat(dt) << " box=" << c.system.box;
+    << " rate=" << hexfloat(c.flow.rate) << " boundaries=" << c.flow.boundaries << " dt=" << hexfloat(dt)
+    << " box=" << c.system.box;
   for (int k = 0; k < 3; ++k) s << ' ' << hexfloat(c.system.box_aspect[k]);
   s << " gradient=";
   for (int i = 0; i < 3; ++i)
@@ -92,7 +93,7 @@ InitialState make_initial_state(const Config& c, int verbosity) {
   spec.radius_ratio = c.system.radius_ratio;
   spec.density = c.system.density;
   spec.seed = c.system.seed;
-  spec.aspect = initial_aspect(c, simulation_settings(c, 1.0).gradient);
+  spec.shape = initial_shape(c);
   spec.overlap_tolerance = c.init.overlap_tolerance;
   spec.max_iterations = c.init.max_iterations;
   if (verbosity > 0)
@@ -159,15 +160,16 @@ int run(const Config& c, const RunOptions& opt) {
   };
   auto refuse = [&](double limit) {
     throw ConfigError({limit_message(limit) + ": shorten run.strain, start from a longer cell "
-                       "(system.box), use more particles, or set run.end_at_box_limit = true to end there"});
+                       "(system.box), use more particles, use Kraynik-Reinelt boundaries (flow.boundaries), or set "
+                       "run.end_at_box_limit = true to end there"});
   };
   if (!opt.resume && c.system.initial_state.empty()) {
-    const Box start = initial_packing_box(c, settings.gradient);
+    const Box start = initial_packing_box(c);
     const double limit = fresh_box_limit(c);
     if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) refuse(limit);
     if (opt.verbosity > 0 && settings.flow != FlowKind::shear)
-      std::fprintf(stderr, "cell: %.4g x %.4g x %.4g at strain 0 (system.box = %s)\n", start.lattice()(0, 0),
-                   start.lattice()(1, 1), start.lattice()(2, 2), c.system.box.c_str());
+      std::fprintf(stderr, "cell at strain 0: %s (system.box = %s, flow.boundaries = %s)\n",
+                   describe_cell(start).c_str(), c.system.box.c_str(), boundaries_name(settings.boundaries));
   }
 
   std::unique_ptr<Simulation> sim;

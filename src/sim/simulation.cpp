@@ -15,6 +15,7 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.flow = flow_kind(c.flow.type).value();
   s.rate = c.flow.rate;
   s.gradient = s.flow == FlowKind::general ? c.flow.gradient : preset_gradient(s.flow);
+  s.boundaries = resolve_boundaries(c.flow.boundaries, s.flow == FlowKind::shear, s.gradient);
   s.dt = dt;
   s.skin = c.neighbours.skin * c.system.radius;
   s.sort = c.neighbours.sort;
@@ -31,28 +32,14 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   return s;
 }
 
-Mat3 preset_gradient(FlowKind k) {
-  switch (k) {
-    case FlowKind::shear: return ImposedFlow::simple_shear(1.0).gradient;
-    case FlowKind::planar: return ImposedFlow::planar(1.0).gradient;
-    case FlowKind::uniaxial: return ImposedFlow::uniaxial(1.0).gradient;
-    case FlowKind::biaxial: return ImposedFlow::biaxial(1.0).gradient;
-    case FlowKind::general: break;
-  }
-  throw std::invalid_argument("a general flow has no preset gradient");
-}
-
 namespace {
 ImposedFlow imposed_flow(const SimulationSettings& s) {
   ImposedFlow f = ImposedFlow::from_gradient(s.rate * s.gradient, s.rate);
   f.stagnation_point = s.stagnation_point;
   return f;
 }
-// Simple shear keeps its Lees-Edwards remap (unbounded strain); every other flow
-// deforms the cell affinely.
 std::unique_ptr<Deformation> deformation_for(const SimulationSettings& s, const Box& initial) {
-  if (s.flow == FlowKind::shear) return std::make_unique<ShearDeformation>(initial);
-  return std::make_unique<AffineDeformation>(initial, s.gradient);
+  return make_deformation(s.boundaries, initial, s.gradient);
 }
 // Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
 double interaction_range(const SimulationSettings& s) {
@@ -74,7 +61,7 @@ Simulation::Simulation(const SimulationSettings& s, Particles particles, const B
     p_.velocity[i] = flow_.velocity(p_.position[i]);
     p_.angular_velocity[i] = flow_.angular_velocity;
   }
-  rebuild();
+  rebuild(/*remap=*/true);  // the law's basis at strain 0 may differ from the packing's
   evaluate_forces(0.0);  // forces of the initial state; springs do not advance
 }
 
@@ -87,8 +74,9 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
       p_(snap.particles),
       nl_(interaction_range(s), s.skin),
       initial_lattice_(snap.initial_lattice) {
-  box_ = deformation_->box_at(strain());
-  epoch_ = deformation_->epoch_at(strain());
+  const CellState cell = deformation_->cell_at(strain());
+  box_ = cell.box;
+  epoch_ = cell.epoch;
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
@@ -122,13 +110,13 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
       p_(snap.particles),
       nl_(interaction_range(s), s.skin),
       initial_lattice_(snap.initial_lattice) {
-  rebuild();
+  rebuild(/*remap=*/true);
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("a contact of the previous run has no listed pair in the new run");
   evaluate_forces(0.0);
 }
 
-void Simulation::rebuild() {
+void Simulation::rebuild(bool remap) {
   const WrapReport w = wrap_particles(box_, flow_.gradient, p_);
   if (w.non_finite >= 0) {
     std::ostringstream msg;
@@ -136,7 +124,9 @@ void Simulation::rebuild() {
         << " (strain " << strain() << ")";
     throw SimulationError(msg.str(), step_);
   }
-  if (w.largest_image > 1) {
+  // Between remaps a particle crosses at most one face per rebuild; after a change of
+  // basis (compact cells of equal volume) it lies at most a few cells out.
+  if (w.largest_image > (remap ? 4 : 1)) {
     std::ostringstream msg;
     msg << "particle " << p_.id[w.farthest] + 1 << " escaped the periodic cell at step " << step_
         << " (strain " << strain() << "): it moved " << w.largest_image
@@ -189,11 +179,12 @@ void Simulation::step() {
   kick(p_, half, flow_.gradient, x0);
   drift(p_, s_.dt, flow_.gradient, affine_step_, x0);
   ++step_;
-  box_ = deformation_->box_at(strain());
-  const long epoch = deformation_->epoch_at(strain());
-  if (epoch != epoch_ || nl_.needs_rebuild(box_, p_.position)) {
-    epoch_ = epoch;
-    rebuild();
+  CellState cell = deformation_->cell_at(strain());
+  box_ = cell.box;
+  const bool remap = !(cell.epoch == epoch_);
+  if (remap || nl_.needs_rebuild(box_, p_.position)) {
+    epoch_ = cell.epoch;
+    rebuild(remap);
   }
   evaluate_forces(s_.dt);
   kick(p_, half, flow_.gradient, x0);

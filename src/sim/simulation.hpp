@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "box/boundaries.hpp"
 #include "box/deformation.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/interactions.hpp"
@@ -34,6 +35,7 @@ class SimulationError : public std::runtime_error {
 
 struct SimulationSettings {
   FlowKind flow = FlowKind::shear;
+  Boundaries boundaries = Boundaries::lees_edwards;
   double rate = 0.0;
   Mat3 gradient;              // velocity gradient per unit rate (Gamma = rate * gradient)
   Vec3 stagnation_point;      // of the imposed flow (the cell centre unless a test moves it)
@@ -46,8 +48,6 @@ struct SimulationSettings {
 
 SimulationSettings simulation_settings(const Config& c, double dt);
 
-// The velocity gradient per unit rate of a named flow (general flows give their own).
-Mat3 preset_gradient(FlowKind k);
 
 // Everything a checkpoint must restore for a bit-identical continuation.
 struct SimulationSnapshot {
@@ -104,7 +104,8 @@ class Simulation {
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
-  void rebuild();
+  // `remap`: the cell's basis changed, so particles may lie a few cells out of the new one.
+  void rebuild(bool remap = false);
   void evaluate_forces(double spring_dt);
 
   SimulationSettings s_;
@@ -112,7 +113,7 @@ class Simulation {
   Mat3 affine_step_;  // exp(Gamma dt): the affine part of one drift
   std::unique_ptr<Deformation> deformation_;
   Box box_;
-  long epoch_ = 0;
+  CellEpoch epoch_;
   long step_ = 0;
   Particles p_;
   NeighbourList nl_;
