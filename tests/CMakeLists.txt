@@ -13,6 +13,7 @@ set(RHEODEM_TEST_SOURCES
   test_config.cpp
   test_runner.cpp
   test_extension.cpp
+  test_kraynik_reinelt.cpp
   test_statistics.cpp
   test_sweep.cpp
 )
