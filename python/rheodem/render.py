@@ -38,18 +38,24 @@ def read_dump(path):
         step = int(lines[k + 1])
         n = int(lines[k + 3])
         b = [list(map(float, lines[k + 5 + m].split())) for m in range(3)]
-        (xlo_b, xhi_b, xy), (ylo_b, yhi_b, xz), (zlo, zhi, yz) = b
-        xlo = xlo_b - min(0.0, xy, xz, xy + xz)
-        xhi = xhi_b - max(0.0, xy, xz, xy + xz)
-        ylo = ylo_b - min(0.0, yz)
-        yhi = yhi_b - max(0.0, yz)
+        if "abc origin" in lines[k + 4]:
+            # General triclinic: one lattice vector and one origin coordinate per line.
+            H = np.array([row[:3] for row in b]).T
+            origin = np.array([row[3] for row in b])
+        else:
+            (xlo_b, xhi_b, xy), (ylo_b, yhi_b, xz), (zlo, zhi, yz) = b
+            xlo = xlo_b - min(0.0, xy, xz, xy + xz)
+            xhi = xhi_b - max(0.0, xy, xz, xy + xz)
+            ylo = ylo_b - min(0.0, yz)
+            yhi = yhi_b - max(0.0, yz)
+            H = np.array([[xhi - xlo, xy, xz], [0.0, yhi - ylo, yz], [0.0, 0.0, zhi - zlo]])
+            origin = np.array([xlo, ylo, zlo])
         head = lines[k + 8].split()[2:]
         data = np.loadtxt(lines[k + 9:k + 9 + n], ndmin=2)
         col = {name: m for m, name in enumerate(head)}
         order = np.argsort(data[:, col["id"]])
         data = data[order]
-        H = np.array([[xhi - xlo, xy, xz], [0.0, yhi - ylo, yz], [0.0, 0.0, zhi - zlo]])
-        frames.append({"step": step, "H": H, "origin": np.array([xlo, ylo, zlo]),
+        frames.append({"step": step, "H": H, "origin": origin,
                        "id": data[:, col["id"]].astype(int), "type": data[:, col["type"]].astype(int),
                        "radius": data[:, col["radius"]], "x": data[:, [col["x"], col["y"], col["z"]]]})
         k += 9 + n

@@ -48,6 +48,30 @@ class Render(unittest.TestCase):
         self.assertEqual(pairs, [(0, 1), (2, 3)])
         np.testing.assert_allclose(sorted(delta), [0.01, 0.01], atol=1e-9)
 
+    def test_rotated_general_triclinic_cell_gives_the_same_contacts(self):
+        # The same configuration rotated (lattice, origin and positions) and written in
+        # LAMMPS's general-triclinic "abc origin" form, as for Kraynik-Reinelt cells.
+        fr = render.read_dump(os.path.join(self.dir, "trajectory.lammpstrj"))[0]
+        c, s = np.cos(0.553), np.sin(0.553)
+        R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ np.array(
+            [[1.0, 0.0, 0.0], [0.0, np.cos(0.2), -np.sin(0.2)], [0.0, np.sin(0.2), np.cos(0.2)]])
+        H, o, x = R @ fr["H"], R @ fr["origin"], fr["x"] @ R.T
+        path = os.path.join(self.dir, "general.lammpstrj")
+        with open(path, "w") as f:
+            f.write(f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{len(x)}\n")
+            f.write("ITEM: BOX BOUNDS abc origin pp pp pp\n")
+            for k in range(3):
+                f.write(" ".join(repr(v) for v in H[:, k]) + f" {o[k]!r}\n")
+            f.write("ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n")
+            for k, (p, a) in enumerate(zip(x, fr["radius"])):
+                f.write(f"{k + 1} {fr['type'][k]} {a} {p[0]!r} {p[1]!r} {p[2]!r} 0 0 0 0 0 0\n")
+        g = render.read_dump(path)[0]
+        np.testing.assert_allclose(g["H"], H, atol=1e-12)
+        np.testing.assert_allclose(g["origin"], o, atol=1e-12)
+        i, j, rij, delta, *_ = render.contacts(g)
+        self.assertEqual(sorted(tuple(sorted(p)) for p in zip(i, j)), [(0, 1), (2, 3)])
+        np.testing.assert_allclose(sorted(delta), [0.01, 0.01], atol=1e-9)
+
     def test_snapshots_network_and_animation_are_written(self):
         import matplotlib.image as mpimg
         written = render.render_run(self.dir, size=300)

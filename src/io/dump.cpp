@@ -13,18 +13,28 @@ void write_dump_frame(std::ostream& out, long timestep, const Box& box, const Pa
                       int precision) {
   const Mat3& h = box.lattice();
   const Vec3 o = box.origin();
-  const double xy = h(0, 1), xz = h(0, 2), yz = h(1, 2);
-  const double xlo = o.x, xhi = o.x + h(0, 0), ylo = o.y, yhi = o.y + h(1, 1);
-  const double zlo = o.z, zhi = o.z + h(2, 2);
-  const double lo_x = xlo + std::min({0.0, xy, xz, xy + xz});
-  const double hi_x = xhi + std::max({0.0, xy, xz, xy + xz});
-  const double lo_y = ylo + std::min(0.0, yz);
-  const double hi_y = yhi + std::max(0.0, yz);
   char buf[512];
   out << "ITEM: TIMESTEP\n" << timestep << "\nITEM: NUMBER OF ATOMS\n" << p.size() << "\n";
-  out << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n";
-  std::snprintf(buf, sizeof buf, "%.*g %.*g %.*g\n%.*g %.*g %.*g\n%.*g %.*g %.*g\n", 17, lo_x, 17,
-                hi_x, 17, xy, 17, lo_y, 17, hi_y, 17, xz, 17, zlo, 17, zhi, 17, yz);
+  if (h(1, 0) == 0.0 && h(2, 0) == 0.0 && h(2, 1) == 0.0) {
+    // Restricted triclinic (LAMMPS's own cells): bounds of the enclosing box and tilts.
+    const double xy = h(0, 1), xz = h(0, 2), yz = h(1, 2);
+    const double xlo = o.x, xhi = o.x + h(0, 0), ylo = o.y, yhi = o.y + h(1, 1);
+    const double zlo = o.z, zhi = o.z + h(2, 2);
+    const double lo_x = xlo + std::min({0.0, xy, xz, xy + xz});
+    const double hi_x = xhi + std::max({0.0, xy, xz, xy + xz});
+    const double lo_y = ylo + std::min(0.0, yz);
+    const double hi_y = yhi + std::max(0.0, yz);
+    out << "ITEM: BOX BOUNDS xy xz yz pp pp pp\n";
+    std::snprintf(buf, sizeof buf, "%.*g %.*g %.*g\n%.*g %.*g %.*g\n%.*g %.*g %.*g\n", 17, lo_x, 17,
+                  hi_x, 17, xy, 17, lo_y, 17, hi_y, 17, xz, 17, zlo, 17, zhi, 17, yz);
+  } else {
+    // General triclinic (a rotated Kraynik-Reinelt cell): LAMMPS's "abc origin" form, one
+    // lattice vector and one origin coordinate per line; positions stay in the lab frame.
+    out << "ITEM: BOX BOUNDS abc origin pp pp pp\n";
+    std::snprintf(buf, sizeof buf, "%.*g %.*g %.*g %.*g\n%.*g %.*g %.*g %.*g\n%.*g %.*g %.*g %.*g\n", 17,
+                  h(0, 0), 17, h(1, 0), 17, h(2, 0), 17, o.x, 17, h(0, 1), 17, h(1, 1), 17, h(2, 1), 17,
+                  o.y, 17, h(0, 2), 17, h(1, 2), 17, h(2, 2), 17, o.z);
+  }
   out << buf;
   out << "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n";
   // Rows in id order, whatever the storage order (ids are 1-based in the file).
@@ -70,26 +80,39 @@ DumpFrame read_dump(const std::string& path, double density) {
   }
   if (n <= 0) fail(path, ln, "expected a positive number of atoms");
   const std::string bounds = next("the box bounds");
-  const bool tilted = bounds.find("xy xz yz") != std::string::npos;
   if (bounds.rfind("ITEM: BOX BOUNDS", 0) != 0) fail(path, ln, "expected 'ITEM: BOX BOUNDS'");
-  double b[3][3] = {};
-  for (int k = 0; k < 3; ++k) {
-    std::istringstream ss(next("the box bounds"));
-    ss >> b[k][0] >> b[k][1];
-    if (tilted) ss >> b[k][2];
-    if (!ss) fail(path, ln, "expected box bounds (lo hi" + std::string(tilted ? " tilt)" : ")"));
+  Vec3 lowest;  // the file's lowest cell corner
+  if (bounds.find("abc origin") != std::string::npos) {
+    Mat3 h;
+    for (int k = 0; k < 3; ++k) {
+      std::istringstream ss(next("the box vectors"));
+      ss >> h(0, k) >> h(1, k) >> h(2, k) >> lowest[k];
+      if (!ss) fail(path, ln, "expected a lattice vector and an origin coordinate (ax ay az ox)");
+    }
+    if (!(determinant(h) > 0.0)) fail(path, ln, "the lattice vectors must span a positive volume");
+    f.box = Box(h);
+  } else {
+    const bool tilted = bounds.find("xy xz yz") != std::string::npos;
+    double b[3][3] = {};
+    for (int k = 0; k < 3; ++k) {
+      std::istringstream ss(next("the box bounds"));
+      ss >> b[k][0] >> b[k][1];
+      if (tilted) ss >> b[k][2];
+      if (!ss) fail(path, ln, "expected box bounds (lo hi" + std::string(tilted ? " tilt)" : ")"));
+    }
+    const double xy = b[0][2], xz = b[1][2], yz = b[2][2];
+    const double xlo = b[0][0] - std::min({0.0, xy, xz, xy + xz});
+    const double xhi = b[0][1] - std::max({0.0, xy, xz, xy + xz});
+    const double ylo = b[1][0] - std::min(0.0, yz);
+    const double yhi = b[1][1] - std::max(0.0, yz);
+    f.box = Box::triclinic(xhi - xlo, yhi - ylo, b[2][1] - b[2][0], xy, xz, yz);
+    lowest = {xlo, ylo, b[2][0]};
   }
-  const double xy = b[0][2], xz = b[1][2], yz = b[2][2];
-  const double xlo = b[0][0] - std::min({0.0, xy, xz, xy + xz});
-  const double xhi = b[0][1] - std::max({0.0, xy, xz, xy + xz});
-  const double ylo = b[1][0] - std::min(0.0, yz);
-  const double yhi = b[1][1] - std::max(0.0, yz);
-  f.box = Box::triclinic(xhi - xlo, yhi - ylo, b[2][1] - b[2][0], xy, xz, yz);
   const std::string atoms = next("the atom columns");
   const std::string expected = "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz";
   if (atoms != expected) fail(path, ln, "expected '" + expected + "'");
   // The stored cell is centred on the origin; the file's offset is applied on read.
-  const Vec3 offset = f.box.origin() - Vec3{xlo, ylo, b[2][0]};
+  const Vec3 offset = f.box.origin() - lowest;
   std::vector<int> seen(n, 0);
   std::vector<std::array<double, 10>> rows(n);
   std::vector<int> types(n);
