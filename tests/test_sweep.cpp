@@ -33,6 +33,7 @@ TEST(Sweep, ExpandsTheGridInFileOrderWithReadableStableNames) {
 workers = 3
 [fixed]
 "run.strain" = 0.5
+"run.window" = [0.25, 0.5]
 [grid]
 "system.phi" = [0.5, 0.55]
 "flow.type" = ["shear", "uniaxial"]
@@ -50,6 +51,9 @@ workers = 3
   EXPECT_EQ(runs[1].name, "phi0.5_shear_mu0_seed2");   // the last axis varies fastest
   EXPECT_EQ(runs.back().name, "phi0.55_uniaxial_mu1_seed2");
   EXPECT_EQ(runs[1].overrides.front(), "run.strain=0.5");
+  EXPECT_EQ(runs[1].overrides[1], "run.window=[0.25, 0.5]");
+  // ... which the configuration reads as the array it is.
+  EXPECT_EQ(parse_config("", "base.toml", {runs[1].overrides[1]}).run.window_start, 0.25);
   EXPECT_EQ(runs[1].overrides.back(), "system.seed=2");
   EXPECT_EQ(runs[7].flow, "uniaxial");
   // The same file expands to the same names (a rerun finds its runs).

@@ -46,6 +46,19 @@ std::string literal(const toml::node& n) {
   return {};
 }
 
+// A [fixed] value may also be an array of scalars (run.window = [1.0, 3.0]).
+std::string fixed_literal(const toml::node& n) {
+  const toml::array* a = n.as_array();
+  if (!a) return literal(n);
+  std::string out = "[";
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const std::string item = literal(*a->get(k));
+    if (item.empty()) return {};
+    out += (k ? ", " : "") + item;
+  }
+  return out + "]";
+}
+
 // Inclusive range {from, to, step}; integers when from and step are integers.
 std::vector<std::string> range_values(const toml::table& t, const std::string& at,
                                       const std::string& key, std::vector<std::string>& errors) {
@@ -159,10 +172,10 @@ SweepSpec load_sweep(const std::string& path) {
         continue;
       }
       for (const auto& [fk, fv] : *f) {
-        const std::string lit = literal(fv);
+        const std::string lit = fixed_literal(fv);
         if (lit.empty())
           errors.push_back(where(path, fk.source()) + ": fixed." + std::string(fk.str()) +
-                           ": expected a number, string or boolean");
+                           ": expected a number, string, boolean or an array of them");
         else s.fixed.push_back(std::string(fk.str()) + "=" + lit);
       }
     } else if (key == "grid") {
