@@ -59,6 +59,7 @@ add_library(rheodem_core
   src/io/summary.cpp
   src/sim/derived.cpp
   src/sim/initial_cell.cpp
+  src/sim/protocol.cpp
   src/sim/simulation.cpp
   src/sim/runner.cpp
   src/sweep/sweep_spec.cpp

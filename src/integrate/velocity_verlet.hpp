@@ -33,17 +33,25 @@ inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
   }
 }
 
-// y -> step y + dt u (step = exp(Gamma dt)), u kept: U = u + Gamma y at the new position.
-inline void drift(Particles& p, double dt, const Mat3& gamma, const Mat3& step, const Vec3& x0) {
+// y -> step y + dt u (step = exp(integral of Gamma over the step)), u kept:
+// U = u + Gamma y at the new position, with the gradient at the step's start (u = U -
+// gamma_from y) and end (U = u + gamma_to y1); the two differ in an oscillatory flow.
+inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& gamma_to, const Mat3& step,
+                  const Vec3& x0) {
   const int n = int(p.size());
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
     const Vec3 y = p.position[i] - x0;
-    const Vec3 u = p.velocity[i] - gamma * y;
+    const Vec3 u = p.velocity[i] - gamma_from * y;
     const Vec3 y1 = step * y + dt * u;
     p.position[i] = y1 + x0;
-    p.velocity[i] = u + gamma * y1;
+    p.velocity[i] = u + gamma_to * y1;
   }
+}
+
+// A steady flow: step = exp(Gamma dt).
+inline void drift(Particles& p, double dt, const Mat3& gamma, const Mat3& step, const Vec3& x0) {
+  drift(p, dt, gamma, gamma, step, x0);
 }
 
 // Without an imposed flow (Gamma = 0) the stages reduce to plain velocity-Verlet.

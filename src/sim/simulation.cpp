@@ -33,30 +33,55 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
 }
 
 namespace {
-ImposedFlow imposed_flow(const SimulationSettings& s) {
-  ImposedFlow f = ImposedFlow::from_gradient(s.rate * s.gradient, s.rate);
-  f.stagnation_point = s.stagnation_point;
-  return f;
-}
-std::unique_ptr<Deformation> deformation_for(const SimulationSettings& s, const Box& initial) {
-  return make_deformation(s.boundaries, initial, s.gradient);
-}
 // Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
 double interaction_range(const SimulationSettings& s) {
   return s.interactions.lubrication ? s.interactions.lub.h_cut : 0.0;
 }
 }  // namespace
 
+void Simulation::init_protocol(const Mat3& initial_lattice) {
+  protocol_ = s_.protocol;
+  if (protocol_.empty()) {
+    Segment g;
+    g.flow = s_.flow;
+    g.gradient = s_.gradient;
+    g.rate = s_.rate;
+    g.boundaries = s_.boundaries;
+    protocol_.push_back(g);
+  }
+  begins_ = rheodem::segment_begins(protocol_, s_.dt);
+  segment_cells_ = segment_start_cells(protocol_, begins_, initial_lattice, s_.dt);
+  segment_offsets_.assign(1, 0.0);
+  for (std::size_t k = 0; k + 1 < segment_cells_.size(); ++k)
+    segment_offsets_.push_back(segment_offsets_[k] +
+                               protocol_[k].rate * (double(begins_[k + 1] - begins_[k]) * s_.dt));
+  seg_ = segment_of(begins_, step_);
+  flow_ = flow_at(segment_time(step_));
+  affine_step_ = matrix_exponential(s_.dt * flow_.gradient);
+  enter_segment_law();
+}
+
+double Simulation::strain() const {
+  return segment_offsets_[seg_] + protocol_[seg_].rate * segment_time(step_);
+}
+
+ImposedFlow Simulation::flow_at(double tau) const {
+  const Segment& seg = protocol_[seg_];
+  ImposedFlow f = ImposedFlow::from_gradient(seg.rate_at(tau) * seg.gradient, seg.rate);
+  f.stagnation_point = s_.stagnation_point;
+  return f;
+}
+
+void Simulation::enter_segment_law() {
+  deformation_ = segment_deformation(protocol_, seg_, segment_cells_[seg_]);
+  const CellState cell = deformation_->cell_at(protocol_[seg_].cell_strain(segment_time(step_)));
+  box_ = cell.box;
+  epoch_ = cell.epoch;
+}
+
 Simulation::Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box)
-    : s_(s),
-      flow_(imposed_flow(s)),
-      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
-      deformation_(deformation_for(s, initial_box)),
-      box_(deformation_->box_at(0.0)),
-      epoch_(deformation_->epoch_at(0.0)),
-      p_(std::move(particles)),
-      nl_(interaction_range(s), s.skin),
-      initial_lattice_(initial_box.lattice()) {
+    : s_(s), p_(std::move(particles)), nl_(interaction_range(s), s.skin), initial_lattice_(initial_box.lattice()) {
+  init_protocol(initial_lattice_);
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.velocity[i] = flow_.velocity(p_.position[i]);
     p_.angular_velocity[i] = flow_.angular_velocity;
@@ -66,17 +91,9 @@ Simulation::Simulation(const SimulationSettings& s, Particles particles, const B
 }
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
-    : s_(s),
-      flow_(imposed_flow(s)),
-      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
-      deformation_(deformation_for(s, Box(snap.initial_lattice))),
-      step_(snap.step),
-      p_(snap.particles),
-      nl_(interaction_range(s), s.skin),
+    : s_(s), step_(snap.step), p_(snap.particles), nl_(interaction_range(s), s.skin),
       initial_lattice_(snap.initial_lattice) {
-  const CellState cell = deformation_->cell_at(strain());
-  box_ = cell.box;
-  epoch_ = cell.epoch;
+  init_protocol(initial_lattice_);
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
@@ -85,14 +102,17 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
   nl_builds_offset_ = snap.neighbour_builds - nl_.builds();
 }
 
+namespace {
+// U - Gamma_old y becomes U - Gamma_new y (the velocity relative to the flow is kept).
+void change_flow(Particles& p, const Mat3& old_gradient, const Vec3& old_x0, const ImposedFlow& flow) {
+  for (std::size_t i = 0; i < p.size(); ++i)
+    p.velocity[i] += flow.velocity(p.position[i]) - old_gradient * (p.position[i] - old_x0);
+}
+}  // namespace
+
 Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
                                             const SimulationSnapshot& snap) {
-  Particles p = snap.particles;
-  const ImposedFlow flow = imposed_flow(s);
-  for (std::size_t i = 0; i < p.size(); ++i)
-    p.velocity[i] += flow.velocity(p.position[i]) - snap.velocity_gradient * p.position[i];
   SimulationSnapshot start = snap;
-  start.particles = std::move(p);
   start.step = 0;
   start.initial_lattice = snap.lattice;
   // Build the list in the cell as it is now, then carry the springs over.
@@ -101,18 +121,24 @@ Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
 }
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap, bool)
-    : s_(s),
-      flow_(imposed_flow(s)),
-      affine_step_(matrix_exponential(s.dt * flow_.gradient)),
-      deformation_(deformation_for(s, Box(snap.initial_lattice))),
-      box_(deformation_->box_at(0.0)),
-      epoch_(deformation_->epoch_at(0.0)),
-      p_(snap.particles),
-      nl_(interaction_range(s), s.skin),
-      initial_lattice_(snap.initial_lattice) {
+    : s_(s), p_(snap.particles), nl_(interaction_range(s), s.skin), initial_lattice_(snap.initial_lattice) {
+  init_protocol(initial_lattice_);
+  change_flow(p_, snap.velocity_gradient, Vec3{}, flow_);
   rebuild(/*remap=*/true);
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("a contact of the previous run has no listed pair in the new run");
+  evaluate_forces(0.0);
+}
+
+void Simulation::begin_segment(int k) {
+  const Mat3 old_gradient = flow_.gradient;
+  const Vec3 old_x0 = flow_.stagnation_point;
+  seg_ = k;
+  flow_ = flow_at(0.0);
+  affine_step_ = matrix_exponential(s_.dt * flow_.gradient);
+  change_flow(p_, old_gradient, old_x0, flow_);
+  enter_segment_law();
+  rebuild(/*remap=*/true);
   evaluate_forces(0.0);
 }
 
@@ -174,12 +200,25 @@ void Simulation::evaluate_forces(double spring_dt) {
 }
 
 void Simulation::step() {
+  if (seg_ + 1 < int(protocol_.size()) && step_ == begins_[seg_ + 1]) begin_segment(seg_ + 1);
+  const Segment& seg = protocol_[seg_];
   const double half = 0.5 * s_.dt;
   const Vec3& x0 = flow_.stagnation_point;
   kick(p_, half, flow_.gradient, x0);
-  drift(p_, s_.dt, flow_.gradient, affine_step_, x0);
-  ++step_;
-  CellState cell = deformation_->cell_at(strain());
+  if (!seg.oscillatory) {
+    drift(p_, s_.dt, flow_.gradient, affine_step_, x0);
+    ++step_;
+  } else {
+    // The gradient changes within the step: the affine part follows the exact cell
+    // strain increment, and U is re-formed with the gradient at the step's end.
+    const double t0 = segment_time(step_), t1 = segment_time(step_ + 1);
+    const ImposedFlow next = flow_at(t1);
+    const Mat3 affine = matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient);
+    drift(p_, s_.dt, flow_.gradient, next.gradient, affine, x0);
+    ++step_;
+    flow_ = next;
+  }
+  CellState cell = deformation_->cell_at(seg.cell_strain(segment_time(step_)));
   box_ = cell.box;
   const bool remap = !(cell.epoch == epoch_);
   if (remap || nl_.needs_rebuild(box_, p_.position)) {
@@ -195,11 +234,18 @@ Sample Simulation::measure() const {
   m.step = step_;
   m.strain = strain();
   m.time = time();
+  const Segment& seg = protocol_[seg_];
+  m.segment = seg_;
+  m.segment_strain = seg.cell_strain(segment_time(step_));
+  m.rate = seg.rate_at(segment_time(step_));
   m.stress = measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, s_.interactions.eta_f);
-  m.flow = flow_observables(s_.flow, symmetric_part(m.stress.total()), flow_.strain_rate, s_.rate,
+  // Viscosity and scalar fabric with the segment's nominal rate (the peak rate of an
+  // oscillation: there eta_rel is the stress over eta_f gamma0 omega).
+  const Mat3 nominal = symmetric_part(seg.rate * seg.gradient);
+  m.flow = flow_observables(seg.flow, symmetric_part(m.stress.total()), nominal, seg.rate,
                             s_.interactions.eta_f);
   m.contacts = measure_contacts(box_, p_, nl_.pairs(), history_);
-  m.scalar_fabric = scalar_component(s_.flow, m.contacts.fabric, flow_.strain_rate);
+  m.scalar_fabric = scalar_component(seg.flow, m.contacts.fabric, nominal);
   m.lattice = box_.lattice();
   return m;
 }

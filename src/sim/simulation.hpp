@@ -16,6 +16,7 @@
 #include "observables/contact_statistics.hpp"
 #include "observables/flow_observables.hpp"
 #include "observables/stress.hpp"
+#include "sim/protocol.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
@@ -44,6 +45,9 @@ struct SimulationSettings {
   bool sort = true;           // spatial re-sort of the particles at each list rebuild
   double max_overlap = 0.1;   // fraction of the smaller radius
   InteractionSettings interactions;
+  // The run's segments (sim/protocol.hpp); empty: one steady segment of the flow above
+  // (flow, gradient, rate, boundaries) without end.
+  std::vector<Segment> protocol;
 };
 
 SimulationSettings simulation_settings(const Config& c, double dt);
@@ -66,6 +70,9 @@ struct Sample {
   long step = 0;
   double strain = 0.0;
   double time = 0.0;
+  int segment = 0;             // protocol segment (0-based)
+  double segment_strain = 0.0; // cell strain gamma of the segment's deformation law
+  double rate = 0.0;           // instantaneous d gamma / dt (oscillatory segments vary)
   StressParts stress;
   FlowObservables flow;
   ContactStatistics contacts;
@@ -90,7 +97,12 @@ class Simulation {
 
   long steps() const { return step_; }
   double time() const { return double(step_) * s_.dt; }
-  double strain() const { return s_.rate * time(); }
+  // The run's strain coordinate: g dt per step, summed over the segments.
+  double strain() const;
+  int segment() const { return seg_; }
+  const std::vector<Segment>& protocol() const { return protocol_; }
+  // First step of each segment and, last, the total (sim/protocol.hpp).
+  const std::vector<long>& segment_begins() const { return begins_; }
   const Box& box() const { return box_; }
   const Deformation& deformation() const { return *deformation_; }
   const Particles& particles() const { return p_; }
@@ -107,6 +119,15 @@ class Simulation {
   // `remap`: the cell's basis changed, so particles may lie a few cells out of the new one.
   void rebuild(bool remap = false);
   void evaluate_forces(double spring_dt);
+  // Sets up the protocol (segments, their steps and starting cells).
+  void init_protocol(const Mat3& initial_lattice);
+  // Time since the current segment started after `step` steps.
+  double segment_time(long step) const { return double(step - begins_[seg_]) * s_.dt; }
+  ImposedFlow flow_at(double tau) const;
+  // Deformation law and cell of segment `seg_` at the current step.
+  void enter_segment_law();
+  // The change to segment k at the start of a step (see protocol.hpp).
+  void begin_segment(int k);
 
   SimulationSettings s_;
   ImposedFlow flow_;
@@ -122,6 +143,11 @@ class Simulation {
   double last_overlap_ = 0.0;
   long nl_builds_offset_ = 0;
   Mat3 initial_lattice_;
+  std::vector<Segment> protocol_;
+  std::vector<long> begins_;
+  std::vector<Mat3> segment_cells_;
+  std::vector<double> segment_offsets_;  // strain coordinate at each segment's start
+  int seg_ = 0;
 };
 
 }  // namespace rheodem
