@@ -14,6 +14,7 @@ set(RHEODEM_TEST_SOURCES
   test_runner.cpp
   test_extension.cpp
   test_kraynik_reinelt.cpp
+  test_protocol.cpp
   test_statistics.cpp
   test_sweep.cpp
 )

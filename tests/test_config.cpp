@@ -137,9 +137,9 @@ TEST(Config, FlowsAndGradients) {
              "traceless");
   EXPECT_EQ(parse_config("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n",
                          "case.toml", {}).flow.gradient(1, 0), 1.0);
-  EXPECT_HAS(error_of("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n"
-                      "[output]\ndump_interval = 0.1\n"),
-             "upper-triangular");
+  // Dumps of cells that are not upper-triangular use the general-triclinic form.
+  EXPECT_EQ(parse_config("[flow]\ntype = \"general\"\ngradient = [[0, 0, 0], [1, 0, 0], [0, 0, 0]]\n"
+                         "[output]\ndump_interval = 0.1\n", "case.toml", {}).output.dump_interval, 0.1);
   EXPECT_HAS(error_of("[flow]\ntype = \"general\"\n"), "needs flow.gradient");
   EXPECT_HAS(error_of("[flow]\ntype = \"planar\"\ngradient = [[0, 1, 0], [0, 0, 0], [0, 0, 0]]\n"),
              "only read for flow.type = \"general\"");

@@ -14,7 +14,7 @@ def write_run(d, n=41):
     for part in ("sigma", "fluid", "drag", "lub", "contact"):
         cols += [f"{part}_{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")]
     cols += ["eta_rel", "N1", "N2", "P", "Z", "sliding_fraction", "max_overlap"]
-    cols += [f"A_{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")] + ["A_scalar", "L_x", "L_y", "L_z", "tilt_xy"]
+    cols += [f"A_{c}" for c in ("xx", "yy", "zz", "xy", "xz", "yz")] + ["A_scalar", "L_x", "L_y", "L_z", "tilt_xy", "segment", "segment_strain", "rate"]
     with open(os.path.join(d, "timeseries.csv"), "w") as f:
         f.write(",".join(cols) + "\n")
         for k in range(n):

@@ -200,6 +200,7 @@ class Reader {
     };
     for (auto&& [k, v] : file_) {
       const std::string section(k.str());
+      if (claimed_.count(section)) continue;
       if (!known_.count(section)) {
         std::string sections;
         for (const auto& [s, _] : known_) sections += (sections.empty() ? "" : ", ") + s;
@@ -231,12 +232,17 @@ class Reader {
 
   const std::vector<std::string>& errors() const { return errors_; }
   std::vector<std::string>& errors() { return errors_; }
+  const toml::table& file() const { return file_; }
+  const std::string& name() const { return name_; }
+  // An array of tables read by its own parser (check_unknown leaves it alone).
+  void claim_array(const std::string& key) { claimed_.insert(key); }
 
  private:
   toml::table file_;
   std::string name_;
   std::map<std::string, Override> overrides_;
   std::map<std::string, std::set<std::string>> known_;
+  std::set<std::string> claimed_;
   std::vector<std::string> errors_;
 };
 
@@ -267,6 +273,155 @@ std::map<std::string, Override> parse_overrides(const std::vector<std::string>& 
     out[key] = std::move(o);
   }
   return out;
+}
+
+// [[protocol]]: an array of segment tables, each checked field by field with its line.
+void read_protocol(Reader& r, Config& c) {
+  r.claim_array("protocol");
+  const toml::node* node = r.file().get("protocol");
+  if (!node) return;
+  const std::string at0 = r.name() + ":" + std::to_string(node->source().begin.line);
+  const toml::array* segments = node->as_array();
+  if (!segments || segments->empty() || !segments->is_array_of_tables()) {
+    r.error(at0 + ": protocol must be one or more [[protocol]] tables");
+    return;
+  }
+  const std::vector<std::string> flows = {"shear", "planar", "uniaxial", "biaxial", "general"};
+  const std::set<std::string> keys = {"flow", "gradient", "rate", "strain", "boundaries", "amplitude",
+                                      "frequency", "cycles"};
+  for (std::size_t k = 0; k < segments->size(); ++k) {
+    const toml::table& t = *segments->get(k)->as_table();
+    Config::Segment seg;
+    const std::string at = r.name() + ":" + std::to_string(t.source().begin.line);
+    const std::string label = "protocol segment " + std::to_string(k + 1);
+    seg.origin = at;
+    for (auto&& [key, value] : t)
+      if (!keys.count(std::string(key.str())))
+        r.error(r.name() + ":" + std::to_string(value.source().begin.line) + ": " + label + ": unknown key '" +
+                std::string(key.str()) + "' (known: flow, rate, strain, boundaries, gradient, amplitude, "
+                "frequency, cycles)");
+    auto line_of = [&](const char* key) {
+      return r.name() + ":" + std::to_string(t.get(key)->source().begin.line);
+    };
+    auto positive = [&](const char* key, double& out, const char* meaning) {
+      const toml::node* n = t.get(key);
+      if (!n) return false;
+      const auto v = n->value<double>();
+      if (!n->is_number() || !v || !std::isfinite(*v) || !(*v > 0.0)) {
+        r.error(line_of(key) + ": " + label + ": " + key + " = " + quote(*n) + ": expected " + meaning +
+                " (a positive number)");
+        return false;
+      }
+      out = *v;
+      return true;
+    };
+    if (const toml::node* f = t.get("flow"); !f) {
+      r.error(at + ": " + label + " needs flow (one of \"shear\" \"planar\" \"uniaxial\" \"biaxial\" \"general\")");
+    } else if (!f->is_string() || std::find(flows.begin(), flows.end(), f->as_string()->get()) == flows.end()) {
+      r.error(line_of("flow") + ": " + label + ": flow = " + quote(*f) +
+              ": expected one of \"shear\" \"planar\" \"uniaxial\" \"biaxial\" \"general\"");
+    } else {
+      seg.flow = f->as_string()->get();
+    }
+    if (const toml::node* g = t.get("gradient")) {
+      const toml::array* rows = g->as_array();
+      bool ok = rows && rows->size() == 3;
+      for (std::size_t i = 0; ok && i < 3; ++i) {
+        const toml::array* row = (*rows)[i].as_array();
+        ok = row && row->size() == 3;
+        for (std::size_t j = 0; ok && j < 3; ++j) {
+          const auto v = (*row)[j].value<double>();
+          ok = v && std::isfinite(*v);
+          if (ok) seg.gradient(int(i), int(j)) = *v;
+        }
+      }
+      double scale = 0.0;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(seg.gradient(i, j)));
+      if (!ok || scale == 0.0 || std::abs(trace(seg.gradient)) > 1e-12 * scale)
+        r.error(line_of("gradient") + ": " + label + ": gradient: expected a non-zero traceless 3x3 array");
+      else if (seg.flow != "general")
+        r.error(line_of("gradient") + ": " + label + ": gradient is only read for flow = \"general\"");
+    } else if (seg.flow == "general") {
+      r.error(at + ": " + label + ": flow = \"general\" needs gradient, a traceless 3x3 array per unit rate");
+    }
+    if (const toml::node* b = t.get("boundaries")) {
+      if (!b->is_string()) r.error(line_of("boundaries") + ": " + label + ": boundaries: expected a string");
+      else seg.boundaries = b->as_string()->get();
+    }
+    seg.oscillatory = t.contains("amplitude") || t.contains("frequency") || t.contains("cycles");
+    if (seg.oscillatory) {
+      const bool a = positive("amplitude", seg.amplitude, "the strain amplitude gamma0");
+      const bool w = positive("frequency", seg.frequency, "the angular frequency omega (per unit time)");
+      const bool n = positive("cycles", seg.cycles, "the number of periods");
+      for (const char* key : {"amplitude", "frequency", "cycles"})
+        if (!t.contains(key)) r.error(at + ": " + label + ": an oscillatory segment needs " + key);
+      for (const char* key : {"rate", "strain"})
+        if (t.contains(key))
+          r.error(line_of(key) + ": " + label + ": " + key + " is not read for an oscillatory segment (its peak "
+                  "rate is amplitude x frequency, its length 2 pi x cycles x amplitude of strain)");
+      if (a && w && n) {
+        seg.rate = seg.amplitude * seg.frequency;
+        seg.strain = 2.0 * kPi * seg.cycles * seg.amplitude;
+      }
+    } else {
+      if (!t.contains("strain")) r.error(at + ": " + label + " needs strain (or amplitude, frequency and cycles)");
+      positive("strain", seg.strain, "the segment's strain");
+      seg.rate = c.flow.rate;
+      positive("rate", seg.rate, "the segment's rate g");
+    }
+    if (!seg.flow.empty()) {
+      const FlowKind kind = *flow_kind(seg.flow);
+      const Mat3 g = kind == FlowKind::general ? seg.gradient : preset_gradient(kind);
+      try {
+        resolve_boundaries(seg.boundaries, kind == FlowKind::shear, g);
+      } catch (const std::invalid_argument& e) {
+        r.error(at + ": " + label + ": boundaries = \"" + seg.boundaries + "\" does not fit flow = \"" + seg.flow +
+                "\": " + e.what());
+      }
+    }
+    c.protocol.push_back(seg);
+  }
+  // The run's strain and first flow follow from the protocol; explicit values must agree.
+  double total = 0.0;
+  for (const auto& seg : c.protocol) total += seg.strain;
+  if (auto f = r.find("run", "strain"); f && std::abs(c.run.strain - total) > 1e-9 * total)
+    r.error(f->second + ": run.strain = " + std::to_string(c.run.strain) +
+            " disagrees with the protocol's total strain " + std::to_string(total) + " (leave run.strain out)");
+  c.run.strain = total;
+  if (auto f = r.find("flow", "type"); f && c.flow.type != c.protocol.front().flow)
+    r.error(f->second + ": flow.type = \"" + c.flow.type + "\" disagrees with the first protocol segment's flow \"" +
+            c.protocol.front().flow + "\" (leave flow.type out)");
+  if (!c.protocol.front().flow.empty()) c.flow.type = c.protocol.front().flow;
+  if (c.flow.type == "general") c.flow.gradient = c.protocol.front().gradient;
+  if (auto f = r.find("flow", "boundaries"))
+    r.error(f->second + ": with a protocol each segment names its boundaries (protocol.boundaries)");
+  // Kraynik-Reinelt segments need their lattice from the start: one family, diagonal flows before.
+  std::string family;
+  bool non_diagonal_before = false;
+  for (std::size_t k = 0; k < c.protocol.size(); ++k) {
+    const auto& seg = c.protocol[k];
+    const bool kr = seg.boundaries == "kraynik-reinelt" || seg.boundaries == "generalised-kraynik-reinelt";
+    if (kr) {
+      if (!family.empty() && family != seg.boundaries)
+        r.error(seg.origin + ": protocol segment " + std::to_string(k + 1) + ": \"" + seg.boundaries +
+                "\" and \"" + family + "\" cells are different lattices; use one family in a protocol");
+      family = seg.boundaries;
+      if (non_diagonal_before)
+        r.error(seg.origin + ": protocol segment " + std::to_string(k + 1) +
+                ": Kraynik-Reinelt boundaries after a shear (non-diagonal) segment: the sheared cell is no "
+                "longer a Kraynik-Reinelt lattice");
+    }
+    if (seg.flow == "shear") non_diagonal_before = true;
+    if (seg.flow == "general") {
+      const Mat3& g = seg.gradient;
+      if (g(0, 1) != 0 || g(0, 2) != 0 || g(1, 0) != 0 || g(1, 2) != 0 || g(2, 0) != 0 || g(2, 1) != 0)
+        non_diagonal_before = true;
+    }
+  }
+  if (!family.empty() && c.system.box != "auto")
+    r.error(c.protocol.front().origin + ": a protocol with \"" + family +
+            "\" boundaries fixes the starting cell; system.box must be \"auto\"");
 }
 
 Config read(Reader& r, const std::string& name) {
@@ -442,18 +597,12 @@ Config read(Reader& r, const std::string& name) {
             "the relaxation iteration limit");
 
   r.string("output", "dir", c.output.dir);
-  const bool lower = c.flow.gradient(1, 0) != 0.0 || c.flow.gradient(2, 0) != 0.0 ||
-                     c.flow.gradient(2, 1) != 0.0;
   r.positive("output", "interval", c.output.interval, "the strain between time-series rows");
   r.non_negative("output", "dump_interval", c.output.dump_interval,
                  "the strain between trajectory frames (0: none)");
   r.non_negative("output", "checkpoint_interval", c.output.checkpoint_interval,
                  "the strain between checkpoints (0: only at the end)");
-  if (lower && c.output.dump_interval > 0.0)
-    r.error("output.dump_interval = " + std::to_string(c.output.dump_interval) +
-            ": LAMMPS-style dumps need an upper-triangular cell, which a flow.gradient with "
-            "dUy/dx, dUz/dx or dUz/dy does not keep; set output.dump_interval = 0 or relabel the axes");
-
+  read_protocol(r, c);
   r.check_unknown();
   if (!r.errors().empty()) throw ConfigError(r.errors());
   return c;
@@ -516,12 +665,35 @@ std::string to_toml(const Config& c) {
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});
-  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}, {"boundaries", c.flow.boundaries}});
+  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}});
+  if (c.protocol.empty()) t["flow"].as_table()->insert("boundaries", c.flow.boundaries);
   if (c.flow.type == "general") {
     toml::array g;
     for (int i = 0; i < 3; ++i)
       g.push_back(toml::array{c.flow.gradient(i, 0), c.flow.gradient(i, 1), c.flow.gradient(i, 2)});
     t["flow"].as_table()->insert("gradient", std::move(g));
+  }
+  if (!c.protocol.empty()) {
+    toml::array segments;
+    for (const auto& seg : c.protocol) {
+      toml::table st{{"flow", seg.flow}, {"boundaries", seg.boundaries}};
+      if (seg.oscillatory) {
+        st.insert("amplitude", seg.amplitude);
+        st.insert("frequency", seg.frequency);
+        st.insert("cycles", seg.cycles);
+      } else {
+        st.insert("rate", seg.rate);
+        st.insert("strain", seg.strain);
+      }
+      if (seg.flow == "general") {
+        toml::array g;
+        for (int i = 0; i < 3; ++i)
+          g.push_back(toml::array{seg.gradient(i, 0), seg.gradient(i, 1), seg.gradient(i, 2)});
+        st.insert("gradient", std::move(g));
+      }
+      segments.push_back(std::move(st));
+    }
+    t.insert("protocol", std::move(segments));
   }
   toml::table run{{"strain", c.run.strain},
                   {"contact_steps", c.run.contact_steps},

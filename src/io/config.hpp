@@ -95,6 +95,22 @@ struct Config {
     double checkpoint_interval = 0.5;  // strain between checkpoints (0: only at the end)
   } output;
 
+  // A flow protocol ([[protocol]] tables, sim/protocol.hpp): segments run in order, each
+  // steady (flow, rate (default flow.rate), strain) or oscillatory (flow, amplitude gamma0,
+  // frequency omega (angular, per unit time), cycles). run.strain becomes their total,
+  // flow.type the first segment's flow. Empty: one steady segment of [flow] for run.strain.
+  struct Segment {
+    std::string flow;
+    Mat3 gradient;                   // general only, per unit rate
+    double rate = 0.0;               // steady; 0 before defaults are applied
+    double strain = 0.0;             // steady
+    std::string boundaries = "auto";
+    bool oscillatory = false;
+    double amplitude = 0.0, frequency = 0.0, cycles = 0.0;
+    std::string origin;              // file:line of the segment, for messages
+  };
+  std::vector<Segment> protocol;
+
   std::string source;  // where it came from, for messages and the summary
 };
 

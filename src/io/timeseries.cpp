@@ -23,7 +23,7 @@ std::vector<std::string> make_columns() {
     c.push_back(name);
   for (const char* comp : kComponents) c.push_back(std::string("A_") + comp);
   c.push_back("A_scalar");
-  for (const char* name : {"L_x", "L_y", "L_z", "tilt_xy"}) c.push_back(name);
+  for (const char* name : {"L_x", "L_y", "L_z", "tilt_xy", "segment", "segment_strain", "rate"}) c.push_back(name);
   return c;
 }
 
@@ -69,6 +69,9 @@ std::vector<double> timeseries_row(const Sample& s) {
   row.push_back(s.lattice(1, 1));
   row.push_back(s.lattice(2, 2));
   row.push_back(s.lattice(0, 1));
+  row.push_back(double(s.segment));
+  row.push_back(s.segment_strain);
+  row.push_back(s.rate);
   return row;
 }
 

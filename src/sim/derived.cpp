@@ -1,5 +1,6 @@
 #include "sim/derived.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -13,7 +14,12 @@ DerivedNumbers derive(const Config& c) {
   DerivedNumbers d;
   const double a = c.system.radius;
   const double rho = c.system.density;
-  const double g = c.flow.rate;
+  // The fastest rate of the run sets St, the stiffness-scaled rate and the time step.
+  double g = c.flow.rate;
+  if (!c.protocol.empty()) {
+    g = 0.0;
+    for (const auto& seg : c.protocol) g = std::max(g, seg.rate);
+  }
   d.stokes = rho * g * a * a / c.fluid.eta_f;
   d.rate_hat = 2.0 * g * a / std::sqrt(c.contacts.k_n / (2.0 * rho * a));
   const double m = rho * 4.0 / 3.0 * kPi * a * a * a;

@@ -7,6 +7,8 @@
 #include "box/deformation.hpp"
 #include "core/constants.hpp"
 #include "neighbours/pair_list.hpp"
+#include "sim/derived.hpp"
+#include "sim/protocol.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem {
@@ -28,8 +30,34 @@ Vec3 initial_aspect(const Config& c, const Mat3& g) {
 
 Mat3 initial_shape(const Config& c) {
   const SimulationSettings s = simulation_settings(c, 1.0);
-  if (const auto shape = required_cell_shape(s.boundaries, s.gradient)) return *shape;
-  return diagonal_matrix(initial_aspect(c, s.gradient));
+  if (s.protocol.empty()) {
+    if (const auto shape = required_cell_shape(s.boundaries, s.gradient)) return *shape;
+    return diagonal_matrix(initial_aspect(c, s.gradient));
+  }
+  for (const Segment& seg : s.protocol)
+    if (const auto shape = required_cell_shape(seg.boundaries, seg.gradient)) return *shape;
+  if (c.system.box != "auto") return diagonal_matrix(initial_aspect(c, s.gradient));
+  // The lengths of an orthogonal cell under diagonal segments follow the accumulated log
+  // strain d_k(s); the auto shape makes the smallest length over the whole protocol the
+  // same along every axis: L_k(0) proportional to exp(-min_s d_k(s)). Shear segments
+  // (Lees-Edwards) change no length.
+  Vec3 d, lowest;
+  for (const Segment& seg : s.protocol) {
+    const bool diagonal = seg.gradient(0, 1) == 0 && seg.gradient(0, 2) == 0 && seg.gradient(1, 0) == 0 &&
+                          seg.gradient(1, 2) == 0 && seg.gradient(2, 0) == 0 && seg.gradient(2, 1) == 0;
+    if (!diagonal) continue;
+    for (int k = 0; k < 3; ++k) {
+      const double gk = seg.gradient(k, k);
+      if (seg.oscillatory) {
+        lowest[k] = std::min(lowest[k], d[k] - std::abs(gk) * seg.amplitude);
+        d[k] += gk * seg.cell_strain(seg.duration());
+      } else {
+        d[k] += gk * seg.strain;
+        lowest[k] = std::min(lowest[k], d[k]);
+      }
+    }
+  }
+  return diagonal_matrix({std::exp(-lowest.x), std::exp(-lowest.y), std::exp(-lowest.z)});
 }
 
 Box initial_packing_box(const Config& c) {
@@ -42,12 +70,15 @@ Box initial_packing_box(const Config& c) {
 double box_limit_strain(const Deformation& d, const Config& c) {
   // A Lees-Edwards cell stays as it is; every other law is checked, Kraynik-Reinelt
   // cells too: theirs is bounded but may still be too thin for a small system.
-  if (c.flow.type == "shear") return std::numeric_limits<double>::infinity();
+  if (c.flow.type == "shear" && c.protocol.empty()) return std::numeric_limits<double>::infinity();
   return collapse_strain(d, minimum_cell_width(list_range(c)), c.run.strain);
 }
 
 double fresh_box_limit(const Config& c) {
   const SimulationSettings s = simulation_settings(c, 1.0);
+  if (!s.protocol.empty())
+    return protocol_box_limit(s.protocol, initial_packing_box(c).lattice(), derive(c).dt,
+                              minimum_cell_width(list_range(c)));
   return box_limit_strain(*make_deformation(s.boundaries, initial_packing_box(c), s.gradient), c);
 }
 

@@ -42,6 +42,22 @@ long steps_for(double strain, double rate, double dt) {
 }
 }  // namespace
 
+namespace {
+std::string protocol_signature(const Config& c) {
+  std::ostringstream s;
+  for (const auto& seg : c.protocol) {
+    s << '[' << seg.flow << ' ' << seg.boundaries << ' ' << hexfloat(seg.rate) << ' ' << hexfloat(seg.strain);
+    if (seg.oscillatory)
+      s << " osc " << hexfloat(seg.amplitude) << ' ' << hexfloat(seg.frequency) << ' ' << hexfloat(seg.cycles);
+    if (seg.flow == "general")
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) s << ' ' << hexfloat(seg.gradient(i, j));
+    s << ']';
+  }
+  return s.str();
+}
+}  // namespace
+
 std::string trajectory_signature(const Config& c, double dt) {
   std::ostringstream s;
   s << "N=" << c.system.N << " phi=" << hexfloat(c.system.phi)
@@ -53,6 +69,7 @@ std::string trajectory_signature(const Config& c, double dt) {
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
     << " rate=" << hexfloat(c.flow.rate) << " boundaries=" << c.flow.boundaries << " dt=" << hexfloat(dt)
+    << " protocol=" << protocol_signature(c)
     << " box=" << c.system.box;
   for (int k = 0; k < 3; ++k) s << ' ' << hexfloat(c.system.box_aspect[k]);
   s << " gradient=";
@@ -199,30 +216,43 @@ int run(const Config& c, const RunOptions& opt) {
     initial_origin = init.origin;
     sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
   }
-  long total = steps_for(c.run.strain, c.flow.rate, d.dt);
-  const double limit = box_limit_strain(sim->deformation(), c);
+  long total = c.protocol.empty() ? steps_for(c.run.strain, c.flow.rate, d.dt) : sim->segment_begins().back();
+  const double limit = c.protocol.empty()
+                           ? box_limit_strain(sim->deformation(), c)
+                           : protocol_box_limit(settings.protocol, sim->initial_lattice(), d.dt, min_width);
   std::string stop_at_limit;
   if (std::isfinite(limit)) {
     if (!c.run.end_at_box_limit) refuse(limit);
-    total = std::min(total, long(std::floor(limit / (c.flow.rate * d.dt))));
+    total = std::min(total, sim->steps_to_strain(limit));
     stop_at_limit = "ended at the box limit: " + limit_message(limit);
     if (opt.verbosity > 0) std::fprintf(stderr, "note: %s; the run ends there\n", limit_message(limit).c_str());
-  } else if (opt.verbosity > 0 && settings.flow != FlowKind::shear) {
+  } else if (opt.verbosity > 0 && (settings.flow != FlowKind::shear || !c.protocol.empty())) {
     std::fprintf(stderr, "cell: stays wider than %g over the whole run\n", min_width);
   }
   TimeSeriesWriter ts(series, opt.resume ? sim->steps() : -1, &rows);
   std::ofstream dump;
-  const long every_dump = c.output.dump_interval > 0.0
-                              ? std::max(1L, steps_for(c.output.dump_interval, c.flow.rate, d.dt))
-                              : 0;
-  if (every_dump) {
+  // Rows, frames and checkpoints fall where the strain coordinate crosses multiples of
+  // their intervals (whole numbers of steps when the interval is; any rate per segment).
+  struct Every {
+    double interval = 0.0;
+    double next = 0.0;
+    bool due(double strain, double per_step) {
+      if (interval <= 0.0 || strain < next - 1e-6 * per_step) return false;
+      next = (std::floor((strain + 1e-6 * per_step) / interval) + 1.0) * interval;
+      return true;
+    }
+    void start(double strain, double per_step) {
+      if (interval > 0.0) next = (std::floor((strain + 1e-6 * per_step) / interval) + 1.0) * interval;
+    }
+  };
+  Every every_row{c.output.interval}, every_dump{c.output.dump_interval}, every_ckpt{c.output.checkpoint_interval};
+  auto per_step = [&] { return sim->protocol()[sim->segment()].rate * d.dt; };
+  for (Every* e : {&every_row, &every_dump, &every_ckpt}) e->start(sim->strain(), per_step());
+  const bool dumping = c.output.dump_interval > 0.0;
+  if (dumping) {
     if (opt.resume) truncate_dump(dumpfile, sim->steps());
     dump.open(dumpfile, opt.resume ? std::ios::app : std::ios::trunc);
   }
-  const long every_row = std::max(1L, steps_for(c.output.interval, c.flow.rate, d.dt));
-  const long every_ckpt = c.output.checkpoint_interval > 0.0
-                              ? std::max(1L, steps_for(c.output.checkpoint_interval, c.flow.rate, d.dt))
-                              : 0;
   const long first = sim->steps();
   const int n = int(sim->particles().size());
 
@@ -236,7 +266,7 @@ int run(const Config& c, const RunOptions& opt) {
                    s.flow.viscosity, s.flow.pressure, s.contacts.mean_contacts);
   };
   if (!opt.resume) record();
-  if (every_dump && !opt.resume) write_dump_frame(dump, sim->steps(), sim->box(), sim->particles());
+  if (dumping && !opt.resume) write_dump_frame(dump, sim->steps(), sim->box(), sim->particles());
 
   g_signal.store(0);
   auto old_int = std::signal(SIGINT, on_signal);
@@ -251,6 +281,7 @@ int run(const Config& c, const RunOptions& opt) {
   } restore{old_int, old_term};
 
   Progress progress(opt.verbosity > 0, first, total);
+  const double total_strain = c.protocol.empty() ? double(total) * c.flow.rate * d.dt : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
   int status = kExitOk;
   std::string stop_reason = "completed";
@@ -258,14 +289,13 @@ int run(const Config& c, const RunOptions& opt) {
     while (sim->steps() < total) {
       sim->step();
       const long step = sim->steps();
-      if (step % every_row == 0) {
+      const double strain = sim->strain(), dstrain = per_step();
+      if (every_row.due(strain, dstrain)) {
         record();
-        progress.update(step, sim->strain(), double(total) * c.flow.rate * d.dt, rows.back()[timeseries_column("eta_rel")],
-                        n);
+        progress.update(step, strain, total_strain, rows.back()[timeseries_column("eta_rel")], n);
       }
-      if (every_dump && step % every_dump == 0)
-        write_dump_frame(dump, step, sim->box(), sim->particles());
-      if (every_ckpt && step % every_ckpt == 0) {
+      if (every_dump.due(strain, dstrain)) write_dump_frame(dump, step, sim->box(), sim->particles());
+      if (every_ckpt.due(strain, dstrain)) {
         ts.flush();
         if (dump.is_open()) dump.flush();
         write_checkpoint(ckpt, sim->snapshot(), signature);
@@ -289,6 +319,10 @@ int run(const Config& c, const RunOptions& opt) {
     status = kExitPhysics;
     stop_reason = std::string("failed: ") + e.what();
   }
+  // A protocol's end need not fall on the row grid: its final state is a row too.
+  if (status == kExitOk && !c.protocol.empty() && sim->steps() >= total && !rows.empty() &&
+      long(rows.back()[0]) != sim->steps())
+    record();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   if (status == kExitOk && !stop_at_limit.empty() && sim->steps() >= total) stop_reason = stop_at_limit;
   ts.flush();
@@ -309,7 +343,7 @@ int run(const Config& c, const RunOptions& opt) {
   rec.final_step = sim->steps();
   rec.final_strain = sim->strain();
   rec.box_limit_strain = limit;
-  rec.strain_rate_magnitude = sim->flow().strain_rate_magnitude();
+  rec.strain_rate_magnitude = sim->nominal_flow().strain_rate_magnitude();
   rec.lattice = sim->box().lattice();
   const std::string summary = (dir / "summary.json").string();
   write_summary(summary, rec);
@@ -320,7 +354,7 @@ int run(const Config& c, const RunOptions& opt) {
   if (status == kExitOk) {
     if (opt.verbosity > 0 && !stop_at_limit.empty()) std::fprintf(stderr, "rheodem: %s\n", stop_reason.c_str());
     std::printf("results in %s: timeseries.csv, summary.json%s, checkpoint.bin\n", dir.c_str(),
-                every_dump ? ", trajectory.lammpstrj" : "");
+                dumping ? ", trajectory.lammpstrj" : "");
   }
   return status;
 }

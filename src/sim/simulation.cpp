@@ -1,5 +1,7 @@
 #include "sim/simulation.hpp"
 
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "box/matrix_exponential.hpp"
@@ -15,7 +17,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.flow = flow_kind(c.flow.type).value();
   s.rate = c.flow.rate;
   s.gradient = s.flow == FlowKind::general ? c.flow.gradient : preset_gradient(s.flow);
-  s.boundaries = resolve_boundaries(c.flow.boundaries, s.flow == FlowKind::shear, s.gradient);
+  if (c.protocol.empty())
+    s.boundaries = resolve_boundaries(c.flow.boundaries, s.flow == FlowKind::shear, s.gradient);
   s.dt = dt;
   s.skin = c.neighbours.skin * c.system.radius;
   s.sort = c.neighbours.sort;
@@ -29,6 +32,25 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.interactions.contact.k_n = c.contacts.k_n;
   s.interactions.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
   s.interactions.contact.mu = c.contacts.mu;
+  for (const Config::Segment& cs : c.protocol) {
+    Segment seg;
+    seg.flow = flow_kind(cs.flow).value();
+    seg.gradient = seg.flow == FlowKind::general ? cs.gradient : preset_gradient(seg.flow);
+    seg.rate = cs.rate;
+    seg.strain = cs.strain;
+    seg.boundaries = resolve_boundaries(cs.boundaries, seg.flow == FlowKind::shear, seg.gradient);
+    seg.oscillatory = cs.oscillatory;
+    seg.amplitude = cs.amplitude;
+    seg.frequency = cs.frequency;
+    s.protocol.push_back(seg);
+  }
+  if (!s.protocol.empty()) {
+    const Segment& first = s.protocol.front();
+    s.flow = first.flow;
+    s.gradient = first.gradient;
+    s.rate = first.rate;
+    s.boundaries = first.boundaries;
+  }
   return s;
 }
 
@@ -63,6 +85,22 @@ void Simulation::init_protocol(const Mat3& initial_lattice) {
 
 double Simulation::strain() const {
   return segment_offsets_[seg_] + protocol_[seg_].rate * segment_time(step_);
+}
+
+long Simulation::steps_to_strain(double strain) const {
+  for (std::size_t k = 0; k + 1 < begins_.size(); ++k) {
+    const double end = k + 1 < segment_offsets_.size() ? segment_offsets_[k + 1] : std::numeric_limits<double>::infinity();
+    if (strain < end)
+      return begins_[k] + long(std::floor((strain - segment_offsets_[k]) / (protocol_[k].rate * s_.dt)));
+  }
+  return begins_.back();
+}
+
+ImposedFlow Simulation::nominal_flow() const {
+  const Segment& seg = protocol_[seg_];
+  ImposedFlow f = ImposedFlow::from_gradient(seg.rate * seg.gradient, seg.rate);
+  f.stagnation_point = s_.stagnation_point;
+  return f;
 }
 
 ImposedFlow Simulation::flow_at(double tau) const {

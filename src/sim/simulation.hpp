@@ -103,6 +103,11 @@ class Simulation {
   const std::vector<Segment>& protocol() const { return protocol_; }
   // First step of each segment and, last, the total (sim/protocol.hpp).
   const std::vector<long>& segment_begins() const { return begins_; }
+  // The first step whose strain coordinate reaches `strain` (at most the protocol's end).
+  long steps_to_strain(double strain) const;
+  // The current segment's flow at its nominal rate (the peak rate of an oscillation).
+  ImposedFlow nominal_flow() const;
+  const Mat3& initial_lattice() const { return initial_lattice_; }
   const Box& box() const { return box_; }
   const Deformation& deformation() const { return *deformation_; }
   const Particles& particles() const { return p_; }
