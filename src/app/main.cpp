@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
       const DerivedNumbers d = derive(c);
       std::printf("%s", describe(d, c).c_str());
       if (!d.problems.empty()) throw ConfigError(d.problems);
-      if (c.flow.type != "shear" && c.system.initial_state.empty()) {
+      if ((c.flow.type != "shear" || !c.protocol.empty()) && c.system.initial_state.empty()) {
         const double limit = fresh_box_limit(c);
         const Box b = initial_packing_box(c);
         std::printf("  starting cell: %s; ", describe_cell(b).c_str());
