@@ -273,14 +273,6 @@ SimulationSettings unbounded_settings(FlowKind k, Boundaries b, double rate, dou
   return s;
 }
 
-PackingResult packing_in(const Mat3& shape, int n, double phi, std::uint64_t seed) {
-  PackingSpec p;
-  p.n = n;
-  p.phi = phi;
-  p.seed = seed;
-  p.shape = shape;
-  return random_packing(p);
-}
 
 }  // namespace
 
@@ -295,7 +287,7 @@ TEST(KraynikReinelt, WithoutPairForcesParticlesFollowTheAffineFlowThroughManyRem
                         Case{FlowKind::uniaxial, Boundaries::generalised_kraynik_reinelt, 8.0},
                         Case{FlowKind::biaxial, Boundaries::generalised_kraynik_reinelt, 4.0}}) {
     const Mat3 g = flow_gradient(c.flow);
-    const auto init = packing_in(*required_cell_shape(c.b, g), 300, 0.2, 7);
+    const auto init = fixtures::packing_in(*required_cell_shape(c.b, g), 300, 0.2, 7);
     SimulationSettings s = unbounded_settings(c.flow, c.b, 0.2, 0.01);
     s.interactions.lubrication = false;
     s.interactions.contacts = false;
@@ -342,7 +334,7 @@ TEST(KraynikReinelt, RemappingCellFollowsTheSameTrajectoryAsADeformingCellOfTheS
   for (FlowKind flow : {FlowKind::planar, FlowKind::uniaxial}) {
     const Boundaries b = flow == FlowKind::planar ? Boundaries::kraynik_reinelt : Boundaries::generalised_kraynik_reinelt;
     const Mat3 g = flow_gradient(flow);
-    const auto init = packing_in(*required_cell_shape(b, g), 600, 0.3, 3);
+    const auto init = fixtures::packing_in(*required_cell_shape(b, g), 600, 0.3, 3);
     const SimulationSettings remapping = unbounded_settings(flow, b, 0.5, 2e-3);
     SimulationSettings deforming = remapping;
     deforming.boundaries = Boundaries::deforming;
@@ -396,7 +388,7 @@ TEST(KraynikReinelt, RemappingCellFollowsTheSameTrajectoryAsADeformingCellOfTheS
 TEST(KraynikReinelt, ContinuationFromASnapshotIsBitIdenticalAcrossRemaps) {
   const Boundaries b = Boundaries::generalised_kraynik_reinelt;
   const Mat3 g = flow_gradient(FlowKind::biaxial);
-  const auto init = packing_in(*required_cell_shape(b, g), 300, 0.4, 9);
+  const auto init = fixtures::packing_in(*required_cell_shape(b, g), 300, 0.4, 9);
   const SimulationSettings s = unbounded_settings(FlowKind::biaxial, b, 0.5, 2e-3);
   Simulation a(s, init.particles, init.box);
   for (int k = 0; k < 150; ++k) a.step();

@@ -37,14 +37,6 @@ Segment oscillation(FlowKind k, double amplitude, double frequency, double cycle
   return s;
 }
 
-PackingResult packing_in(const Mat3& shape, int n, double phi, std::uint64_t seed) {
-  PackingSpec p;
-  p.n = n;
-  p.phi = phi;
-  p.seed = seed;
-  p.shape = shape;
-  return random_packing(p);
-}
 
 void expect_same_state(const Simulation& a, const Simulation& b, const std::string& what) {
   ASSERT_EQ(a.particles().size(), b.particles().size());
@@ -142,7 +134,7 @@ TEST(Protocol, OscillationsFollowTheAffineFlowWithTheEinsteinStressInPhase) {
                         Case{FlowKind::planar, Boundaries::kraynik_reinelt}}) {
     const Mat3 g = preset_gradient(c.flow);
     const auto shape = required_cell_shape(c.b, g);
-    const auto init = packing_in(shape ? *shape : Mat3::identity(), 300, 0.2, 6);
+    const auto init = fixtures::packing_in(shape ? *shape : Mat3::identity(), 300, 0.2, 6);
     SimulationSettings s = fixtures::model_settings(c.flow, 0.1, 0.01);
     s.interactions.lubrication = false;
     s.interactions.contacts = false;
@@ -186,7 +178,7 @@ TEST(Protocol, UniaxialThenBiaxialRunsUnboundedInOneKraynikReineltLattice) {
   // Strain 4 of uniaxial then 4 of biaxial would thin any deforming cell of this size
   // below two list ranges many times over; the generalised lattice stays wide.
   const Boundaries b = Boundaries::generalised_kraynik_reinelt;
-  const auto init = packing_in(*required_cell_shape(b, preset_gradient(FlowKind::uniaxial)), 300, 0.2, 8);
+  const auto init = fixtures::packing_in(*required_cell_shape(b, preset_gradient(FlowKind::uniaxial)), 300, 0.2, 8);
   SimulationSettings s = fixtures::model_settings(FlowKind::uniaxial, 0.2, 0.01);
   s.interactions.lubrication = false;
   s.interactions.contacts = false;

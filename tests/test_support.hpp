@@ -32,4 +32,14 @@ inline PackingResult packing(int n, double phi, std::uint64_t seed, Vec3 aspect 
   return random_packing(p);
 }
 
+// A relaxed packing in a cell of any shape (lattice vectors as columns, scaled to phi).
+inline PackingResult packing_in(const Mat3& shape, int n, double phi, std::uint64_t seed) {
+  PackingSpec p;
+  p.n = n;
+  p.phi = phi;
+  p.seed = seed;
+  p.shape = shape;
+  return random_packing(p);
+}
+
 }  // namespace rheodem::fixtures

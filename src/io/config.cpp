@@ -45,6 +45,29 @@ std::string type_name(const toml::node& n) {
   }
 }
 
+// A 3x3 array of finite numbers [[row 0], [row 1], [row 2]]; false (out partly set) otherwise.
+bool read_matrix(const toml::node& n, Mat3& out) {
+  const toml::array* rows = n.as_array();
+  bool ok = rows && rows->size() == 3;
+  for (std::size_t i = 0; ok && i < 3; ++i) {
+    const toml::array* row = (*rows)[i].as_array();
+    ok = row && row->size() == 3;
+    for (std::size_t j = 0; ok && j < 3; ++j) {
+      const auto v = (*row)[j].value<double>();
+      ok = v && std::isfinite(*v);
+      if (ok) out(int(i), int(j)) = *v;
+    }
+  }
+  return ok;
+}
+
+double largest_entry(const Mat3& g) {
+  double scale = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(g(i, j)));
+  return scale;
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
@@ -324,20 +347,8 @@ void read_protocol(Reader& r, Config& c) {
       seg.flow = f->as_string()->get();
     }
     if (const toml::node* g = t.get("gradient")) {
-      const toml::array* rows = g->as_array();
-      bool ok = rows && rows->size() == 3;
-      for (std::size_t i = 0; ok && i < 3; ++i) {
-        const toml::array* row = (*rows)[i].as_array();
-        ok = row && row->size() == 3;
-        for (std::size_t j = 0; ok && j < 3; ++j) {
-          const auto v = (*row)[j].value<double>();
-          ok = v && std::isfinite(*v);
-          if (ok) seg.gradient(int(i), int(j)) = *v;
-        }
-      }
-      double scale = 0.0;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(seg.gradient(i, j)));
+      const bool ok = read_matrix(*g, seg.gradient);
+      const double scale = largest_entry(seg.gradient);
       if (!ok || scale == 0.0 || std::abs(trace(seg.gradient)) > 1e-12 * scale)
         r.error(line_of("gradient") + ": " + label + ": gradient: expected a non-zero traceless 3x3 array");
       else if (seg.flow != "general")
@@ -467,17 +478,7 @@ Config read(Reader& r, const std::string& name) {
   const auto grad = r.find("flow", "gradient");
   if (grad) {
     const toml::node& n = *grad->first;
-    const toml::array* rows = n.as_array();
-    bool ok = rows && rows->size() == 3;
-    for (std::size_t i = 0; ok && i < 3; ++i) {
-      const toml::array* row = (*rows)[i].as_array();
-      ok = row && row->size() == 3;
-      for (std::size_t j = 0; ok && j < 3; ++j) {
-        const auto v = (*row)[j].value<double>();
-        ok = v && std::isfinite(*v);
-        if (ok) c.flow.gradient(int(i), int(j)) = *v;
-      }
-    }
+    const bool ok = read_matrix(n, c.flow.gradient);
     if (!ok) {
       r.error(grad->second, "flow.gradient", n, "a 3x3 array of numbers [[dUx/dx, dUx/dy, dUx/dz], ...] per unit rate");
     } else if (c.flow.type != "general") {
@@ -485,9 +486,7 @@ Config read(Reader& r, const std::string& name) {
               c.flow.type + "\", whose gradient is fixed)");
     } else {
       const Mat3& g = c.flow.gradient;
-      double scale = 0.0;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) scale = std::max(scale, std::abs(g(i, j)));
+      const double scale = largest_entry(g);
       const double tr = trace(g);
       if (scale == 0.0) {
         r.error(grad->second, "flow.gradient", n, "a non-zero gradient");
