@@ -20,6 +20,9 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+# SuiteSparse CHOLMOD (Debian's libsuitesparse-dev ships no CMake package for it).
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
                 OUTPUT_VARIABLE RHEODEM_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
@@ -46,6 +49,8 @@ add_library(rheodem_core
   src/neighbours/pair_list.cpp
   src/neighbours/spatial_order.cpp
   src/forces/interactions.cpp
+  src/overdamped/resistance_matrix.cpp
+  src/overdamped/sparse_solver.cpp
   src/observables/stress.cpp
   src/observables/contact_statistics.cpp
   src/observables/flow_observables.cpp
@@ -67,9 +72,10 @@ add_library(rheodem_core
   src/sweep/results_table.cpp
 )
 target_include_directories(rheodem_core PUBLIC src)
+target_include_directories(rheodem_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")
 target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE rheodem_warnings
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Eigen3::Eigen)
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY})
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)

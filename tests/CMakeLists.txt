@@ -15,6 +15,7 @@ set(RHEODEM_TEST_SOURCES
   test_extension.cpp
   test_kraynik_reinelt.cpp
   test_protocol.cpp
+  test_resistance_matrix.cpp
   test_statistics.cpp
   test_sweep.cpp
 )

@@ -23,6 +23,21 @@ struct LubricationParams {
 
 inline bool lubrication_acts(double gap, const LubricationParams& p) { return gap <= p.h_cut; }
 
+// The resistance scalars of a pair at a gap (h_min below h_min), all divided by eta_f:
+// XA, YA, |YB11|, |YB21|, YC11, YC22, YC12. The force law below and the inertialess
+// integrator's resistance matrix (overdamped/resistance_matrix.hpp) are built from them.
+struct LubricationScalars {
+  double xa = 0.0, ya = 0.0, yb11 = 0.0, yb21 = 0.0, yc11 = 0.0, yc22 = 0.0, yc12 = 0.0;
+};
+
+[[gnu::always_inline]] inline LubricationScalars lubrication_scalars(double gap, const LubricationCoefficients& c,
+                                                                     const LubricationParams& p) {
+  const double h = gap < p.h_min ? p.h_min : gap;
+  const double xi = h * c.inv_mean_radius;
+  const double L = -std::log(xi);
+  return {c.xa_sq / xi + c.xa_log * L, c.ya * L, c.yb11 * L, c.yb21 * L, c.yc11 * L, c.yc22 * L, c.yc12 * L};
+}
+
 // The pair law given the pair's unit normal n (from 2 to 1), its gap and the
 // coefficients of its two radii (what the pair loop calls).
 [[gnu::always_inline]] inline PairForce lubrication_force(const PairKinematics& k, const Vec3& n,
@@ -31,22 +46,17 @@ inline bool lubrication_acts(double gap, const LubricationParams& p) { return ga
                                                           const LubricationParams& p) {
   PairForce out;
   if (!lubrication_acts(gap, p)) return out;
-  const double h = gap < p.h_min ? p.h_min : gap;
-  const double xi = h * c.inv_mean_radius;
-  const double L = -std::log(xi);
-  const double xa = c.xa_sq / xi + c.xa_log * L;
-  const double ya = c.ya * L, yb11 = c.yb11 * L, yb21 = c.yb21 * L;  // |YB11|, |YB21|
+  const LubricationScalars r = lubrication_scalars(gap, c, p);
   const Vec3 dU = k.U2 - k.U1;
   const Vec3 dU_normal = dot(dU, n) * n;
   const Vec3 dU_tangential = dU - dU_normal;
   auto tangential = [&](const Vec3& v) { return v - dot(v, n) * n; };
 
-  out.force1 = p.eta_f * (xa * dU_normal + ya * dU_tangential + yb11 * cross(k.W1, n) +
-                          yb21 * cross(k.W2, n));
+  out.force1 = p.eta_f * (r.xa * dU_normal + r.ya * dU_tangential + r.yb11 * cross(k.W1, n) +
+                          r.yb21 * cross(k.W2, n));
   const Vec3 dUxn = cross(dU, n);
-  const double yc11 = c.yc11 * L, yc22 = c.yc22 * L, yc12 = c.yc12 * L;
-  out.torque1 = p.eta_f * (yb11 * dUxn - tangential(yc11 * k.W1 + yc12 * k.W2));
-  out.torque2 = p.eta_f * (yb21 * dUxn - tangential(yc22 * k.W2 + yc12 * k.W1));
+  out.torque1 = p.eta_f * (r.yb11 * dUxn - tangential(r.yc11 * k.W1 + r.yc12 * k.W2));
+  out.torque2 = p.eta_f * (r.yb21 * dUxn - tangential(r.yc22 * k.W2 + r.yc12 * k.W1));
   return out;
 }
 

@@ -1,0 +1,111 @@
+#include "overdamped/resistance_matrix.hpp"
+
+#include <vector>
+
+#include "core/constants.hpp"
+#include "forces/lubrication_coefficients.hpp"
+
+namespace rheodem {
+
+namespace {
+using Mat33 = Eigen::Matrix3d;
+
+Mat33 cross_matrix(const Vec3& n) {
+  Mat33 m;
+  m << 0.0, -n.z, n.y, n.z, 0.0, -n.x, -n.y, n.x, 0.0;
+  return m;
+}
+}  // namespace
+
+Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
+                                              const LubricationParams& p) {
+  Eigen::Matrix<double, 12, 12> b = Eigen::Matrix<double, 12, 12>::Zero();
+  if (!lubrication_acts(gap, p)) return b;
+  const LubricationScalars r = lubrication_scalars(gap, c, p);
+  const Eigen::Vector3d v(n.x, n.y, n.z);
+  const Mat33 nn = v * v.transpose();
+  const Mat33 P = Mat33::Identity() - nn;
+  const Mat33 A = r.xa * nn + r.ya * P;
+  const Mat33 X = cross_matrix(n);
+  // Block (row, column) in units of 3: 0 U1/F1, 1 W1/G1, 2 U2/F2, 3 W2/G2.
+  auto put = [&](int i, int j, const Mat33& m) { b.block<3, 3>(3 * i, 3 * j) = p.eta_f * m; };
+  put(0, 0, A);
+  put(0, 1, r.yb11 * X);
+  put(0, 2, -A);
+  put(0, 3, r.yb21 * X);
+  put(1, 0, -r.yb11 * X);
+  put(1, 1, r.yc11 * P);
+  put(1, 2, r.yb11 * X);
+  put(1, 3, r.yc12 * P);
+  put(2, 0, -A);
+  put(2, 1, -r.yb11 * X);
+  put(2, 2, A);
+  put(2, 3, -r.yb21 * X);
+  put(3, 0, -r.yb21 * X);
+  put(3, 1, r.yc12 * P);
+  put(3, 2, r.yb21 * X);
+  put(3, 3, r.yc22 * P);
+  return b;
+}
+
+ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
+                                     const PairList& list, bool lubrication, const LubricationParams& lub) {
+  const int n = int(p.size());
+  ResistanceSystem out;
+  out.rhs_E = Eigen::VectorXd::Zero(6 * n);
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(std::size_t(6 * n + (lubrication ? list.size() * 78 : 0)));
+  for (int i = 0; i < n; ++i) {
+    const double a = p.radius[i];
+    for (int k = 0; k < 3; ++k) {
+      t.emplace_back(6 * i + k, 6 * i + k, 6.0 * kPi * lub.eta_f * a);
+      t.emplace_back(6 * i + 3 + k, 6 * i + 3 + k, 8.0 * kPi * lub.eta_f * a * a * a);
+    }
+  }
+  if (lubrication) {
+    for (int i = 0; i < n; ++i)
+      for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+        const int j = list.partner[q];
+        const Vec3 shift = box.shift(list.image[q]);
+        const Vec3 r = p.position[i] - (p.position[j] + shift);
+        const double dist = norm(r);
+        const Vec3 nrm = r / dist;
+        const double gap = dist - (p.radius[i] + p.radius[j]);
+        if (!lubrication_acts(gap, lub)) continue;
+        const LubricationCoefficients c = lubrication_coefficients(p.radius[i], p.radius[j]);
+        const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, gap, c, lub);
+        const int base[4] = {6 * i, 6 * i + 3, 6 * j, 6 * j + 3};
+        for (int bi = 0; bi < 4; ++bi)
+          for (int bj = 0; bj < 4; ++bj)
+            for (int x = 0; x < 3; ++x)
+              for (int y = 0; y < 3; ++y) {
+                const int row = base[bi] + x, col = base[bj] + y;
+                if (row >= col && b(3 * bi + x, 3 * bj + y) != 0.0) t.emplace_back(row, col, b(3 * bi + x, 3 * bj + y));
+              }
+        // F_E: the pair law at the imposed velocities of the two (image) positions.
+        PairKinematics k;
+        k.r = r;
+        k.a1 = p.radius[i];
+        k.a2 = p.radius[j];
+        k.U1 = flow.velocity(p.position[i]);
+        k.U2 = flow.velocity(p.position[j] + shift);
+        k.W1 = k.W2 = flow.angular_velocity;
+        const PairForce f = lubrication_force(k, nrm, gap, c, lub);
+        for (int x = 0; x < 3; ++x) {
+          out.rhs_E(6 * i + x) += f.force1[x];
+          out.rhs_E(6 * i + 3 + x) += f.torque1[x];
+          out.rhs_E(6 * j + x) -= f.force1[x];
+          out.rhs_E(6 * j + 3 + x) += f.torque2[x];
+        }
+      }
+  }
+  out.R.resize(6 * n, 6 * n);
+  out.R.setFromTriplets(t.begin(), t.end());  // duplicates (pairs sharing a particle) are summed
+  return out;
+}
+
+SparseMatrix symmetric_from_lower(const SparseMatrix& lower) {
+  return lower.selfadjointView<Eigen::Lower>();
+}
+
+}  // namespace rheodem

@@ -1,0 +1,50 @@
+// The inertialess force balance as a linear system (issue: overdamped integrator).
+// With V = (U_1, W_1, ..., U_N, W_N) the lab-frame velocities (6N unknowns) and V_inf the
+// imposed flow's (U_inf(x_i), Omega_inf), the hydrodynamic forces and torques (Stokes drag
+// plus pair lubrication, the same laws as the explicit integrator) are affine in V:
+//   F_h(V) = -R (V - V_inf) + F_E,
+// R the symmetric positive-definite resistance matrix and F_E = F_h(V_inf) the pairs'
+// lubrication response to the imposed flow (drag vanishes there). Force balance with the
+// contact (and any other) forces F_c, F_h + F_c = 0, is then
+//   R (V - V_inf) = F_E + F_c.
+// R = diag(6 pi eta_f a I, 8 pi eta_f a^3 I) + sum over lubricated pairs of the 12x12
+// block of each pair law (lubrication.hpp), with P = I - n n and [n]x the cross-product
+// matrix, per eta_f (rows: force/torque on 1 and 2; columns: U1, W1, U2, W2):
+//   F1: [ A,         |YB11|[n]x, -A,         |YB21|[n]x ]      A = XA nn + YA P
+//   G1: [ -|YB11|[n]x, YC11 P,    |YB11|[n]x,  YC12 P    ]
+//   F2: [ -A,        -|YB11|[n]x, A,        -|YB21|[n]x ]
+//   G2: [ -|YB21|[n]x, YC12 P,    |YB21|[n]x,  YC22 P    ]
+// symmetric because [n]x^T = -[n]x. Pairs interact across periodic images: the image's
+// imposed-velocity offset Gamma H m enters F_E only, never R.
+#pragma once
+
+#include <Eigen/Sparse>
+
+#include "box/box.hpp"
+#include "flow/imposed_flow.hpp"
+#include "forces/lubrication.hpp"
+#include "neighbours/pair_list.hpp"
+#include "state/particles.hpp"
+
+namespace rheodem {
+
+using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+// The 12x12 block of one pair (rows and columns ordered U1, W1, U2, W2), per the table
+// above, multiplied by eta_f; zero beyond the lubrication cutoff.
+Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
+                                              const LubricationParams& p);
+
+struct ResistanceSystem {
+  SparseMatrix R;          // lower triangle only (symmetric), 6N x 6N
+  Eigen::VectorXd rhs_E;   // F_E: hydrodynamic forces and torques at the imposed flow
+};
+
+// Assembles R and F_E for the listed pairs (lubrication on or off) and Stokes drag.
+ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
+                                     const PairList& list, bool lubrication, const LubricationParams& lub);
+
+// Full symmetric matrix from its lower triangle (for tests and dense checks).
+SparseMatrix symmetric_from_lower(const SparseMatrix& lower);
+
+}  // namespace rheodem
