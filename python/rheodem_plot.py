@@ -39,6 +39,33 @@ def viscosity_parts(ts, rate, eta_f, flow="shear"):
             for part in ("sigma", "fluid", "drag", "lub", "contact")}
 
 
+def protocol_of(run_dir):
+    """The run's [[protocol]] segments from its resolved config.toml ([] without one)."""
+    path = os.path.join(run_dir, "config.toml")
+    if not os.path.exists(path):
+        return []
+    import tomllib
+    with open(path, "rb") as f:
+        return tomllib.load(f).get("protocol", [])
+
+
+def protocol_viscosity_parts(ts, protocol, eta_f):
+    """Per row, eta/eta_f of each stress origin with the row's segment's flow and nominal
+    rate (an oscillation's peak rate); NaN for general flows, whose eta_rel column holds
+    the total."""
+    seg = ts["segment"].astype(int)
+    out = {part: np.full(seg.size, np.nan) for part in ("sigma", "fluid", "drag", "lub", "contact")}
+    for k, spec in enumerate(protocol):
+        rows = seg == k
+        rate = spec["amplitude"] * spec["frequency"] if "amplitude" in spec else spec["rate"]
+        if spec["flow"] in SCALAR:
+            for part, values in viscosity_parts(ts, rate, eta_f, spec["flow"]).items():
+                out[part][rows] = values[rows]
+        else:
+            out["sigma"][rows] = ts["eta_rel"][rows]
+    return out
+
+
 def shear_viscosity_parts(ts, rate, eta_f):
     """eta/eta_f of each stress origin in shear (sigma_xy / (g eta_f))."""
     return viscosity_parts(ts, rate, eta_f, "shear")
@@ -70,7 +97,8 @@ def plot_run(run_dir):
     written = []
 
     flow = par["flow"] if par["flow"] in SCALAR else "shear"
-    parts = viscosity_parts(ts, rate, eta_f, flow)
+    protocol = protocol_of(run_dir)
+    parts = protocol_viscosity_parts(ts, protocol, eta_f) if protocol else viscosity_parts(ts, rate, eta_f, flow)
     fig, ax = plt.subplots(figsize=(6, 4))
     labels = {"sigma": "total", "lub": "lubrication", "contact": "contact",
               "fluid": "fluid (2 $\\eta_f$ E)", "drag": "drag (Einstein)"}
@@ -80,8 +108,22 @@ def plot_run(run_dir):
     ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="averaging window")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("strain $\\dot\\gamma t$")
-    ax.set_ylabel("$\\eta / \\eta_f$ = %s$/\\dot\\gamma\\eta_f$" % LABEL[flow])
-    ax.set_title(title, fontsize=9)
+    if protocol:
+        # Segment changes, and each segment's flow.
+        seg = ts["segment"].astype(int)
+        for k in range(1, len(protocol)):
+            if (seg == k).any():
+                ax.axvline(ts["strain"][np.argmax(seg == k)], color="0.5", ls=":", lw=0.8)
+        for k, spec in enumerate(protocol):
+            if (seg == k).any():
+                x = ts["strain"][seg == k]
+                label = spec["flow"] + (" (osc.)" if "amplitude" in spec else "")
+                ax.text(0.5 * (x[0] + x[-1]), 1.02, label, transform=ax.get_xaxis_transform(),
+                        ha="center", fontsize=7)
+        ax.set_ylabel("$\\eta / \\eta_f$ of each segment's flow")
+    else:
+        ax.set_ylabel("$\\eta / \\eta_f$ = %s$/\\dot\\gamma\\eta_f$" % LABEL[flow])
+    ax.set_title(title, fontsize=9, pad=14 if protocol else 6)
     ax.legend(fontsize=8)
     fig.tight_layout()
     for ext in ("png", "pdf"):

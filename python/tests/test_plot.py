@@ -65,3 +65,23 @@ class FlowScalarTest(unittest.TestCase):
         self.assertAlmostEqual(float(parts["lub"][0]), 1.0)
         parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "biaxial")  # (xx - zz)
         self.assertAlmostEqual(float(parts["contact"][0]), -2.0)
+
+
+class ProtocolPlotTest(unittest.TestCase):
+    def test_each_segment_uses_its_own_flow_and_rate(self):
+        import numpy as np
+        with tempfile.TemporaryDirectory() as d:
+            write_run(d)
+            with open(os.path.join(d, "config.toml"), "w") as f:
+                f.write('[[protocol]]\nflow = "uniaxial"\nrate = 0.01\nstrain = 2.0\n'
+                        '[[protocol]]\nflow = "biaxial"\namplitude = 0.1\nfrequency = 0.05\ncycles = 1.0\n')
+            ts = rheodem_plot.read_timeseries(os.path.join(d, "timeseries.csv"))
+            ts["segment"] = (ts["strain"] > 2.0 + 1e-9).astype(float)
+            ts["sigma_zz"] = np.full(ts["strain"].size, 0.3)
+            protocol = rheodem_plot.protocol_of(d)
+            eta = rheodem_plot.protocol_viscosity_parts(ts, protocol, 0.1)["sigma"]
+            # uniaxial: (s_zz - s_xx) / (0.01 x 0.1) = 300; biaxial: (s_xx - s_zz) over the
+            # peak rate 0.1 x 0.05: -0.3 / (0.005 x 0.1) = -600.
+            self.assertAlmostEqual(eta[5], 300.0, places=9)
+            self.assertAlmostEqual(eta[30], -600.0, places=9)
+            self.assertEqual(len(rheodem_plot.plot_run(d)), 3)
