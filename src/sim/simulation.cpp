@@ -96,19 +96,16 @@ long Simulation::steps_to_strain(double strain) const {
   return begins_.back();
 }
 
-ImposedFlow Simulation::nominal_flow() const {
+ImposedFlow Simulation::flow_with_rate(double rate) const {
   const Segment& seg = protocol_[seg_];
-  ImposedFlow f = ImposedFlow::from_gradient(seg.rate * seg.gradient, seg.rate);
+  ImposedFlow f = ImposedFlow::from_gradient(rate * seg.gradient, seg.rate);
   f.stagnation_point = s_.stagnation_point;
   return f;
 }
 
-ImposedFlow Simulation::flow_at(double tau) const {
-  const Segment& seg = protocol_[seg_];
-  ImposedFlow f = ImposedFlow::from_gradient(seg.rate_at(tau) * seg.gradient, seg.rate);
-  f.stagnation_point = s_.stagnation_point;
-  return f;
-}
+ImposedFlow Simulation::nominal_flow() const { return flow_with_rate(protocol_[seg_].rate); }
+
+ImposedFlow Simulation::flow_at(double tau) const { return flow_with_rate(protocol_[seg_].rate_at(tau)); }
 
 void Simulation::enter_segment_law() {
   deformation_ = segment_deformation(protocol_, seg_, segment_cells_[seg_]);

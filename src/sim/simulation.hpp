@@ -129,6 +129,7 @@ class Simulation {
   // Time since the current segment started after `step` steps.
   double segment_time(long step) const { return double(step - begins_[seg_]) * s_.dt; }
   ImposedFlow flow_at(double tau) const;
+  ImposedFlow flow_with_rate(double rate) const;  // the segment's gradient at this rate
   // Deformation law and cell of segment `seg_` at the current step.
   void enter_segment_law();
   // The change to segment k at the start of a step (see protocol.hpp).
