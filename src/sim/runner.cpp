@@ -40,9 +40,7 @@ std::string hexfloat(double v) {
 long steps_for(double strain, double rate, double dt) {
   return long(std::llround(strain / (rate * dt)));
 }
-}  // namespace
 
-namespace {
 std::string protocol_signature(const Config& c) {
   std::ostringstream s;
   for (const auto& seg : c.protocol) {
@@ -236,13 +234,14 @@ int run(const Config& c, const RunOptions& opt) {
   struct Every {
     double interval = 0.0;
     double next = 0.0;
-    bool due(double strain, double per_step) {
-      if (interval <= 0.0 || strain < next - 1e-6 * per_step) return false;
-      next = (std::floor((strain + 1e-6 * per_step) / interval) + 1.0) * interval;
-      return true;
-    }
+    // The next multiple of the interval after this strain (a millionth of a step of slack).
     void start(double strain, double per_step) {
       if (interval > 0.0) next = (std::floor((strain + 1e-6 * per_step) / interval) + 1.0) * interval;
+    }
+    bool due(double strain, double per_step) {
+      if (interval <= 0.0 || strain < next - 1e-6 * per_step) return false;
+      start(strain, per_step);
+      return true;
     }
   };
   Every every_row{c.output.interval}, every_dump{c.output.dump_interval}, every_ckpt{c.output.checkpoint_interval};
