@@ -5,3 +5,6 @@ target_link_libraries(rheodem_micro PRIVATE rheodem_core rheodem_warnings benchm
 find_package(Threads REQUIRED)
 add_executable(rheodem_core_latency core_latency.cpp)
 target_link_libraries(rheodem_core_latency PRIVATE rheodem_warnings Threads::Threads)
+
+add_executable(rheodem_resistance_solvers resistance_solvers.cpp)
+target_link_libraries(rheodem_resistance_solvers PRIVATE rheodem_core rheodem_warnings Eigen3::Eigen)
