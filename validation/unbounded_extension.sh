@@ -14,5 +14,8 @@ for flow in uniaxial planar; do
   "$bin" sweep "$root/validation/unbounded_extension/bounded_$flow.toml"
   "$bin" sweep "$root/validation/unbounded_extension/unbounded_$flow.toml"
 done
+# The finite-size check of the thin bounded planar cell (validation/unbounded_extension_results.md).
+"$bin" sweep "$root/validation/unbounded_extension/bounded_planar_N2000.toml"
+# The table; validation/unbounded_extension_results.md holds it with its reading.
 /usr/bin/python3 "$root/validation/unbounded_extension_table.py" "$root/results/validation/unbounded_extension" \
-  | tee "$root/validation/unbounded_extension_results.md"
+  | tee "$root/results/validation/unbounded_extension/table.md"
