@@ -23,25 +23,31 @@ window = [1.0, 2.0]
 interval = 0.05
 checkpoint_interval = 0.7
 TOML
-"$bin" run "$work/c.toml" -q -j 1 --set "output.dir=\"$work/full\"" >/dev/null
-set +e
-"$bin" run "$work/c.toml" -q -j 1 --set "output.dir=\"$work/cut\"" >/dev/null &
-pid=$!
+# Runs CONFIG uninterrupted into DIR_full, and again into DIR_cut interrupted by SIGINT once
+# ROWS rows are written, then resumes it; the two must agree byte for byte.
+interrupt_and_resume() {  # config, name, rows
+  local config="$1" name="$2" rows_wanted="$3"
+  "$bin" run "$config" -q -j 1 --set "output.dir=\"$work/${name}_full\"" >/dev/null
+  set +e
+  "$bin" run "$config" -q -j 1 --set "output.dir=\"$work/${name}_cut\"" >/dev/null &
+  local pid=$!
+  for _ in $(seq 1 600); do
+    rows=$(wc -l < "$work/${name}_cut/timeseries.csv" 2>/dev/null || echo 0)
+    [ "$rows" -ge "$rows_wanted" ] && break
+    sleep 0.1
+  done
+  kill -INT "$pid"
+  wait "$pid"
+  local status=$?
+  set -e
+  if [ "$status" -ne 130 ]; then echo "FAIL: interrupted $name run exited $status, expected 130"; exit 1; fi
+  [ -f "$work/${name}_cut/checkpoint.bin" ] || { echo "FAIL: no checkpoint after SIGINT ($name)"; exit 1; }
+  "$bin" run "$config" -q -j 1 --resume --set "output.dir=\"$work/${name}_cut\"" >/dev/null
+  cmp "$work/${name}_full/timeseries.csv" "$work/${name}_cut/timeseries.csv" || { echo "FAIL: $name time series differ"; exit 1; }
+  cmp "$work/${name}_full/checkpoint.bin" "$work/${name}_cut/checkpoint.bin" || { echo "FAIL: $name final states differ"; exit 1; }
+}
 # Interrupt once a few rows are written (strain ~0.2 of 2).
-for _ in $(seq 1 600); do
-  rows=$(wc -l < "$work/cut/timeseries.csv" 2>/dev/null || echo 0)
-  [ "$rows" -ge 5 ] && break
-  sleep 0.1
-done
-kill -INT "$pid"
-wait "$pid"
-status=$?
-set -e
-if [ "$status" -ne 130 ]; then echo "FAIL: interrupted run exited $status, expected 130"; exit 1; fi
-[ -f "$work/cut/checkpoint.bin" ] || { echo "FAIL: no checkpoint after SIGINT"; exit 1; }
-"$bin" run "$work/c.toml" -q -j 1 --resume --set "output.dir=\"$work/cut\"" >/dev/null
-cmp "$work/full/timeseries.csv" "$work/cut/timeseries.csv" || { echo "FAIL: time series differ"; exit 1; }
-cmp "$work/full/checkpoint.bin" "$work/cut/checkpoint.bin" || { echo "FAIL: final states differ"; exit 1; }
+interrupt_and_resume "$work/c.toml" flow 5
 
 # The same through a protocol (steady shear, an oscillation, steady extension): the
 # interruption falls inside one of the segments; the resumed run must still be identical.
@@ -59,25 +65,10 @@ cycles = 1
 flow = "uniaxial"
 strain = 0.3
 TOML
-"$bin" run "$work/p.toml" -q -j 1 --set "output.dir=\"$work/pfull\"" >/dev/null
-set +e
-"$bin" run "$work/p.toml" -q -j 1 --set "output.dir=\"$work/pcut\"" >/dev/null &
-pid=$!
-for _ in $(seq 1 600); do
-  rows=$(wc -l < "$work/pcut/timeseries.csv" 2>/dev/null || echo 0)
-  [ "$rows" -ge 9 ] && break
-  sleep 0.1
-done
-kill -INT "$pid"
-wait "$pid"
-status=$?
-set -e
-if [ "$status" -ne 130 ]; then echo "FAIL: interrupted protocol run exited $status, expected 130"; exit 1; fi
-"$bin" run "$work/p.toml" -q -j 1 --resume --set "output.dir=\"$work/pcut\"" >/dev/null
-cmp "$work/pfull/timeseries.csv" "$work/pcut/timeseries.csv" || { echo "FAIL: protocol time series differ"; exit 1; }
-cmp "$work/pfull/checkpoint.bin" "$work/pcut/checkpoint.bin" || { echo "FAIL: protocol final states differ"; exit 1; }
-segments=$(cut -d, -f"$(head -1 "$work/pfull/timeseries.csv" | tr ',' '\n' | grep -n '^segment$' | cut -d: -f1)" \
-  "$work/pfull/timeseries.csv" | tail -n +2 | sort -u | tr '\n' ' ')
+interrupt_and_resume "$work/p.toml" protocol 9
+series="$work/protocol_full/timeseries.csv"
+segments=$(cut -d, -f"$(head -1 "$series" | tr ',' '\n' | grep -n '^segment$' | cut -d: -f1)" "$series" |
+  tail -n +2 | sort -u | tr '\n' ' ')
 [ "$segments" = "0 1 2 " ] || { echo "FAIL: protocol segments in the time series: $segments"; exit 1; }
 
 printf '[system]\nphi = 0.9\n' > "$work/bad.toml"
