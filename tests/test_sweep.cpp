@@ -4,7 +4,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "io/config.hpp"
+#include "sweep/sweep_runner.hpp"
 #include "sweep/sweep_spec.hpp"
 
 using namespace rheodem;
@@ -102,4 +105,20 @@ TEST(Sweep, ErrorsNameTheFileLineAndKey) {
             std::string::npos);
   EXPECT_NE(first_error(write_file("e5.toml", "[grid]\n\"system.seed\" = [1]\n")).find("output"),
             std::string::npos);
+}
+
+TEST(Sweep, ARunIsFinishedWhenItCompletedTheStrainItWasAskedFor) {
+  auto summary = [](const char* stop, double reached, double planned) {
+    nlohmann::json s;
+    s["run"]["stop"] = stop;
+    s["run"]["final_strain"] = reached;
+    s["parameters"]["strain"] = planned;
+    return s;
+  };
+  // A protocol's whole-step segments end a fraction of a step short of the nominal total.
+  EXPECT_TRUE(summary_finished(summary("completed", 0.24424, 0.2442478), 0.2442478));
+  // Asked for more (run.strain raised): resume.
+  EXPECT_FALSE(summary_finished(summary("completed", 0.24424, 0.2442478), 0.5));
+  EXPECT_FALSE(summary_finished(summary("interrupted", 0.1, 0.2442478), 0.2442478));
+  EXPECT_TRUE(summary_finished(summary("ended at the box limit: ...", 2.9, 4.5), 4.5));
 }

@@ -1,5 +1,6 @@
 #include "sweep/sweep_runner.hpp"
 
+#include <algorithm>
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -141,7 +142,11 @@ bool summary_finished(const json& s, double requested_strain) {
   const std::string stop = s.at("run").at("stop").get<std::string>();
   const double reached = s.at("run").at("final_strain").get<double>();
   const bool at_limit = stop.rfind("ended at the box limit", 0) == 0;
-  return (stop == "completed" && reached >= requested_strain * (1 - 1e-9)) || at_limit;
+  // A completed run reached the strain it was asked for (a protocol's whole-step segments
+  // may end a fraction of a step short of its nominal total).
+  double planned = reached;
+  if (s.contains("parameters") && s["parameters"].contains("strain")) planned = s["parameters"]["strain"].get<double>();
+  return (stop == "completed" && std::max(reached, planned) >= requested_strain * (1 - 1e-9)) || at_limit;
 }
 
 DirectoryState directory_state(const std::string& dir, double requested_strain) {
