@@ -3,7 +3,7 @@
 # cells: planar (classic Kraynik-Reinelt) and uniaxial (generalised), phi = 0.45 and 0.55,
 # mu = 0 and 1, seeds 1 and 2. Reduced cost (validation/unbounded_extension/base.toml):
 # N = 500, rate 0.02, St = 0.05, stiffness-scaled rate 8.9e-5, dt = t_c/25. Bounded runs
-# reach strain 3 (their box limit at this N); unbounded runs go to strain 20 (uniaxial) and 5 (planar). The table
+# reach strain 3 (their box limit at this N); unbounded runs go to strain 20. The table
 # compares the steady viscosities over the common window 1-3 and reports the unbounded
 # averages over their whole windows with block-averaged standard errors.
 # Usage: validation/unbounded_extension.sh [BINARY]   (finished runs are skipped)
