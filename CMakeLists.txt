@@ -49,6 +49,7 @@ add_library(rheodem_core
   src/neighbours/pair_list.cpp
   src/neighbours/spatial_order.cpp
   src/forces/interactions.cpp
+  src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp
   src/observables/stress.cpp
@@ -74,8 +75,8 @@ add_library(rheodem_core
 target_include_directories(rheodem_core PUBLIC src)
 target_include_directories(rheodem_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")
-target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX PRIVATE rheodem_warnings
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Eigen3::Eigen ${CHOLMOD_LIBRARY})
+target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE rheodem_warnings
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY})
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)

@@ -49,6 +49,14 @@ interrupt_and_resume() {  # config, name, rows
 # Interrupt once a few rows are written (strain ~0.2 of 2).
 interrupt_and_resume "$work/c.toml" flow 5
 
+# The same with the inertialess integrator (its solver restarts from the checkpoint's
+# state alone).
+sed -e 's/^strain = 2.0/strain = 0.6/' -e 's/^window = .*/window = [0.3, 0.6]/' \
+  -e 's/^checkpoint_interval = .*/checkpoint_interval = 0.25/' "$work/c.toml" > "$work/o.toml"
+printf '[overdamped]\nscheme = "midpoint"\n' >> "$work/o.toml"
+sed -i 's/^\[run\]/[run]\nintegrator = "overdamped"/' "$work/o.toml"
+interrupt_and_resume "$work/o.toml" overdamped 5
+
 # The same through a protocol (steady shear, an oscillation, steady extension): the
 # interruption falls inside one of the segments; the resumed run must still be identical.
 sed -e '/^strain = 2.0/d' -e 's/^window = .*/window = [0.3, 0.9]/' "$work/c.toml" > "$work/p.toml"

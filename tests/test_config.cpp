@@ -147,3 +147,33 @@ TEST(Config, FlowsAndGradients) {
   EXPECT_HAS(error_of("[system]\nbox = [1, -2, 3]\n"), "three positive relative lengths");
   EXPECT_EQ(parse_config("[system]\nbox = [17.14, 17.14, 1]\n", "case.toml", {}).system.box, "aspect");
 }
+
+TEST(Config, OverdampedIntegratorSettingsAndTheirTimeStep) {
+  EXPECT_HAS(error_of("[run]\nintegrator = \"brownian\"\n"), "case.toml:2: run.integrator = \"brownian\"");
+  EXPECT_HAS(error_of("[overdamped]\nscheme = \"rk4\"\n"), "overdamped.scheme");
+  EXPECT_HAS(error_of("[overdamped]\ntolerance = 0.0\n"), "overdamped.tolerance = 0");
+  EXPECT_HAS(error_of("[overdamped]\nsprings = \"stiff\"\n"), "\"implicit\" \"explicit\"");
+  EXPECT_HAS(error_of("[overdamped]\nstep = 0.1\n"), "unknown key 'overdamped.step'");
+  // Without inertia the automatic step is the configured strain per step (whole steps per
+  // output interval); St and the contact time refuse nothing.
+  const Config c = parse_config("[run]\nintegrator = \"overdamped\"\n[flow]\nrate = 1.0\n", "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  EXPECT_TRUE(d.problems.empty());
+  EXPECT_DOUBLE_EQ(d.dt, 1e-3);
+  EXPECT_EQ(d.steps_per_strain, 1000);
+  EXPECT_DOUBLE_EQ(d.viscous_rate, c.fluid.eta_f * c.system.radius * 1.0 / c.contacts.k_n);
+  // Explicit springs: the step is a fraction of 6 pi eta_f a / k_n, and a longer one is refused.
+  const Config e = parse_config("[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"explicit\"\n",
+                                "case.toml", {});
+  const DerivedNumbers de = derive(e);
+  EXPECT_TRUE(de.problems.empty());
+  EXPECT_LE(de.dt, 0.1 * de.relaxation_time);
+  EXPECT_GT(de.dt, 0.09 * de.relaxation_time);
+  const Config big = parse_config(
+      "[run]\nintegrator = \"overdamped\"\ndt = 0.01\n[overdamped]\nsprings = \"explicit\"\n", "case.toml", {});
+  ASSERT_EQ(derive(big).problems.size(), 1u);
+  EXPECT_HAS(derive(big).problems[0], "explicit contact springs are unstable");
+  const Config back = parse_config(to_toml(e), "resolved.toml", {});
+  EXPECT_EQ(back.run.integrator, "overdamped");
+  EXPECT_EQ(back.overdamped.springs, "explicit");
+}

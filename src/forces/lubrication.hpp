@@ -38,26 +38,33 @@ struct LubricationScalars {
   return {c.xa_sq / xi + c.xa_log * L, c.ya * L, c.yb11 * L, c.yb21 * L, c.yc11 * L, c.yc22 * L, c.yc12 * L};
 }
 
+// The linear pair law of a set of resistance scalars, times `factor` (eta_f for
+// lubrication): the form every pair resistance here shares (contact springs and
+// dashpots taken implicitly use it too, overdamped/contact_resistance.hpp).
+[[gnu::always_inline]] inline PairForce pair_resistance_force(const PairKinematics& k, const Vec3& n,
+                                                              const LubricationScalars& r, double factor) {
+  PairForce out;
+  const Vec3 dU = k.U2 - k.U1;
+  const Vec3 dU_normal = dot(dU, n) * n;
+  const Vec3 dU_tangential = dU - dU_normal;
+  auto tangential = [&](const Vec3& v) { return v - dot(v, n) * n; };
+
+  out.force1 = factor * (r.xa * dU_normal + r.ya * dU_tangential + r.yb11 * cross(k.W1, n) +
+                         r.yb21 * cross(k.W2, n));
+  const Vec3 dUxn = cross(dU, n);
+  out.torque1 = factor * (r.yb11 * dUxn - tangential(r.yc11 * k.W1 + r.yc12 * k.W2));
+  out.torque2 = factor * (r.yb21 * dUxn - tangential(r.yc22 * k.W2 + r.yc12 * k.W1));
+  return out;
+}
+
 // The pair law given the pair's unit normal n (from 2 to 1), its gap and the
 // coefficients of its two radii (what the pair loop calls).
 [[gnu::always_inline]] inline PairForce lubrication_force(const PairKinematics& k, const Vec3& n,
                                                           double gap,
                                                           const LubricationCoefficients& c,
                                                           const LubricationParams& p) {
-  PairForce out;
-  if (!lubrication_acts(gap, p)) return out;
-  const LubricationScalars r = lubrication_scalars(gap, c, p);
-  const Vec3 dU = k.U2 - k.U1;
-  const Vec3 dU_normal = dot(dU, n) * n;
-  const Vec3 dU_tangential = dU - dU_normal;
-  auto tangential = [&](const Vec3& v) { return v - dot(v, n) * n; };
-
-  out.force1 = p.eta_f * (r.xa * dU_normal + r.ya * dU_tangential + r.yb11 * cross(k.W1, n) +
-                          r.yb21 * cross(k.W2, n));
-  const Vec3 dUxn = cross(dU, n);
-  out.torque1 = p.eta_f * (r.yb11 * dUxn - tangential(r.yc11 * k.W1 + r.yc12 * k.W2));
-  out.torque2 = p.eta_f * (r.yb21 * dUxn - tangential(r.yc22 * k.W2 + r.yc12 * k.W1));
-  return out;
+  if (!lubrication_acts(gap, p)) return {};
+  return pair_resistance_force(k, n, lubrication_scalars(gap, c, p), p.eta_f);
 }
 
 // The same law from the kinematics alone (geometry and coefficients computed here).

@@ -553,6 +553,7 @@ Config read(Reader& r, const std::string& name) {
     r.error("lubrication.h_min = " + std::to_string(c.lubrication.h_min) +
             ": expected a gap below lubrication.h_cut = " + std::to_string(c.lubrication.h_cut));
 
+  r.string("run", "integrator", c.run.integrator, {"verlet", "overdamped"});
   r.positive("run", "strain", c.run.strain, "the total strain");
   if (auto f = r.find("run", "dt")) {
     const toml::node& n = *f->first;
@@ -581,6 +582,16 @@ Config read(Reader& r, const std::string& name) {
   r.number("run", "max_overlap", c.run.max_overlap, 0.0, 1.0, true, false,
            "the overlap (fraction of the smaller radius) that stops the run,");
   r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
+
+  r.string("overdamped", "scheme", c.overdamped.scheme, {"euler", "midpoint"});
+  r.string("overdamped", "solver", c.overdamped.solver, {"pcg", "cholmod"});
+  r.number("overdamped", "tolerance", c.overdamped.tolerance, 0.0, 0.1, true, false,
+           "the relative residual of the force balance (pcg),");
+  r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit"});
+  r.number("overdamped", "strain_step", c.overdamped.strain_step, 0.0, 1.0, true, false,
+           "the strain per step of the automatic time step,");
+  r.number("overdamped", "explicit_fraction", c.overdamped.explicit_fraction, 0.0, 2.0, true, false,
+           "the automatic time step with explicit springs, as a fraction of 6 pi eta_f a / k_n,");
 
   r.positive("neighbours", "skin", c.neighbours.skin, "the Verlet skin in units of a");
   r.boolean("neighbours", "sort", c.neighbours.sort);
@@ -694,7 +705,8 @@ std::string to_toml(const Config& c) {
     }
     t.insert("protocol", std::move(segments));
   }
-  toml::table run{{"strain", c.run.strain},
+  toml::table run{{"integrator", c.run.integrator},
+                  {"strain", c.run.strain},
                   {"contact_steps", c.run.contact_steps},
                   {"damping_fraction", c.run.damping_fraction},
                   {"allow_unresolved_dt", c.run.allow_unresolved_dt},
@@ -705,6 +717,12 @@ std::string to_toml(const Config& c) {
   if (c.run.dt > 0.0) run.insert("dt", c.run.dt);
   else run.insert("dt", "auto");
   t.insert("run", std::move(run));
+  t.insert("overdamped", toml::table{{"scheme", c.overdamped.scheme},
+                                     {"solver", c.overdamped.solver},
+                                     {"tolerance", c.overdamped.tolerance},
+                                     {"springs", c.overdamped.springs},
+                                     {"strain_step", c.overdamped.strain_step},
+                                     {"explicit_fraction", c.overdamped.explicit_fraction}});
   t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}, {"sort", c.neighbours.sort}});
   t.insert("limits", toml::table{{"enforce", c.limits.enforce},
                                  {"max_stokes", c.limits.max_stokes},

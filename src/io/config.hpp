@@ -60,6 +60,9 @@ struct Config {
   } flow;
 
   struct Run {
+    // "verlet": velocity-Verlet with particle inertia (the paper's method); "overdamped":
+    // the inertialess force balance solved for the velocities each step ([overdamped]).
+    std::string integrator = "verlet";
     double strain = 5.0;
     double dt = 0.0;              // 0: automatic
     double contact_steps = 50.0;  // automatic dt resolves the contact time in this many steps
@@ -71,6 +74,17 @@ struct Config {
     double max_overlap = 0.1;     // stop when an overlap exceeds this fraction of the smaller radius
     int threads = 0;              // 0: OpenMP default
   } run;
+
+  // The inertialess integrator (run.integrator = "overdamped"; overdamped/scheme.hpp).
+  struct Overdamped {
+    std::string scheme = "midpoint";  // "euler" or "midpoint" (second order)
+    std::string solver = "pcg";       // "pcg" or "cholmod"
+    double tolerance = 1e-6;          // pcg: relative residual of the force balance
+    std::string springs = "implicit"; // contact springs "implicit" (in the matrix) or "explicit"
+    double strain_step = 1e-3;        // automatic dt: this strain per step (at the fastest rate)
+    // automatic dt with explicit springs: at most this fraction of 6 pi eta_f a / k_n
+    double explicit_fraction = 0.1;
+  } overdamped;
 
   struct Neighbours {
     double skin = 0.05; // in units of a (bench/README.md: thinner lists, rare rebuilds)

@@ -48,7 +48,13 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"rate", c.flow.rate},
       {"strain", c.run.strain},
       {"skin_over_a", c.neighbours.skin},
+      {"integrator", c.run.integrator},
   };
+  if (c.run.integrator == "overdamped")
+    j["parameters"]["overdamped"] = {{"scheme", c.overdamped.scheme},
+                                     {"springs", c.overdamped.springs},
+                                     {"solver", c.overdamped.solver},
+                                     {"tolerance", c.overdamped.tolerance}};
   j["derived"] = {{"stokes", d.stokes},
                   {"rate_hat", d.rate_hat},
                   {"contact_time", d.contact_time},
@@ -56,7 +62,9 @@ void write_summary(const std::string& path, const RunRecord& r) {
                   {"dt", d.dt},
                   {"contact_time_over_dt", d.contact_steps},
                   {"damping_time_over_dt", d.damping_steps},
-                  {"steps_per_strain", d.steps_per_strain}};
+                  {"steps_per_strain", d.steps_per_strain},
+                  {"viscous_rate", d.viscous_rate},
+                  {"relaxation_time", d.relaxation_time}};
   const WindowAverage w =
       window_average(*r.rows, timeseries_columns(), timeseries_column("strain"), c.run.window_start,
                      c.run.window_end);

@@ -4,6 +4,7 @@
 
 #include "core/constants.hpp"
 #include "forces/lubrication_coefficients.hpp"
+#include "overdamped/contact_resistance.hpp"
 
 namespace rheodem {
 
@@ -17,18 +18,15 @@ Mat33 cross_matrix(const Vec3& n) {
 }
 }  // namespace
 
-Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
-                                              const LubricationParams& p) {
-  Eigen::Matrix<double, 12, 12> b = Eigen::Matrix<double, 12, 12>::Zero();
-  if (!lubrication_acts(gap, p)) return b;
-  const LubricationScalars r = lubrication_scalars(gap, c, p);
+Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, const LubricationScalars& r, double factor) {
+  Eigen::Matrix<double, 12, 12> b;
   const Eigen::Vector3d v(n.x, n.y, n.z);
   const Mat33 nn = v * v.transpose();
   const Mat33 P = Mat33::Identity() - nn;
   const Mat33 A = r.xa * nn + r.ya * P;
   const Mat33 X = cross_matrix(n);
   // Block (row, column) in units of 3: 0 U1/F1, 1 W1/G1, 2 U2/F2, 3 W2/G2.
-  auto put = [&](int i, int j, const Mat33& m) { b.block<3, 3>(3 * i, 3 * j) = p.eta_f * m; };
+  auto put = [&](int i, int j, const Mat33& m) { b.block<3, 3>(3 * i, 3 * j) = factor * m; };
   put(0, 0, A);
   put(0, 1, r.yb11 * X);
   put(0, 2, -A);
@@ -48,13 +46,31 @@ Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const L
   return b;
 }
 
+Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
+                                              const LubricationParams& p) {
+  if (!lubrication_acts(gap, p)) return Eigen::Matrix<double, 12, 12>::Zero();
+  return pair_resistance(n, lubrication_scalars(gap, c, p), p.eta_f);
+}
+
+namespace {
+LubricationScalars operator+(const LubricationScalars& x, const LubricationScalars& y) {
+  return {x.xa + y.xa,     x.ya + y.ya,     x.yb11 + y.yb11, x.yb21 + y.yb21,
+          x.yc11 + y.yc11, x.yc22 + y.yc22, x.yc12 + y.yc12};
+}
+LubricationScalars operator*(double f, const LubricationScalars& x) {
+  return {f * x.xa, f * x.ya, f * x.yb11, f * x.yb21, f * x.yc11, f * x.yc22, f * x.yc12};
+}
+}  // namespace
+
 ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
-                                     const PairList& list, bool lubrication, const LubricationParams& lub) {
+                                     const PairList& list, bool lubrication, const LubricationParams& lub,
+                                     const ImplicitContacts& contacts) {
   const int n = int(p.size());
   ResistanceSystem out;
   out.rhs_E = Eigen::VectorXd::Zero(6 * n);
   std::vector<Eigen::Triplet<double>> t;
-  t.reserve(std::size_t(6 * n + (lubrication ? list.size() * 78 : 0)));
+  const bool pairs = lubrication || contacts.dt > 0.0;
+  t.reserve(std::size_t(6 * n + (pairs ? std::size_t(list.size()) * 78 : 0)));
   for (int i = 0; i < n; ++i) {
     const double a = p.radius[i];
     for (int k = 0; k < 3; ++k) {
@@ -62,7 +78,7 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
       t.emplace_back(6 * i + 3 + k, 6 * i + 3 + k, 8.0 * kPi * lub.eta_f * a * a * a);
     }
   }
-  if (lubrication) {
+  if (pairs) {
     for (int i = 0; i < n; ++i)
       for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
         const int j = list.partner[q];
@@ -71,17 +87,29 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
         const double dist = norm(r);
         const Vec3 nrm = r / dist;
         const double gap = dist - (p.radius[i] + p.radius[j]);
-        if (!lubrication_acts(gap, lub)) continue;
-        const LubricationCoefficients c = lubrication_coefficients(p.radius[i], p.radius[j]);
-        const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, gap, c, lub);
+        LubricationScalars sc;  // total scalars of the pair, force per velocity
+        bool acts = false;
+        if (lubrication && lubrication_acts(gap, lub)) {
+          sc = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub);
+          acts = true;
+        }
+        if (contacts.dt > 0.0 && gap < 0.0) {
+          const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
+          sc = sc + implicit_contact_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
+          acts = true;
+        }
+        const Eigen::Matrix<double, 12, 12> b =
+            acts ? pair_resistance(nrm, sc, 1.0) : Eigen::Matrix<double, 12, 12>::Zero();
+        // Every listed pair has its full blocks in the pattern (zeros when it does not act).
         const int base[4] = {6 * i, 6 * i + 3, 6 * j, 6 * j + 3};
         for (int bi = 0; bi < 4; ++bi)
           for (int bj = 0; bj < 4; ++bj)
             for (int x = 0; x < 3; ++x)
               for (int y = 0; y < 3; ++y) {
                 const int row = base[bi] + x, col = base[bj] + y;
-                if (row >= col && b(3 * bi + x, 3 * bj + y) != 0.0) t.emplace_back(row, col, b(3 * bi + x, 3 * bj + y));
+                if (row >= col) t.emplace_back(row, col, b(3 * bi + x, 3 * bj + y));
               }
+        if (!acts) continue;
         // F_E: the pair law at the imposed velocities of the two (image) positions.
         PairKinematics k;
         k.r = r;
@@ -90,7 +118,7 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
         k.U1 = flow.velocity(p.position[i]);
         k.U2 = flow.velocity(p.position[j] + shift);
         k.W1 = k.W2 = flow.angular_velocity;
-        const PairForce f = lubrication_force(k, nrm, gap, c, lub);
+        const PairForce f = pair_resistance_force(k, nrm, sc, 1.0);
         for (int x = 0; x < 3; ++x) {
           out.rhs_E(6 * i + x) += f.force1[x];
           out.rhs_E(6 * i + 3 + x) += f.torque1[x];

@@ -16,14 +16,21 @@
 //   G2: [ -|YB21|[n]x, YC12 P,    |YB21|[n]x,  YC22 P    ]
 // symmetric because [n]x^T = -[n]x. Pairs interact across periodic images: the image's
 // imposed-velocity offset Gamma H m enters F_E only, never R.
+// With contact springs taken implicitly over a step dt (contact_resistance.hpp), each
+// touching pair adds the same block with its contact scalars, and F_E their response to
+// the imposed flow. The sparsity pattern holds the full 3x3 blocks of every listed pair,
+// acting or not, so it changes only when the neighbour list is rebuilt (a direct solver
+// then reuses its analysis between rebuilds).
 #pragma once
 
 #include <Eigen/Sparse>
 
 #include "box/box.hpp"
+#include "forces/contact.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/lubrication.hpp"
 #include "neighbours/pair_list.hpp"
+#include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
 namespace rheodem {
@@ -31,18 +38,32 @@ namespace rheodem {
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 // The 12x12 block of one pair (rows and columns ordered U1, W1, U2, W2), per the table
-// above, multiplied by eta_f; zero beyond the lubrication cutoff.
+// above, of resistance scalars r times `factor`.
+Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, const LubricationScalars& r, double factor);
+
+// The lubrication block, multiplied by eta_f; zero beyond the lubrication cutoff.
 Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
                                               const LubricationParams& p);
+
+// Contact springs entered into the matrix over a step dt (dt = 0: none, springs explicit).
+// `history` holds the springs of the listed pairs at these positions (null: every spring
+// unloaded, so a contact is sliding only without friction).
+struct ImplicitContacts {
+  double dt = 0.0;
+  ContactParams params;
+  const ContactHistory* history = nullptr;
+};
 
 struct ResistanceSystem {
   SparseMatrix R;          // lower triangle only (symmetric), 6N x 6N
   Eigen::VectorXd rhs_E;   // F_E: hydrodynamic forces and torques at the imposed flow
 };
 
-// Assembles R and F_E for the listed pairs (lubrication on or off) and Stokes drag.
+// Assembles R and F_E for the listed pairs (lubrication on or off, implicit contacts or
+// not) and Stokes drag.
 ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
-                                     const PairList& list, bool lubrication, const LubricationParams& lub);
+                                     const PairList& list, bool lubrication, const LubricationParams& lub,
+                                     const ImplicitContacts& contacts = {});
 
 // Full symmetric matrix from its lower triangle (for tests and dense checks).
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower);

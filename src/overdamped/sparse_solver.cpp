@@ -7,11 +7,16 @@
 
 namespace rheodem {
 
+using IncompleteFactor = Eigen::IncompleteCholesky<double, Eigen::Lower>;
+
+
 struct ResistanceSolver::Impl {
   SolverKind kind;
   double tolerance;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
-  Eigen::ConjugateGradient<SparseMatrix, Eigen::Lower, Eigen::IncompleteCholesky<double, Eigen::Lower>> pcg;
+  IncompleteFactor ic;
+
+  bool kept = false;  // ic holds a reference preconditioner (set_preconditioner)
   // The pattern of the last analysed matrix (outer index and inner indices).
   std::vector<int> outer, inner;
   bool analysed = false;
@@ -26,38 +31,87 @@ struct ResistanceSolver::Impl {
     inner.assign(m.innerIndexPtr(), m.innerIndexPtr() + m.nonZeros());
     analysed = true;
   }
+
+  // The incomplete factorisation drops fill-in and can break down (a non-positive pivot)
+  // when stiff couplings dominate (implicit contact springs); Eigen then retries with
+  // diagonal shifts up to about 0.5 of the scaled diagonal. Start from larger shifts
+  // until it succeeds: a weaker preconditioner, the same solution. Returns the shift, or 0.
+  double factorise_ic(const SparseMatrix& m) {
+    ic.analyzePattern(m);
+    for (double shift = 1e-3; shift <= 1e3; shift *= 1e3) {
+      ic.setInitialShift(shift);
+      ic.factorize(m);
+      if (ic.info() == Eigen::Success) return shift;
+    }
+    return 0.0;
+  }
 };
 
 ResistanceSolver::ResistanceSolver(SolverKind kind, double tolerance) : impl_(std::make_unique<Impl>()) {
   impl_->kind = kind;
   impl_->tolerance = tolerance;
-  impl_->pcg.setTolerance(tolerance);
 }
 
 ResistanceSolver::~ResistanceSolver() = default;
+
+bool ResistanceSolver::set_preconditioner(const SparseMatrix& lower) {
+  SparseMatrix m = lower;
+  m.makeCompressed();
+  impl_->kept = impl_->factorise_ic(m) > 0.0;
+  return impl_->kept;
+}
+
+namespace {
+// Preconditioned conjugate gradient (Hestenes-Stiefel) on A = lower + its transpose.
+template <class Preconditioner>
+int conjugate_gradient(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                       const Preconditioner& m, double tolerance, int max_iterations) {
+  const auto a = lower.selfadjointView<Eigen::Lower>();
+  const double target = tolerance * b.norm();
+  Eigen::VectorXd r = b - a * x;
+  if (r.norm() <= target) return 0;
+  Eigen::VectorXd z = m.solve(r);
+  Eigen::VectorXd p = z;
+  Eigen::VectorXd q(b.size());
+  double rz = r.dot(z);
+  for (int it = 1; it <= max_iterations; ++it) {
+    q.noalias() = a * p;
+    const double alpha = rz / p.dot(q);
+    x += alpha * p;
+    r -= alpha * q;
+    if (r.norm() <= target) return it;
+    z = m.solve(r);
+    const double rz_next = r.dot(z);
+    p = z + (rz_next / rz) * p;
+    rz = rz_next;
+  }
+  return -1;
+}
+}  // namespace
 
 SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   SolveReport r;
   SparseMatrix m = lower;
   m.makeCompressed();
-  if (!impl_->same_pattern(m)) {
-    r.analysed = true;
-    if (impl_->kind == SolverKind::cholmod) impl_->cholmod.analyzePattern(m);
-    else impl_->pcg.analyzePattern(m);
-    impl_->remember(m);
-  }
+  if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
   if (impl_->kind == SolverKind::cholmod) {
+    if (!impl_->same_pattern(m)) {
+      r.analysed = true;
+      impl_->cholmod.analyzePattern(m);
+      impl_->remember(m);
+    }
     impl_->cholmod.factorize(m);
     if (impl_->cholmod.info() != Eigen::Success) return r;
     x = impl_->cholmod.solve(b);
     r.ok = impl_->cholmod.info() == Eigen::Success;
   } else {
-    impl_->pcg.factorize(m);
-    if (impl_->pcg.info() != Eigen::Success) return r;
-    if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
-    x = impl_->pcg.solveWithGuess(b, x);
-    r.iterations = int(impl_->pcg.iterations());
-    r.ok = impl_->pcg.info() == Eigen::Success;
+    if (!impl_->kept) {
+      r.analysed = true;
+      r.shift = impl_->factorise_ic(m);
+      if (r.shift == 0.0) return r;
+    }
+    r.iterations = conjugate_gradient(m, b, x, impl_->ic, impl_->tolerance, kMaxIterations);
+    r.ok = r.iterations >= 0;
   }
   const double bn = b.norm();
   r.residual = bn > 0.0 ? (m.selfadjointView<Eigen::Lower>() * x - b).norm() / bn : 0.0;

@@ -3,8 +3,11 @@
 //   cholmod: supernodal Cholesky from SuiteSparse CHOLMOD (through Eigen's wrapper); the
 //            symbolic analysis (fill-reducing ordering, elimination tree) is reused
 //            while the sparsity pattern is unchanged (between neighbour-list rebuilds);
-//   pcg:     conjugate gradient with an incomplete-Cholesky preconditioner (Eigen), warm
-//            started from the previous solution, to a relative residual `tolerance`.
+//   pcg:     conjugate gradient to a relative residual `tolerance`, started from the
+//            caller's guess, preconditioned by an incomplete Cholesky factor (Eigen) of
+//            either the matrix itself (factorised at every solve) or of a reference
+//            matrix set with set_preconditioner (factorised once and kept, so the cost
+//            of the factorisation is shared by every solve until the next reference).
 // Which is faster depends on N and density: bench/ measures both.
 #pragma once
 
@@ -21,9 +24,10 @@ enum class SolverKind { cholmod, pcg };
 
 struct SolveReport {
   bool ok = false;
-  bool analysed = false;   // a new symbolic analysis was needed
+  bool analysed = false;   // a new symbolic analysis (or preconditioner) was needed
   int iterations = 0;      // pcg
   double residual = 0.0;   // |R x - b| / |b|
+  double shift = 0.0;      // pcg: initial diagonal shift the incomplete factorisation needed
 };
 
 class ResistanceSolver {
@@ -35,6 +39,13 @@ class ResistanceSolver {
 
   // `lower`: the lower triangle of R. `x` holds the starting guess (pcg) and the answer.
   SolveReport solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x);
+
+  // pcg: precondition every following solve by the incomplete factor of this matrix
+  // (lower triangle), until the next call; false if it cannot be factorised.
+  bool set_preconditioner(const SparseMatrix& lower);
+
+  // Iterations a pcg solve may take before it is counted as failed.
+  static constexpr int kMaxIterations = 5000;
 
  private:
   struct Impl;

@@ -32,12 +32,20 @@ DerivedNumbers derive(const Config& c) {
   } else {
     d.damping_time = m / (6.0 * kPi * c.fluid.eta_f * a);  // Stokes drag alone
   }
+  d.overdamped = c.run.integrator == "overdamped";
+  d.viscous_rate = c.contacts.enabled ? c.fluid.eta_f * a * g / c.contacts.k_n : 0.0;
+  d.relaxation_time = c.contacts.enabled ? 6.0 * kPi * c.fluid.eta_f * a / c.contacts.k_n : inf;
+  const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
   } else {
-    // The largest stable step, shortened so that one output interval is a whole
-    // number of steps (rows then fall exactly on the strain grid).
-    const double raw = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+    // The largest stable (or, without inertia, accurate) step, shortened so that one
+    // output interval is a whole number of steps (rows then fall exactly on the strain grid).
+    double raw = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+    if (d.overdamped) {
+      raw = c.overdamped.strain_step / g;
+      if (explicit_springs) raw = std::min(raw, c.overdamped.explicit_fraction * d.relaxation_time);
+    }
     const double per_interval = std::ceil(c.output.interval / (g * raw) - 1e-9);
     d.dt = c.output.interval / (g * per_interval);
   }
@@ -46,6 +54,17 @@ DerivedNumbers derive(const Config& c) {
   d.steps_per_strain = long(std::llround(1.0 / (g * d.dt)));
 
   std::ostringstream msg;
+  if (d.overdamped) {
+    // Without inertia the mass sets no time scale: only explicit springs limit the step.
+    if (explicit_springs && !c.run.allow_unresolved_dt && d.dt > kMaxExplicitRelaxationSteps * d.relaxation_time) {
+      msg << "run.dt = " << d.dt << " exceeds " << kMaxExplicitRelaxationSteps
+          << " x 6 pi eta_f a / k_n = " << kMaxExplicitRelaxationSteps * d.relaxation_time
+          << ": explicit contact springs are unstable there. Use overdamped.springs = \"implicit\", a smaller "
+             "dt or \"auto\", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
+    return d;
+  }
   if (!c.run.allow_unresolved_dt) {
     if (d.contact_steps < kMinContactSteps) {
       msg.str("");
@@ -82,8 +101,19 @@ DerivedNumbers derive(const Config& c) {
 
 std::string describe(const DerivedNumbers& d, const Config& c) {
   std::ostringstream s;
-  s << "derived numbers:\n"
-    << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"
+  s << "derived numbers:\n";
+  if (d.overdamped) {
+    s << "  integrator: overdamped (" << c.overdamped.scheme << ", " << c.overdamped.springs << " springs, "
+      << c.overdamped.solver << ")\n"
+      << "  viscous stiffness number eta_f a g / k_n  = " << d.viscous_rate << "\n"
+      << "  relaxation time 6 pi eta_f a / k_n        = " << d.relaxation_time << "\n"
+      << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = " << d.dt
+      << "\n"
+      << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
+      << "  steps per unit strain                     = " << d.steps_per_strain << "\n";
+    return s.str();
+  }
+  s << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"
     << "  stiffness-scaled rate 2ga/sqrt(k_n/2rho a) = " << d.rate_hat << "\n"
     << "  contact time pi sqrt(m_eff/k_n)           = " << d.contact_time << "\n"
     << "  damping time m_eff/(eta_f XA11(h_min))    = " << d.damping_time << "\n"

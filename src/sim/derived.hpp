@@ -14,6 +14,9 @@ struct DerivedNumbers {
   double rate_hat = 0.0;       // 2 g a / sqrt(k_n / (2 rho a))
   double contact_time = 0.0;   // pi sqrt(m_eff / k_n), smallest pair (two small spheres)
   double damping_time = 0.0;   // m_eff / (eta_f XA11(h_min)), same pair
+  bool overdamped = false;     // run.integrator = "overdamped": no inertia, St and t_c play no part
+  double viscous_rate = 0.0;   // eta_f a g / k_n (the overdamped model's stiffness number)
+  double relaxation_time = 0.0;  // 6 pi eta_f a / k_n: a small sphere on a normal spring, Stokes drag alone
   double dt = 0.0;             // the time step used
   double contact_steps = 0.0;  // contact_time / dt
   double damping_steps = 0.0;  // damping_time / dt
@@ -26,6 +29,9 @@ struct DerivedNumbers {
 // a particle with several lubricated neighbours halves it).
 inline constexpr double kMinContactSteps = 10.0;
 inline constexpr double kMinDampingSteps = 1.0;
+// The inertialess integrator with explicit contact springs is refused above this many
+// relaxation times 6 pi eta_f a / k_n per step (bench/README.md: measured stability).
+inline constexpr double kMaxExplicitRelaxationSteps = 0.5;
 
 DerivedNumbers derive(const Config& c);
 

@@ -76,6 +76,12 @@ std::string trajectory_signature(const Config& c, double dt) {
   s
     << " skin=" << hexfloat(c.neighbours.skin) << " init_tol=" << hexfloat(c.init.overlap_tolerance)
     << " init_iter=" << c.init.max_iterations;
+  // Written only for the inertialess integrator, so velocity-Verlet runs of earlier builds
+  // keep their signature (and can be resumed).
+  if (c.run.integrator != "verlet")
+    s << " integrator=" << c.run.integrator << " scheme=" << c.overdamped.scheme
+      << " springs=" << c.overdamped.springs << " solver=" << c.overdamped.solver
+      << " tol=" << hexfloat(c.overdamped.tolerance);
   return s.str();
 }
 

@@ -9,6 +9,7 @@
 #include "integrate/velocity_verlet.hpp"
 #include "io/config.hpp"
 #include "neighbours/spatial_order.hpp"
+#include "overdamped/force_balance.hpp"
 
 namespace rheodem {
 
@@ -32,6 +33,11 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.interactions.contact.k_n = c.contacts.k_n;
   s.interactions.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
   s.interactions.contact.mu = c.contacts.mu;
+  s.integrator = integrator_kind(c.run.integrator).value();
+  s.overdamped.scheme = c.overdamped.scheme == "euler" ? OverdampedScheme::euler : OverdampedScheme::midpoint;
+  s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;
+  s.overdamped.tolerance = c.overdamped.tolerance;
+  s.overdamped.implicit_springs = c.overdamped.springs == "implicit";
   for (const Config::Segment& cs : c.protocol) {
     Segment seg;
     seg.flow = flow_kind(cs.flow).value();
@@ -58,6 +64,21 @@ namespace {
 // Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
 double interaction_range(const SimulationSettings& s) {
   return s.interactions.lubrication ? s.interactions.lub.h_cut : 0.0;
+}
+
+std::unique_ptr<ResistanceSolver> make_solver(const SimulationSettings& s) {
+  if (s.integrator != Integrator::overdamped) return nullptr;
+  return std::make_unique<ResistanceSolver>(s.overdamped.solver, s.overdamped.tolerance);
+}
+
+// The contact law alone (no drag, no lubrication): the non-hydrodynamic forces of the
+// inertialess balance, and the spring update.
+InteractionSettings contacts_only(const InteractionSettings& s) {
+  InteractionSettings c = s;
+  c.lubrication = false;
+  c.eta_f = 0.0;
+  c.lub.eta_f = 0.0;
+  return c;
 }
 }  // namespace
 
@@ -115,22 +136,28 @@ void Simulation::enter_segment_law() {
 }
 
 Simulation::Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box)
-    : s_(s), p_(std::move(particles)), nl_(interaction_range(s), s.skin), initial_lattice_(initial_box.lattice()) {
+    : s_(s), p_(std::move(particles)), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
+      initial_lattice_(initial_box.lattice()) {
   init_protocol(initial_lattice_);
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.velocity[i] = flow_.velocity(p_.position[i]);
     p_.angular_velocity[i] = flow_.angular_velocity;
   }
   rebuild(/*remap=*/true);  // the law's basis at strain 0 may differ from the packing's
-  evaluate_forces(0.0);  // forces of the initial state; springs do not advance
+  initial_forces();  // forces of the initial state; springs do not advance
 }
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
-    : s_(s), step_(snap.step), p_(snap.particles), nl_(interaction_range(s), s.skin),
+    : s_(s), step_(snap.step), p_(snap.particles), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
       initial_lattice_(snap.initial_lattice) {
   init_protocol(initial_lattice_);
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
+  if (s_.integrator == Integrator::overdamped) {
+    Particles at_build = p_;
+    at_build.position = snap.reference_positions;
+    set_preconditioner(Box(snap.reference_lattice), at_build);
+  }
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("checkpoint is inconsistent: a stored contact has no listed pair");
   buffers_.resize(nl_.pairs().size());
@@ -156,13 +183,14 @@ Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
 }
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap, bool)
-    : s_(s), p_(snap.particles), nl_(interaction_range(s), s.skin), initial_lattice_(snap.initial_lattice) {
+    : s_(s), p_(snap.particles), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
+      initial_lattice_(snap.initial_lattice) {
   init_protocol(initial_lattice_);
   change_flow(p_, snap.velocity_gradient, Vec3{}, flow_);
   rebuild(/*remap=*/true);
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("a contact of the previous run has no listed pair in the new run");
-  evaluate_forces(0.0);
+  initial_forces();
 }
 
 void Simulation::begin_segment(int k) {
@@ -174,7 +202,7 @@ void Simulation::begin_segment(int k) {
   change_flow(p_, old_gradient, old_x0, flow_);
   enter_segment_law();
   rebuild(/*remap=*/true);
-  evaluate_forces(0.0);
+  initial_forces();
 }
 
 void Simulation::rebuild(bool remap) {
@@ -206,14 +234,13 @@ void Simulation::rebuild(bool remap) {
   const PairList old = nl_.pairs();
   const ContactHistory old_history = std::move(history_);
   nl_.build(box_, p_.position, p_.radius);
+  set_preconditioner(box_, p_);
   if (old.first.empty()) history_.resize(nl_.pairs().size());
   else history_ = transfer_history(old, old_history, nl_.pairs(), new_index);
   buffers_.resize(nl_.pairs().size());
 }
 
-void Simulation::evaluate_forces(double spring_dt) {
-  const ForceReport r =
-      compute_forces(box_, flow_, nl_.pairs(), s_.interactions, spring_dt, p_, history_, buffers_);
+void Simulation::check_force_report(const ForceReport& r) {
   last_overlap_ = r.max_overlap;
   if (!r.finite) {
     std::ostringstream msg;
@@ -234,8 +261,72 @@ void Simulation::evaluate_forces(double spring_dt) {
   }
 }
 
+void Simulation::evaluate_forces(double spring_dt) {
+  check_force_report(
+      compute_forces(box_, flow_, nl_.pairs(), s_.interactions, spring_dt, p_, history_, buffers_));
+}
+
+double Simulation::implicit_dt() const {
+  return s_.overdamped.scheme == OverdampedScheme::midpoint ? 0.5 * s_.dt : s_.dt;
+}
+
+void Simulation::initial_forces() {
+  if (s_.integrator == Integrator::verlet) evaluate_forces(0.0);
+  else settle(implicit_dt());
+}
+
+void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
+  if (s_.integrator != Integrator::overdamped || s_.overdamped.solver != SolverKind::pcg) return;
+  ImplicitContacts ic;
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+    ic.dt = implicit_dt();
+    ic.params = s_.interactions.contact;
+  }
+  const ResistanceSystem sys =
+      assemble_resistance(box, flow_, at_build, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic);
+  if (!solver_->set_preconditioner(sys.R)) {
+    std::ostringstream msg;
+    msg << "the preconditioner of the force balance could not be factorised at step " << step_;
+    throw SimulationError(msg.str(), step_);
+  }
+}
+
+void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                                  double implicit_dt) {
+  ImplicitContacts ic;
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+    ic.dt = implicit_dt;
+    ic.params = s_.interactions.contact;
+    ic.history = &h;
+  }
+  last_solve_ = solve_force_balance(box, flow, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic,
+                                    p, *solver_);
+  if (!last_solve_.ok) {
+    std::ostringstream msg;
+    msg << "the force balance could not be solved at step " << step_ << " (strain " << strain() << "): "
+        << (s_.overdamped.solver == SolverKind::pcg
+                ? "the conjugate gradient did not reach overdamped.tolerance"
+                : "the Cholesky factorisation failed (the resistance matrix is not positive definite)")
+        << "; residual " << last_solve_.residual;
+    throw SimulationError(msg.str(), step_);
+  }
+}
+
+void Simulation::settle(double implicit_dt) {
+  const InteractionSettings contact = contacts_only(s_.interactions);
+  check_force_report(compute_forces(box_, flow_, nl_.pairs(), contact, 0.0, p_, history_, scratch_));
+  solve_velocities(box_, flow_, p_, history_, implicit_dt);
+  evaluate_forces(0.0);
+  mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);
+}
+
 void Simulation::step() {
   if (seg_ + 1 < int(protocol_.size()) && step_ == begins_[seg_ + 1]) begin_segment(seg_ + 1);
+  if (s_.integrator == Integrator::verlet) step_verlet();
+  else step_overdamped();
+}
+
+void Simulation::step_verlet() {
   const Segment& seg = protocol_[seg_];
   const double half = 0.5 * s_.dt;
   const Vec3& x0 = flow_.stagnation_point;
@@ -262,6 +353,84 @@ void Simulation::step() {
   }
   evaluate_forces(s_.dt);
   kick(p_, half, flow_.gradient, x0);
+}
+
+bool Simulation::midpoint_velocities(const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
+                                     ContactHistory& springs) {
+  const double half_dt = 0.5 * s_.dt;
+  const InteractionSettings contact = contacts_only(s_.interactions);
+  half = p_;
+  springs = history_;
+  // Predictor: springs and positions over half the step with the velocities of its start.
+  compute_forces(box_, flow_, nl_.pairs(), contact, half_dt, half, springs, scratch_);
+  drift(half, half_dt, flow_.gradient, half_flow.gradient, half_affine, flow_.stagnation_point);
+  // The cell deformed affinely over the half step, in the list's basis (no remap).
+  const Box half_box(half_affine * box_.lattice());
+  if (nl_.needs_rebuild(half_box, half.position)) return false;
+  check_force_report(compute_forces(half_box, half_flow, nl_.pairs(), contact, 0.0, half, springs, scratch_));
+  // Corrector: hydrodynamics at the midpoint; contact springs taken implicitly over the
+  // whole step from its start (backward Euler, scheme.hpp), so their forces at the
+  // midpoint lose the growth the predictor gave them.
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+    subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_dt, s_.interactions.contact, half);
+    solve_velocities(half_box, half_flow, half, springs, s_.dt);
+  } else {
+    solve_velocities(half_box, half_flow, half, springs, 0.0);
+  }
+  // The springs over the whole step with the midpoint velocities, at the midpoint geometry.
+  springs = history_;
+  compute_forces(half_box, half_flow, nl_.pairs(), contact, s_.dt, half, springs, scratch_);
+  return true;
+}
+
+void Simulation::step_overdamped() {
+  const Segment& seg = protocol_[seg_];
+  const Vec3& x0 = flow_.stagnation_point;
+  const double t0 = segment_time(step_), t1 = segment_time(step_ + 1);
+  const ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
+  const Mat3 affine =
+      seg.oscillatory ? matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient) : affine_step_;
+  const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
+  if (!midpoint) {
+    // The springs over the step with the velocities that balance the forces at its start.
+    compute_forces(box_, flow_, nl_.pairs(), contacts_only(s_.interactions), s_.dt, p_, history_, scratch_);
+  } else {
+    const double th = t0 + 0.5 * s_.dt;
+    const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
+    const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
+    Particles half;
+    ContactHistory springs;
+    if (!midpoint_velocities(half_affine, half_flow, half, springs)) {
+      rebuild();  // a list for the current positions, then the predictor again
+      if (!midpoint_velocities(half_affine, half_flow, half, springs)) {
+        std::ostringstream msg;
+        msg << "half a time step moves particles beyond the neighbour list's skin at step " << step_
+            << " (strain " << strain() << "); use a smaller run.dt or overdamped.strain_step";
+        throw SimulationError(msg.str(), step_);
+      }
+    }
+    history_ = std::move(springs);
+    // The drift below moves y -> exp(Gamma dt) y + dt u with u = U - Gamma y: give it the
+    // midpoint's velocity relative to the flow, carried to the step's end by the affine
+    // half step (the exponential midpoint rule, y' = Gamma y + u; without that factor
+    // the scheme is only first order).
+    for (std::size_t i = 0; i < p_.size(); ++i) {
+      p_.velocity[i] = half_affine * (half.velocity[i] - half_flow.gradient * (half.position[i] - x0)) +
+                       flow_.gradient * (p_.position[i] - x0);
+      p_.angular_velocity[i] = half.angular_velocity[i];
+    }
+  }
+  drift(p_, s_.dt, flow_.gradient, next.gradient, affine, x0);
+  ++step_;
+  flow_ = next;
+  CellState cell = deformation_->cell_at(seg.cell_strain(segment_time(step_)));
+  box_ = cell.box;
+  const bool remap = !(cell.epoch == epoch_);
+  if (remap || nl_.needs_rebuild(box_, p_.position)) {
+    epoch_ = cell.epoch;
+    rebuild(remap);
+  }
+  settle(implicit_dt());
 }
 
 Sample Simulation::measure() const {

@@ -16,6 +16,8 @@
 #include "observables/contact_statistics.hpp"
 #include "observables/flow_observables.hpp"
 #include "observables/stress.hpp"
+#include "overdamped/scheme.hpp"
+#include "overdamped/sparse_solver.hpp"
 #include "sim/protocol.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
@@ -45,6 +47,8 @@ struct SimulationSettings {
   bool sort = true;           // spatial re-sort of the particles at each list rebuild
   double max_overlap = 0.1;   // fraction of the smaller radius
   InteractionSettings interactions;
+  Integrator integrator = Integrator::verlet;
+  OverdampedSettings overdamped;  // run.integrator = "overdamped"
   // The run's segments (sim/protocol.hpp); empty: one steady segment of the flow above
   // (flow, gradient, rate, boundaries) without end.
   std::vector<Segment> protocol;
@@ -91,6 +95,7 @@ class Simulation {
   // every contact's tangential spring; the cell starts where the other run left it.
   static Simulation continue_in_new_flow(const SimulationSettings& s, const SimulationSnapshot& snap);
 
+  // One time step of the configured integrator.
   void step();
   Sample measure() const;
   SimulationSnapshot snapshot() const;
@@ -118,12 +123,33 @@ class Simulation {
   // Largest overlap seen at the last force evaluation (fraction of the smaller radius).
   double last_max_overlap() const { return last_overlap_; }
   long neighbour_builds() const { return nl_.builds() + nl_builds_offset_; }
+  // The last force-balance solve (overdamped integrator).
+  const SolveReport& last_solve() const { return last_solve_; }
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
   // `remap`: the cell's basis changed, so particles may lie a few cells out of the new one.
   void rebuild(bool remap = false);
   void evaluate_forces(double spring_dt);
+  // Forces (and, without inertia, velocities) of the current state, springs not advanced.
+  void initial_forces();
+  void step_verlet();
+  void step_overdamped();
+  // Overdamped: contact forces at the current state, velocities solved for them, then
+  // every force at those velocities (stress buffers; the total is the balance's residual).
+  // `implicit_dt`: the step over which springs are taken implicitly.
+  void settle(double implicit_dt);
+  // The midpoint scheme's predictor: velocities at the half step (false: the half-step
+  // state leaves the neighbour list's reach, the list must be rebuilt first).
+  bool midpoint_velocities(const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
+                           ContactHistory& springs);
+  void check_force_report(const ForceReport& r);
+  // pcg: the preconditioner of every solve until the next list build, from the state of
+  // the build alone (positions and cell; springs unloaded), so a restart rebuilds it exactly.
+  void set_preconditioner(const Box& box, const Particles& at_build);
+  double implicit_dt() const;
+  void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                        double implicit_dt);
   // Sets up the protocol (segments, their steps and starting cells).
   void init_protocol(const Mat3& initial_lattice);
   // Time since the current segment started after `step` steps.
@@ -146,6 +172,9 @@ class Simulation {
   NeighbourList nl_;
   ContactHistory history_;
   PairBuffers buffers_;
+  PairBuffers scratch_;  // overdamped: contact-only passes
+  std::unique_ptr<ResistanceSolver> solver_;
+  SolveReport last_solve_;
   double last_overlap_ = 0.0;
   long nl_builds_offset_ = 0;
   Mat3 initial_lattice_;

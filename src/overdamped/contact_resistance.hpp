@@ -1,0 +1,39 @@
+// Contact springs taken implicitly (backward Euler) in the inertialess integrator.
+// Over a step dt at velocities V, a touching pair's overlap grows by dt n.(U2 - U1) and
+// its tangential spring by dt P s, s = U1 - U2 - (a1 W1 + a2 W2) x n the slip velocity
+// (contact.hpp). To first order in dt the contact force and torques at the step's end are
+// therefore those at its start plus the linear pair law (lubrication.hpp,
+// pair_resistance_force) with the resistance scalars
+//   XA = c_n, YA = c_t, |YB11| = a1 c_t, |YB21| = a2 c_t,
+//   YC11 = a1^2 c_t, YC22 = a2^2 c_t, YC12 = a1 a2 c_t,
+// c_n = dt k_n and c_t = dt k_t: a dashpot of those coefficients. Entered into the
+// resistance matrix, they make the force balance hold with the contact forces at the end
+// of the step, which keeps stiff springs stable at any step. (The terms from the rotation
+// of n over the step, of relative size overlap / a, are left explicit.) A sliding contact
+// (its spring at the Coulomb limit) keeps only the normal part: its tangential force
+// does not grow with the slip.
+#pragma once
+
+#include "forces/contact.hpp"
+#include "forces/lubrication.hpp"
+
+namespace rheodem {
+
+inline LubricationScalars contact_resistance_scalars(double a1, double a2, double c_n, double c_t) {
+  return {c_n, c_t, a1 * c_t, a2 * c_t, a1 * a1 * c_t, a2 * a2 * c_t, a1 * a2 * c_t};
+}
+
+// The spring is at the Coulomb limit of a contact of overlap delta (to rounding: the
+// contact law caps it there exactly).
+inline bool contact_at_coulomb_limit(const Vec3& spring, double delta, const ContactParams& p) {
+  return p.k_t * norm(spring) >= (1.0 - 1e-9) * p.mu * p.k_n * delta;
+}
+
+// The implicit scalars of a touching pair over a step dt.
+inline LubricationScalars implicit_contact_scalars(double a1, double a2, double delta, const Vec3& spring,
+                                                   double dt, const ContactParams& p) {
+  const double c_t = contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
+  return contact_resistance_scalars(a1, a2, dt * p.k_n, c_t);
+}
+
+}  // namespace rheodem

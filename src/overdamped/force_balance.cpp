@@ -1,0 +1,73 @@
+#include "overdamped/force_balance.hpp"
+
+#include "overdamped/contact_resistance.hpp"
+
+namespace rheodem {
+
+SolveReport solve_force_balance(const Box& box, const ImposedFlow& flow, const PairList& list,
+                                bool lubrication, const LubricationParams& lub,
+                                const ImplicitContacts& contacts, Particles& p, ResistanceSolver& solver) {
+  const int n = int(p.size());
+  const ResistanceSystem sys = assemble_resistance(box, flow, p, list, lubrication, lub, contacts);
+  Eigen::VectorXd b = sys.rhs_E;
+  Eigen::VectorXd x(6 * n);
+  for (int i = 0; i < n; ++i) {
+    const Vec3 du = p.velocity[i] - flow.velocity(p.position[i]);
+    const Vec3 dw = p.angular_velocity[i] - flow.angular_velocity;
+    for (int k = 0; k < 3; ++k) {
+      b(6 * i + k) += p.force[i][k];
+      b(6 * i + 3 + k) += p.torque[i][k];
+      x(6 * i + k) = du[k];
+      x(6 * i + 3 + k) = dw[k];
+    }
+  }
+  const SolveReport r = solver.solve(sys.R, b, x);
+  if (!r.ok) return r;
+  for (int i = 0; i < n; ++i) {
+    p.velocity[i] = flow.velocity(p.position[i]) + Vec3{x(6 * i), x(6 * i + 1), x(6 * i + 2)};
+    p.angular_velocity[i] = flow.angular_velocity + Vec3{x(6 * i + 3), x(6 * i + 4), x(6 * i + 5)};
+  }
+  return r;
+}
+
+void subtract_contact_growth(const Box& box, const ImposedFlow& flow, const PairList& list,
+                             const ContactHistory& history, double dt, const ContactParams& params,
+                             Particles& p) {
+  const int n = int(p.size());
+  for (int i = 0; i < n; ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      const Vec3 shift = box.shift(list.image[q]);
+      PairKinematics k;
+      k.r = p.position[i] - (p.position[j] + shift);
+      k.a1 = p.radius[i];
+      k.a2 = p.radius[j];
+      const double dist = norm(k.r);
+      const double delta = k.a1 + k.a2 - dist;
+      if (!(delta > 0.0)) continue;
+      k.U1 = p.velocity[i];
+      k.U2 = p.velocity[j] + flow.gradient * shift;
+      k.W1 = p.angular_velocity[i];
+      k.W2 = p.angular_velocity[j];
+      const PairForce g = pair_resistance_force(
+          k, k.r / dist, implicit_contact_scalars(k.a1, k.a2, delta, history.spring[q], dt, params), 1.0);
+      p.force[i] -= g.force1;
+      p.force[j] += g.force1;
+      p.torque[i] -= g.torque1;
+      p.torque[j] -= g.torque2;
+    }
+}
+
+void mark_sliding_contacts(const Box& box, const Particles& p, const PairList& list,
+                           const ContactParams& params, ContactHistory& history) {
+  const int n = int(p.size());
+  for (int i = 0; i < n; ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      if (!history.touching[q]) continue;
+      const int j = list.partner[q];
+      const double delta = p.radius[i] + p.radius[j] - norm(pair_vector(box, p.position, list, i, q));
+      history.sliding[q] = delta > 0.0 && contact_at_coulomb_limit(history.spring[q], delta, params) ? 1 : 0;
+    }
+}
+
+}  // namespace rheodem

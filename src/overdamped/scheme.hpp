@@ -1,0 +1,47 @@
+// Time stepping of the inertialess integrator (run.integrator = "overdamped").
+// The state of a step is (x, u, V): positions, tangential springs, and the velocities V
+// that balance every force and torque at (x, u) (force_balance.hpp). One step of dt:
+//   euler:    u += dt slip(V) (at x), x -> exp-affine drift of dt with V, then solve V at
+//             the new (x, u).
+//   midpoint: predictor half step x_h = drift(x, dt/2, V), u_h = u + dt/2 slip(V); solve
+//             V_h at (x_h, u_h); then from (x, u) the full step with V_h: u += dt slip(V_h)
+//             at the midpoint geometry, y -> exp(Gamma dt) y + dt exp(Gamma dt/2) u_h, u_h
+//             = V_h - Gamma y_h the midpoint's velocity relative to the flow (the
+//             exponential midpoint rule); solve V at the new state. Second order in dt.
+// The affine part of every drift is the exact exp(Gamma dt) of the explicit integrator,
+// cells and remaps follow the same deformation laws, and springs are carried over list
+// rebuilds in the same way, so every flow and boundary works with both integrators.
+// Contact springs are explicit (their forces at the step's start) or implicit: backward
+// Euler, their stiffness times the step entered into the matrix (contact_resistance.hpp).
+// With implicit springs the midpoint scheme is second order in the hydrodynamics and
+// backward Euler in the springs: its corrector solves at the midpoint geometry with the
+// contact forces taken back to the step's start (less the predictor's growth) and the
+// springs implicit over the whole step, and its predictor's velocities take them implicit
+// over half a step. A stiff spring then relaxes by 1/(1 + dt k/zeta) per step, as in the
+// Euler scheme; solved at the midpoint alone it would barely relax (1 - 4 zeta/(dt k)).
+#pragma once
+
+#include <optional>
+#include <string>
+
+#include "overdamped/sparse_solver.hpp"
+
+namespace rheodem {
+
+enum class Integrator { verlet, overdamped };
+enum class OverdampedScheme { euler, midpoint };
+
+struct OverdampedSettings {
+  OverdampedScheme scheme = OverdampedScheme::midpoint;
+  SolverKind solver = SolverKind::pcg;
+  double tolerance = 1e-6;
+  bool implicit_springs = true;
+};
+
+inline std::optional<Integrator> integrator_kind(const std::string& s) {
+  if (s == "verlet") return Integrator::verlet;
+  if (s == "overdamped") return Integrator::overdamped;
+  return std::nullopt;
+}
+
+}  // namespace rheodem
