@@ -7,7 +7,7 @@ import shutil
 import subprocess
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BIN = os.path.join(ROOT, "build", "rheodem")
+BIN = os.environ.get("RHEODEM_BIN", os.path.join(ROOT, "build", "rheodem"))  # RHEODEM_BIN: another build
 
 
 def read_summary(d):

@@ -167,10 +167,11 @@ TEST(Config, OverdampedIntegratorSettingsAndTheirTimeStep) {
                                 "case.toml", {});
   const DerivedNumbers de = derive(e);
   EXPECT_TRUE(de.problems.empty());
-  EXPECT_LE(de.dt, 0.1 * de.relaxation_time);
-  EXPECT_GT(de.dt, 0.09 * de.relaxation_time);
+  EXPECT_LE(de.dt, 1.0 * de.relaxation_time);
+  EXPECT_GT(de.dt, 0.9 * de.relaxation_time);
   const Config big = parse_config(
       "[run]\nintegrator = \"overdamped\"\ndt = 0.01\n[overdamped]\nsprings = \"explicit\"\n", "case.toml", {});
+  ASSERT_GT(0.01, 5.0 * de.relaxation_time);
   ASSERT_EQ(derive(big).problems.size(), 1u);
   EXPECT_HAS(derive(big).problems[0], "explicit contact springs are unstable");
   const Config back = parse_config(to_toml(e), "resolved.toml", {});

@@ -201,13 +201,24 @@ TEST(Overdamped, RestartIsBitIdenticalForEverySchemeAndSolver) {
     for (SolverKind solver : {SolverKind::pcg, SolverKind::cholmod}) {
       SimulationSettings s = overdamped(FlowKind::shear, 0.05, 0.02, scheme, solver);
       s.overdamped.tolerance = 1e-8;
-      Simulation a(s, init.particles, init.box);
-      for (int k = 0; k < 30; ++k) a.step();
-      Simulation b(s, a.snapshot());
+      Simulation warm(s, init.particles, init.box);
+      for (int k = 0; k < 20; ++k) warm.step();
+      // From here on some steps split into sub-steps (the first one certainly does).
+      double fastest = 0.0;
+      for (std::size_t i = 0; i < warm.particles().size(); ++i)
+        fastest = std::max(fastest, norm(warm.particles().velocity[i] - warm.flow().velocity(warm.particles().position[i])));
+      s.overdamped.max_displacement = 0.7 * fastest * s.dt;
+      const SimulationSnapshot start = warm.snapshot();
+      Simulation a(s, start), half(s, start);
+      int split = 0;
       for (int k = 0; k < 30; ++k) {
         a.step();
-        b.step();
+        split += a.last_substeps() > 1;
+        if (k < 15) half.step();
       }
+      EXPECT_GT(split, 0);
+      Simulation b(s, half.snapshot());
+      for (int k = 0; k < 15; ++k) b.step();
       const SimulationSnapshot x = a.snapshot(), y = b.snapshot();
       ASSERT_EQ(x.contacts.size(), y.contacts.size());
       EXPECT_GT(x.contacts.size(), 20u);
@@ -363,4 +374,38 @@ TEST(Overdamped, ImplicitSpringsRelaxAStiffContactByBackwardEulerInBothSchemes) 
   // Explicit: one step overshoots to a gap of 49 times the overlap.
   const std::vector<double> d = run(OverdampedScheme::euler, false, 1);
   EXPECT_NEAR(d[0] / (delta0 * (1.0 - lambda * dt)), 1.0, 1e-9);
+}
+
+TEST(Overdamped, SubStepsFollowTheLargestDisplacementAndApproachTheFinerStep) {
+  // Two approaching spheres (as above), Euler at a long step: with max_displacement set,
+  // a step splits into ceil(max |V - V_inf| dt / max_displacement) sub-steps, so the error
+  // falls towards that of the shorter step, and the run's step grid (and time) is unchanged.
+  const PairCase c;
+  const double t_end = 4.0, exact = c.separation_at(t_end), dt = 0.08;
+  auto run = [&](double step, double max_displacement, int* first) {
+    Simulation plain = c.make(step, OverdampedScheme::euler);
+    SimulationSettings s = plain.settings();
+    s.overdamped.max_displacement = max_displacement;
+    Simulation sim(s, plain.snapshot());
+    const long steps = std::lround(t_end / step);
+    for (long k = 0; k < steps; ++k) {
+      sim.step();
+      if (first && k == 0) *first = sim.last_substeps();
+    }
+    EXPECT_NEAR(sim.time(), t_end, 1e-12);
+    const Particles q = in_id_order(sim.particles());
+    return std::abs(norm(sim.box().minimum_image(q.position[0], q.position[1])) - exact);
+  };
+  // Relative to the flow the spheres lag it: |V - V_inf| is largest for the small sphere.
+  const Simulation start = c.make(dt, OverdampedScheme::euler);
+  double fastest = 0.0;
+  for (std::size_t i = 0; i < 2; ++i)
+    fastest = std::max(fastest, norm(start.particles().velocity[i] -
+                                     start.flow().velocity(start.particles().position[i])));
+  const double limit = fastest * dt / 7.5;  // 8 sub-steps
+  int first = 0;
+  const double coarse = run(dt, 0.0, nullptr), fine = run(dt / 8, 0.0, nullptr), split = run(dt, limit, &first);
+  EXPECT_EQ(first, 8);
+  EXPECT_LT(split, 0.5 * coarse);
+  EXPECT_LT(split, 2.0 * fine);
 }

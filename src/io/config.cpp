@@ -590,7 +590,9 @@ Config read(Reader& r, const std::string& name) {
   r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit"});
   r.number("overdamped", "strain_step", c.overdamped.strain_step, 0.0, 1.0, true, false,
            "the strain per step of the automatic time step,");
-  r.number("overdamped", "explicit_fraction", c.overdamped.explicit_fraction, 0.0, 2.0, true, false,
+  r.number("overdamped", "max_displacement", c.overdamped.max_displacement, 0.0, 1.0, false, false,
+           "the largest displacement per (sub-)step relative to the flow, in units of a (0: no sub-steps),");
+  r.number("overdamped", "explicit_fraction", c.overdamped.explicit_fraction, 0.0, 5.0, true, false,
            "the automatic time step with explicit springs, as a fraction of 6 pi eta_f a / k_n,");
 
   r.positive("neighbours", "skin", c.neighbours.skin, "the Verlet skin in units of a");
@@ -722,6 +724,7 @@ std::string to_toml(const Config& c) {
                                      {"tolerance", c.overdamped.tolerance},
                                      {"springs", c.overdamped.springs},
                                      {"strain_step", c.overdamped.strain_step},
+                                     {"max_displacement", c.overdamped.max_displacement},
                                      {"explicit_fraction", c.overdamped.explicit_fraction}});
   t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}, {"sort", c.neighbours.sort}});
   t.insert("limits", toml::table{{"enforce", c.limits.enforce},

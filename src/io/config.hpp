@@ -82,8 +82,12 @@ struct Config {
     double tolerance = 1e-6;          // pcg: relative residual of the force balance
     std::string springs = "implicit"; // contact springs "implicit" (in the matrix) or "explicit"
     double strain_step = 1e-3;        // automatic dt: this strain per step (at the fastest rate)
+    // a step whose fastest particle would move more than this (units of a) relative to the
+    // flow is split into sub-steps; 0: never
+    double max_displacement = 0.01;
     // automatic dt with explicit springs: at most this fraction of 6 pi eta_f a / k_n
-    double explicit_fraction = 0.1;
+    // (bench/README.md: results unchanged up to 10, silently wrong from 20)
+    double explicit_fraction = 1.0;
   } overdamped;
 
   struct Neighbours {

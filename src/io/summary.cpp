@@ -54,7 +54,9 @@ void write_summary(const std::string& path, const RunRecord& r) {
     j["parameters"]["overdamped"] = {{"scheme", c.overdamped.scheme},
                                      {"springs", c.overdamped.springs},
                                      {"solver", c.overdamped.solver},
-                                     {"tolerance", c.overdamped.tolerance}};
+                                     {"tolerance", c.overdamped.tolerance},
+                                     {"strain_step", c.overdamped.strain_step},
+                                     {"max_displacement", c.overdamped.max_displacement}};
   j["derived"] = {{"stokes", d.stokes},
                   {"rate_hat", d.rate_hat},
                   {"contact_time", d.contact_time},
@@ -102,6 +104,13 @@ void write_summary(const std::string& path, const RunRecord& r) {
               {"particle_steps_per_second_per_thread",
                r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds / r.threads
                                   : 0.0}};
+  if (c.run.integrator == "overdamped" && r.solves > 0)
+    j["run"]["force_balance"] = {{"solves", r.solves},
+                                 {"iterations_mean", r.solver_iterations_mean},
+                                 {"iterations_max", r.solver_iterations_max},
+                                 {"relative_residual_max", r.solver_residual_max},
+                                 {"substeps_per_step_mean", r.substeps_mean},
+                                 {"substeps_per_step_max", r.substeps_max}};
   // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0) {

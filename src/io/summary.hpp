@@ -27,6 +27,13 @@ struct RunRecord {
   double box_limit_strain = 0.0;       // strain at which the cell gets too thin (inf: never)
   double strain_rate_magnitude = 0.0;  // abs(E) = sqrt(2 E:E)
   Mat3 lattice;                        // the cell at the end
+  // Overdamped: the force balance solved at the end of each step of this session.
+  long solves = 0;
+  double solver_iterations_mean = 0.0;
+  int solver_iterations_max = 0;
+  double solver_residual_max = 0.0;
+  double substeps_mean = 0.0;  // sub-steps per step (overdamped.max_displacement)
+  int substeps_max = 0;
 };
 
 void write_summary(const std::string& path, const RunRecord& r);

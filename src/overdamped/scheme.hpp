@@ -8,6 +8,11 @@
 //             at the midpoint geometry, y -> exp(Gamma dt) y + dt exp(Gamma dt/2) u_h, u_h
 //             = V_h - Gamma y_h the midpoint's velocity relative to the flow (the
 //             exponential midpoint rule); solve V at the new state. Second order in dt.
+// Adaptive step: the run's steps keep one length dt (strain_step / rate: the largest strain
+// per step, the grid of outputs and protocol segments), and a step whose fastest particle
+// would move more than max_displacement relative to the flow is taken as n equal
+// sub-steps, n = ceil(max_i |V_i - V_inf(x_i)| dt / max_displacement) from the velocities
+// at its start (so a restart repeats the choice exactly).
 // The affine part of every drift is the exact exp(Gamma dt) of the explicit integrator,
 // cells and remaps follow the same deformation laws, and springs are carried over list
 // rebuilds in the same way, so every flow and boundary works with both integrators.
@@ -36,6 +41,8 @@ struct OverdampedSettings {
   SolverKind solver = SolverKind::pcg;
   double tolerance = 1e-6;
   bool implicit_springs = true;
+  // Largest displacement relative to the flow in one (sub-)step, absolute length; 0: off.
+  double max_displacement = 0.0;
 };
 
 inline std::optional<Integrator> integrator_kind(const std::string& s) {

@@ -30,8 +30,11 @@ struct DerivedNumbers {
 inline constexpr double kMinContactSteps = 10.0;
 inline constexpr double kMinDampingSteps = 1.0;
 // The inertialess integrator with explicit contact springs is refused above this many
-// relaxation times 6 pi eta_f a / k_n per step (bench/README.md: measured stability).
-inline constexpr double kMaxExplicitRelaxationSteps = 0.5;
+// relaxation times 6 pi eta_f a / k_n per step. Measured (bench/README.md, N = 200,
+// phi = 0.55, mu = 1): the viscosity is unchanged from 0.1 to 10 of them and falls
+// by a third at 20 and beyond, where the tangential springs oscillate into sliding
+// (no overlap grows, so nothing else would stop such a run).
+inline constexpr double kMaxExplicitRelaxationSteps = 5.0;
 
 DerivedNumbers derive(const Config& c);
 

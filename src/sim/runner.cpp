@@ -81,7 +81,7 @@ std::string trajectory_signature(const Config& c, double dt) {
   if (c.run.integrator != "verlet")
     s << " integrator=" << c.run.integrator << " scheme=" << c.overdamped.scheme
       << " springs=" << c.overdamped.springs << " solver=" << c.overdamped.solver
-      << " tol=" << hexfloat(c.overdamped.tolerance);
+      << " tol=" << hexfloat(c.overdamped.tolerance) << " max_disp=" << hexfloat(c.overdamped.max_displacement);
   return s.str();
 }
 
@@ -288,11 +288,23 @@ int run(const Config& c, const RunOptions& opt) {
   Progress progress(opt.verbosity > 0, first, total);
   const double total_strain = c.protocol.empty() ? double(total) * c.flow.rate * d.dt : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
+  long solves = 0, iterations = 0, substeps = 0;
+  int max_iterations = 0, max_substeps = 0;
+  double max_residual = 0.0;
   int status = kExitOk;
   std::string stop_reason = "completed";
   try {
     while (sim->steps() < total) {
       sim->step();
+      if (settings.integrator == Integrator::overdamped) {
+        const SolveReport& sr = sim->last_solve();
+        ++solves;
+        iterations += sr.iterations;
+        max_iterations = std::max(max_iterations, sr.iterations);
+        max_residual = std::max(max_residual, sr.residual);
+        substeps += sim->last_substeps();
+        max_substeps = std::max(max_substeps, sim->last_substeps());
+      }
       const long step = sim->steps();
       const double strain = sim->strain(), dstrain = per_step();
       if (every_row.due(strain, dstrain)) {
@@ -342,6 +354,12 @@ int run(const Config& c, const RunOptions& opt) {
   rec.particles = n;
   rec.threads = threads;
   rec.neighbour_builds = sim->neighbour_builds();
+  rec.solves = solves;
+  rec.solver_iterations_mean = solves > 0 ? double(iterations) / double(solves) : 0.0;
+  rec.solver_iterations_max = max_iterations;
+  rec.solver_residual_max = max_residual;
+  rec.substeps_mean = solves > 0 ? double(substeps) / double(solves) : 0.0;
+  rec.substeps_max = max_substeps;
   rec.initial_overlap = initial_overlap;
   rec.initial_state = opt.resume ? "checkpoint" : initial_origin;
   rec.stop_reason = stop_reason;

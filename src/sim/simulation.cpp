@@ -38,6 +38,7 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;
   s.overdamped.tolerance = c.overdamped.tolerance;
   s.overdamped.implicit_springs = c.overdamped.springs == "implicit";
+  s.overdamped.max_displacement = c.overdamped.max_displacement * c.system.radius;
   for (const Config::Segment& cs : c.protocol) {
     Segment seg;
     seg.flow = flow_kind(cs.flow).value();
@@ -266,20 +267,20 @@ void Simulation::evaluate_forces(double spring_dt) {
       compute_forces(box_, flow_, nl_.pairs(), s_.interactions, spring_dt, p_, history_, buffers_));
 }
 
-double Simulation::implicit_dt() const {
-  return s_.overdamped.scheme == OverdampedScheme::midpoint ? 0.5 * s_.dt : s_.dt;
+double Simulation::implicit_dt(double h) const {
+  return s_.overdamped.scheme == OverdampedScheme::midpoint ? 0.5 * h : h;
 }
 
 void Simulation::initial_forces() {
   if (s_.integrator == Integrator::verlet) evaluate_forces(0.0);
-  else settle(implicit_dt());
+  else settle(implicit_dt(s_.dt));
 }
 
 void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
   if (s_.integrator != Integrator::overdamped || s_.overdamped.solver != SolverKind::pcg) return;
   ImplicitContacts ic;
   if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
-    ic.dt = implicit_dt();
+    ic.dt = implicit_dt(s_.dt);
     ic.params = s_.interactions.contact;
   }
   const ResistanceSystem sys =
@@ -355,15 +356,15 @@ void Simulation::step_verlet() {
   kick(p_, half, flow_.gradient, x0);
 }
 
-bool Simulation::midpoint_velocities(const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
-                                     ContactHistory& springs) {
-  const double half_dt = 0.5 * s_.dt;
+bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, const ImposedFlow& half_flow,
+                                     Particles& half, ContactHistory& springs) {
+  const double half_h = 0.5 * h;
   const InteractionSettings contact = contacts_only(s_.interactions);
   half = p_;
   springs = history_;
   // Predictor: springs and positions over half the step with the velocities of its start.
-  compute_forces(box_, flow_, nl_.pairs(), contact, half_dt, half, springs, scratch_);
-  drift(half, half_dt, flow_.gradient, half_flow.gradient, half_affine, flow_.stagnation_point);
+  compute_forces(box_, flow_, nl_.pairs(), contact, half_h, half, springs, scratch_);
+  drift(half, half_h, flow_.gradient, half_flow.gradient, half_affine, flow_.stagnation_point);
   // The cell deformed affinely over the half step, in the list's basis (no remap).
   const Box half_box(half_affine * box_.lattice());
   if (nl_.needs_rebuild(half_box, half.position)) return false;
@@ -372,45 +373,71 @@ bool Simulation::midpoint_velocities(const Mat3& half_affine, const ImposedFlow&
   // whole step from its start (backward Euler, scheme.hpp), so their forces at the
   // midpoint lose the growth the predictor gave them.
   if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
-    subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_dt, s_.interactions.contact, half);
-    solve_velocities(half_box, half_flow, half, springs, s_.dt);
+    subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
+    solve_velocities(half_box, half_flow, half, springs, h);
   } else {
     solve_velocities(half_box, half_flow, half, springs, 0.0);
   }
   // The springs over the whole step with the midpoint velocities, at the midpoint geometry.
   springs = history_;
-  compute_forces(half_box, half_flow, nl_.pairs(), contact, s_.dt, half, springs, scratch_);
+  compute_forces(half_box, half_flow, nl_.pairs(), contact, h, half, springs, scratch_);
   return true;
 }
 
+int Simulation::substeps() const {
+  if (!(s_.overdamped.max_displacement > 0.0)) return 1;
+  double fastest = 0.0;  // largest velocity relative to the flow
+  for (std::size_t i = 0; i < p_.size(); ++i)
+    fastest = std::max(fastest, norm(p_.velocity[i] - flow_.velocity(p_.position[i])));
+  const double n = std::ceil(fastest * s_.dt / s_.overdamped.max_displacement - 1e-12);
+  if (!(n <= double(kMaxSubsteps))) {
+    std::ostringstream msg;
+    msg << "a particle moves " << fastest * s_.dt << " relative to the flow in one step at step " << step_
+        << " (strain " << strain() << "): more than " << kMaxSubsteps
+        << " sub-steps of overdamped.max_displacement; the state is probably unstable";
+    throw SimulationError(msg.str(), step_);
+  }
+  return std::max(1, int(n));
+}
+
 void Simulation::step_overdamped() {
+  const int n = substeps();
+  last_substeps_ = n;
+  const double start = segment_time(step_), end = segment_time(step_ + 1);
+  for (int k = 0; k < n; ++k)
+    advance_overdamped(start + (end - start) * double(k) / n, k + 1 == n ? end : start + (end - start) * double(k + 1) / n);
+  ++step_;
+}
+
+void Simulation::advance_overdamped(double t0, double t1) {
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
-  const double t0 = segment_time(step_), t1 = segment_time(step_ + 1);
+  const double h = t1 - t0;
   const ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
-  const Mat3 affine =
-      seg.oscillatory ? matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient) : affine_step_;
+  const Mat3 affine = h == s_.dt && !seg.oscillatory
+                          ? affine_step_
+                          : matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient);
   const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
   if (!midpoint) {
     // The springs over the step with the velocities that balance the forces at its start.
-    compute_forces(box_, flow_, nl_.pairs(), contacts_only(s_.interactions), s_.dt, p_, history_, scratch_);
+    compute_forces(box_, flow_, nl_.pairs(), contacts_only(s_.interactions), h, p_, history_, scratch_);
   } else {
-    const double th = t0 + 0.5 * s_.dt;
+    const double th = t0 + 0.5 * h;
     const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
     const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
     Particles half;
     ContactHistory springs;
-    if (!midpoint_velocities(half_affine, half_flow, half, springs)) {
+    if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) {
       rebuild();  // a list for the current positions, then the predictor again
-      if (!midpoint_velocities(half_affine, half_flow, half, springs)) {
+      if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) {
         std::ostringstream msg;
         msg << "half a time step moves particles beyond the neighbour list's skin at step " << step_
-            << " (strain " << strain() << "); use a smaller run.dt or overdamped.strain_step";
+            << " (strain " << strain() << "); use a smaller overdamped.max_displacement or strain_step";
         throw SimulationError(msg.str(), step_);
       }
     }
     history_ = std::move(springs);
-    // The drift below moves y -> exp(Gamma dt) y + dt u with u = U - Gamma y: give it the
+    // The drift below moves y -> exp(Gamma h) y + h u with u = U - Gamma y: give it the
     // midpoint's velocity relative to the flow, carried to the step's end by the affine
     // half step (the exponential midpoint rule, y' = Gamma y + u; without that factor
     // the scheme is only first order).
@@ -420,17 +447,16 @@ void Simulation::step_overdamped() {
       p_.angular_velocity[i] = half.angular_velocity[i];
     }
   }
-  drift(p_, s_.dt, flow_.gradient, next.gradient, affine, x0);
-  ++step_;
+  drift(p_, h, flow_.gradient, next.gradient, affine, x0);
   flow_ = next;
-  CellState cell = deformation_->cell_at(seg.cell_strain(segment_time(step_)));
+  CellState cell = deformation_->cell_at(seg.cell_strain(t1));
   box_ = cell.box;
   const bool remap = !(cell.epoch == epoch_);
   if (remap || nl_.needs_rebuild(box_, p_.position)) {
     epoch_ = cell.epoch;
     rebuild(remap);
   }
-  settle(implicit_dt());
+  settle(implicit_dt(h));
 }
 
 Sample Simulation::measure() const {

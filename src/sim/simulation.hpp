@@ -125,6 +125,9 @@ class Simulation {
   long neighbour_builds() const { return nl_.builds() + nl_builds_offset_; }
   // The last force-balance solve (overdamped integrator).
   const SolveReport& last_solve() const { return last_solve_; }
+  // Sub-steps the last overdamped step took (1: none; scheme.hpp).
+  int last_substeps() const { return last_substeps_; }
+  static constexpr int kMaxSubsteps = 1000;
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
@@ -141,13 +144,19 @@ class Simulation {
   void settle(double implicit_dt);
   // The midpoint scheme's predictor: velocities at the half step (false: the half-step
   // state leaves the neighbour list's reach, the list must be rebuilt first).
-  bool midpoint_velocities(const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
+  bool midpoint_velocities(double h, const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
                            ContactHistory& springs);
+  // Overdamped: the state from segment time t0 to t1 (one step or a sub-step of it).
+  void advance_overdamped(double t0, double t1);
+  // Sub-steps the next step needs so that no particle moves more than
+  // overdamped.max_displacement relative to the flow in one (from the current velocities).
+  int substeps() const;
   void check_force_report(const ForceReport& r);
   // pcg: the preconditioner of every solve until the next list build, from the state of
   // the build alone (positions and cell; springs unloaded), so a restart rebuilds it exactly.
   void set_preconditioner(const Box& box, const Particles& at_build);
-  double implicit_dt() const;
+  // The step over which the balance at the end of a step of length h takes springs implicitly.
+  double implicit_dt(double h) const;
   void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
                         double implicit_dt);
   // Sets up the protocol (segments, their steps and starting cells).
@@ -175,6 +184,7 @@ class Simulation {
   PairBuffers scratch_;  // overdamped: contact-only passes
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
+  int last_substeps_ = 1;
   double last_overlap_ = 0.0;
   long nl_builds_offset_ = 0;
   Mat3 initial_lattice_;
