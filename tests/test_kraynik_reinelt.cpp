@@ -340,26 +340,12 @@ TEST(KraynikReinelt, RemappingCellFollowsTheSameTrajectoryAsADeformingCellOfTheS
     deforming.boundaries = Boundaries::deforming;
     Simulation kr(remapping, init.particles, init.box);
     Simulation plain(deforming, init.particles, init.box);
-    int remaps = 0;
-    CellEpoch last = kr.deformation().epoch_at(0.0);
-    const double strain = 0.5;
-    while (kr.strain() < strain - 1e-9) {
-      kr.step();
-      plain.step();
-      const CellEpoch e = kr.deformation().epoch_at(kr.strain());
-      if (!(e == last)) ++remaps;
-      last = e;
-    }
+    const int remaps = fixtures::step_side_by_side(kr, plain, 0.5);
     EXPECT_GE(remaps, 2) << flow_name(flow);
-    const Particles a = in_id_order(kr.particles()), c = in_id_order(plain.particles());
-    double dx = 0.0, dv = 0.0, vmax = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      dx = std::max(dx, norm(kr.box().minimum_image(a.position[i], c.position[i])));
-      dv = std::max(dv, norm(a.velocity[i] - c.velocity[i] - kr.flow().gradient * (a.position[i] - c.position[i])));
-      vmax = std::max(vmax, norm(a.velocity[i] - kr.flow().velocity(a.position[i])));
-    }
-    EXPECT_LT(dx, 1e-8) << flow_name(flow);
-    EXPECT_LT(dv, 1e-6 * vmax) << flow_name(flow);
+    const fixtures::RunDifference d = fixtures::run_difference(kr, plain);
+    const double dx = d.dx;
+    EXPECT_LT(d.dx, 1e-8) << flow_name(flow);
+    EXPECT_LT(d.dv, 1e-6 * d.vmax) << flow_name(flow);
     // The same contacts with the same springs.
     auto by_ids = [](const Simulation& s) {
       std::map<std::pair<int, int>, Vec3> m;

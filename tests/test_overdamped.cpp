@@ -265,29 +265,16 @@ TEST(Overdamped, RemappingCellFollowsTheSameTrajectoryAsADeformingCell) {
     deforming.boundaries = Boundaries::deforming;
     Simulation kr(remapping, init.particles, init.box);
     Simulation plain(deforming, init.particles, init.box);
-    int remaps = 0;
-    CellEpoch last = kr.deformation().epoch_at(0.0);
-    while (kr.strain() < 0.5 - 1e-9) {
-      kr.step();
-      plain.step();
-      const CellEpoch e = kr.deformation().epoch_at(kr.strain());
-      if (!(e == last)) ++remaps;
-      last = e;
-    }
+    const int remaps = step_side_by_side(kr, plain, 0.5);
     EXPECT_GE(remaps, 2) << flow_name(flow);
-    const Particles a = in_id_order(kr.particles()), c = in_id_order(plain.particles());
-    double dx = 0.0, dv = 0.0, vmax = 0.0;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      dx = std::max(dx, norm(kr.box().minimum_image(a.position[i], c.position[i])));
-      dv = std::max(dv, norm(a.velocity[i] - c.velocity[i] - kr.flow().gradient * (a.position[i] - c.position[i])));
-      vmax = std::max(vmax, norm(a.velocity[i] - kr.flow().velocity(a.position[i])));
-    }
+    const RunDifference d = run_difference(kr, plain);
+    const double dx = d.dx;
     int touching = 0;
     for (auto t : kr.history().touching) touching += t;
     EXPECT_GT(touching, 10) << flow_name(flow);
     std::printf("%s: %d remaps, %d contacts, dx %.2g\n", flow_name(flow), remaps, touching, dx);
-    EXPECT_LT(dx, 1e-8) << flow_name(flow);
-    EXPECT_LT(dv, 1e-6 * vmax) << flow_name(flow);
+    EXPECT_LT(d.dx, 1e-8) << flow_name(flow);
+    EXPECT_LT(d.dv, 1e-6 * d.vmax) << flow_name(flow);
     const Sample ma = kr.measure(), mc = plain.measure();
     EXPECT_NEAR(ma.flow.viscosity, mc.flow.viscosity, 1e-6 * std::abs(mc.flow.viscosity)) << flow_name(flow);
   }
@@ -378,8 +365,9 @@ TEST(Overdamped, ImplicitSpringsRelaxAStiffContactByBackwardEulerInBothSchemes) 
 
 TEST(Overdamped, SubStepsFollowTheLargestDisplacementAndApproachTheFinerStep) {
   // Two approaching spheres (as above), Euler at a long step: with max_displacement set,
-  // a step splits into ceil(max |V - V_inf| dt / max_displacement) sub-steps, so the error
-  // falls towards that of the shorter step, and the run's step grid (and time) is unchanged.
+  // a step splits into sub-steps (the first into ceil(max |V - V_inf| dt /
+  // max_displacement), the speeds falling as the spheres slow down), so the error falls
+  // towards that of the shorter step, and the run's step grid (and time) is unchanged.
   const PairCase c;
   const double t_end = 4.0, exact = c.separation_at(t_end), dt = 0.08;
   auto run = [&](double step, double max_displacement, int* first) {

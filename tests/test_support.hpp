@@ -2,6 +2,8 @@
 // relaxed packing.
 #pragma once
 
+#include <algorithm>
+
 #include "init/packing.hpp"
 #include "sim/simulation.hpp"
 
@@ -40,6 +42,38 @@ inline PackingResult packing_in(const Mat3& shape, int n, double phi, std::uint6
   p.seed = seed;
   p.shape = shape;
   return random_packing(p);
+}
+
+// Steps a remapping (Kraynik-Reinelt) run and a run in the plainly deforming cell of the
+// same lattice side by side to `strain`; returns the remaps of the first.
+inline int step_side_by_side(Simulation& remapping, Simulation& plain, double strain) {
+  int remaps = 0;
+  CellEpoch last = remapping.deformation().epoch_at(0.0);
+  while (remapping.strain() < strain - 1e-9) {
+    remapping.step();
+    plain.step();
+    const CellEpoch e = remapping.deformation().epoch_at(remapping.strain());
+    if (!(e == last)) ++remaps;
+    last = e;
+  }
+  return remaps;
+}
+
+// Largest differences between two runs of the same particles (matched by id): position
+// (minimum image in a's cell), velocity relative to the flow, and the largest velocity
+// relative to the flow (the scale of the second).
+struct RunDifference {
+  double dx = 0.0, dv = 0.0, vmax = 0.0;
+};
+inline RunDifference run_difference(const Simulation& a, const Simulation& b) {
+  const Particles p = in_id_order(a.particles()), q = in_id_order(b.particles());
+  RunDifference d;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    d.dx = std::max(d.dx, norm(a.box().minimum_image(p.position[i], q.position[i])));
+    d.dv = std::max(d.dv, norm(p.velocity[i] - q.velocity[i] - a.flow().gradient * (p.position[i] - q.position[i])));
+    d.vmax = std::max(d.vmax, norm(p.velocity[i] - a.flow().velocity(p.position[i])));
+  }
+  return d;
 }
 
 }  // namespace rheodem::fixtures

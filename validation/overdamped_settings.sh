@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The overdamped integrator's settings: steady shear eta/eta_f at phi = 0.55, mu = 1 against
-# the strain per step (4e-3 ... 5e-4) and against the contact stiffness (k_n = 5e3 ... 5e6,
-# eta_f a g / k_n = 1e-6 ... 1e-9), seeds 1 and 2; N = 500, rate 0.02, eta_f = 0.5, strain 3,
+# The overdamped integrator's settings: steady shear eta/eta_f at phi = 0.45, mu = 1 against
+# the strain per step (4e-3 ... 5e-4) and against the contact stiffness (k_n = 5e3 ... 5e5,
+# eta_f a g / k_n = 1e-6 ... 1e-8), seeds 1 and 2; N = 500, rate 0.02, eta_f = 0.5, strain 3,
 # window 1-3 (validation/overdamped/base.toml). The table prints each point's mean over
 # seeds with its seed error and its relative difference from the reference point.
 # Usage: validation/overdamped_settings.sh [BINARY]   (finished runs are skipped)

@@ -15,24 +15,9 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from rheodem.figures import read_table, rewindow  # noqa: E402
-from rheodem.stats import ensemble  # noqa: E402
+from rheodem.stats import by_phi_mu as groups, ensemble, format_ensemble as fmt  # noqa: E402
 
 FLOWS = {"uniaxial": "generalised Kraynik-Reinelt", "planar": "Kraynik-Reinelt"}
-
-
-def groups(rows):
-    out = {}
-    for r in rows:
-        out.setdefault((round(r["system.phi"], 4), round(r["contacts.mu"], 4)), []).append(r)
-    return out
-
-
-def fmt(e):
-    if e["n"] == 0:
-        return "-"
-    if e["n"] == 1 or not math.isfinite(e["sem"]):
-        return f"{e['mean']:.3g} (1 seed)"
-    return f"{e['mean']:.3g} ± {e['sem']:.2g}"
 
 
 def main():

@@ -46,6 +46,23 @@ def block_average(x, min_blocks=16):
     return float(x.mean()), se, length
 
 
+def format_ensemble(e):
+    """'mean ± sem' of an ensemble (or the one value, or '-')."""
+    if e["n"] == 0:
+        return "-"
+    if e["n"] == 1 or not math.isfinite(e["sem"]):
+        return f"{e['mean']:.3g} (1 seed)"
+    return f"{e['mean']:.3g} ± {e['sem']:.2g}"
+
+
+def by_phi_mu(rows):
+    """Results-table rows grouped by (system.phi, contacts.mu)."""
+    out = {}
+    for r in rows:
+        out.setdefault((round(r["system.phi"], 4), round(r["contacts.mu"], 4)), []).append(r)
+    return out
+
+
 def ensemble(values):
     """Mean, min, max and standard error over independent runs (e.g. seeds)."""
     v = np.asarray([x for x in values if x is not None and math.isfinite(x)], dtype=float)

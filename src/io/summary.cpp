@@ -105,7 +105,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
                r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds / r.threads
                                   : 0.0}};
   if (c.run.integrator == "overdamped" && r.solves > 0)
-    j["run"]["force_balance"] = {{"solves", r.solves},
+    j["run"]["force_balance"] = {{"steps", r.solves},
                                  {"iterations_mean", r.solver_iterations_mean},
                                  {"iterations_max", r.solver_iterations_max},
                                  {"relative_residual_max", r.solver_residual_max},

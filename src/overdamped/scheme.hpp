@@ -10,9 +10,11 @@
 //             exponential midpoint rule); solve V at the new state. Second order in dt.
 // Adaptive step: the run's steps keep one length dt (strain_step / rate: the largest strain
 // per step, the grid of outputs and protocol segments), and a step whose fastest particle
-// would move more than max_displacement relative to the flow is taken as n equal
-// sub-steps, n = ceil(max_i |V_i - V_inf(x_i)| dt / max_displacement) from the velocities
-// at its start (so a restart repeats the choice exactly).
+// would move more than max_displacement relative to the flow is taken in sub-steps: before
+// each, the rest of the step is divided into n = ceil(max_i |V_i - V_inf(x_i)| rest /
+// max_displacement) parts from the velocities then, and one part is taken; a midpoint
+// half step that would leave the neighbour list's reach is retried shorter. Every choice
+// follows from the state, so a restart repeats it exactly.
 // The affine part of every drift is the exact exp(Gamma dt) of the explicit integrator,
 // cells and remaps follow the same deformation laws, and springs are carried over list
 // rebuilds in the same way, so every flow and boundary works with both integrators.

@@ -384,32 +384,45 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, const Im
   return true;
 }
 
-int Simulation::substeps() const {
+int Simulation::substeps(double span) const {
   if (!(s_.overdamped.max_displacement > 0.0)) return 1;
   double fastest = 0.0;  // largest velocity relative to the flow
   for (std::size_t i = 0; i < p_.size(); ++i)
     fastest = std::max(fastest, norm(p_.velocity[i] - flow_.velocity(p_.position[i])));
-  const double n = std::ceil(fastest * s_.dt / s_.overdamped.max_displacement - 1e-12);
-  if (!(n <= double(kMaxSubsteps))) {
-    std::ostringstream msg;
-    msg << "a particle moves " << fastest * s_.dt << " relative to the flow in one step at step " << step_
-        << " (strain " << strain() << "): more than " << kMaxSubsteps
-        << " sub-steps of overdamped.max_displacement; the state is probably unstable";
-    throw SimulationError(msg.str(), step_);
-  }
-  return std::max(1, int(n));
+  const double n = std::ceil(fastest * span / s_.overdamped.max_displacement - 1e-12);
+  return n > double(kMaxSubsteps) ? kMaxSubsteps + 1 : std::max(1, int(n));
 }
 
 void Simulation::step_overdamped() {
-  const int n = substeps();
-  last_substeps_ = n;
+  // Sub-steps are chosen afresh before each one from the velocities then (a contact that
+  // forms within a step speeds particles up), and halved when a midpoint's half step
+  // would leave the neighbour list.
   const double start = segment_time(step_), end = segment_time(step_ + 1);
-  for (int k = 0; k < n; ++k)
-    advance_overdamped(start + (end - start) * double(k) / n, k + 1 == n ? end : start + (end - start) * double(k + 1) / n);
+  double t = start;
+  int taken = 0, halvings = 0;
+  while (t < end) {
+    const int n = std::max(substeps(end - t), 1 << halvings);
+    const double t1 = n == 1 ? end : t + (end - t) / n;
+    if (taken + n > kMaxSubsteps) {
+      std::ostringstream msg;
+      msg << "step " << step_ << " (strain " << strain() << ") needs more than " << kMaxSubsteps
+          << " sub-steps of overdamped.max_displacement: particles move too fast relative to the flow (an "
+             "unstable state?)";
+      throw SimulationError(msg.str(), step_);
+    }
+    if (!advance_overdamped(t, t1)) {
+      ++halvings;
+      continue;
+    }
+    halvings = 0;
+    t = t1;
+    ++taken;
+  }
+  last_substeps_ = taken;
   ++step_;
 }
 
-void Simulation::advance_overdamped(double t0, double t1) {
+bool Simulation::advance_overdamped(double t0, double t1) {
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
   const double h = t1 - t0;
@@ -429,12 +442,7 @@ void Simulation::advance_overdamped(double t0, double t1) {
     ContactHistory springs;
     if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) {
       rebuild();  // a list for the current positions, then the predictor again
-      if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) {
-        std::ostringstream msg;
-        msg << "half a time step moves particles beyond the neighbour list's skin at step " << step_
-            << " (strain " << strain() << "); use a smaller overdamped.max_displacement or strain_step";
-        throw SimulationError(msg.str(), step_);
-      }
+      if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) return false;  // a shorter step
     }
     history_ = std::move(springs);
     // The drift below moves y -> exp(Gamma h) y + h u with u = U - Gamma y: give it the
@@ -457,6 +465,7 @@ void Simulation::advance_overdamped(double t0, double t1) {
     rebuild(remap);
   }
   settle(implicit_dt(h));
+  return true;
 }
 
 Sample Simulation::measure() const {

@@ -146,11 +146,12 @@ class Simulation {
   // state leaves the neighbour list's reach, the list must be rebuilt first).
   bool midpoint_velocities(double h, const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
                            ContactHistory& springs);
-  // Overdamped: the state from segment time t0 to t1 (one step or a sub-step of it).
-  void advance_overdamped(double t0, double t1);
-  // Sub-steps the next step needs so that no particle moves more than
+  // Overdamped: the state from segment time t0 to t1 (one step or a sub-step of it); false
+  // (nothing moved) when the midpoint's half step would leave the neighbour list's reach.
+  bool advance_overdamped(double t0, double t1);
+  // Sub-steps that `span` of time needs so that no particle moves more than
   // overdamped.max_displacement relative to the flow in one (from the current velocities).
-  int substeps() const;
+  int substeps(double span) const;
   void check_force_report(const ForceReport& r);
   // pcg: the preconditioner of every solve until the next list build, from the state of
   // the build alone (positions and cell; springs unloaded), so a restart rebuilds it exactly.
