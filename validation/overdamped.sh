@@ -4,7 +4,7 @@
 # 1 and 2. Reduced cost (validation/overdamped/base.toml): N = 500, rate 0.02, St = 0.01
 # for Verlet, stiffness-scaled rate 8.9e-5 (eta_f a g / k_n = 1e-7), strain 3, window 1-3.
 # Usage: validation/overdamped.sh [BINARY]   (finished runs are skipped)
-set -euo pipefail
+set -uo pipefail  # a failed run must not stop the others: sweeps report it, the table shows it
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${1:-$root/build/rheodem}"
 for flow in shear uniaxial; do

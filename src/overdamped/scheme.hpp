@@ -8,6 +8,12 @@
 //             at the midpoint geometry, y -> exp(Gamma dt) y + dt exp(Gamma dt/2) u_h, u_h
 //             = V_h - Gamma y_h the midpoint's velocity relative to the flow (the
 //             exponential midpoint rule); solve V at the new state. Second order in dt.
+// Stress: after each solve the explicit integrator's pair loop runs at the solved
+// velocities (drag, lubrication and contact forces per pair: the same stresslets and
+// observables). With explicit springs its total force on every particle is the balance's
+// residual (tested zero to the solver's tolerance); with implicit springs the balance holds
+// for the contact forces at the step's end, which differ from the state's by their growth
+// over one step.
 // Adaptive step: the run's steps keep one length dt (strain_step / rate: the largest strain
 // per step, the grid of outputs and protocol segments), and a step whose fastest particle
 // would move more than max_displacement relative to the flow is taken in sub-steps: before
