@@ -22,11 +22,13 @@ def run_info(sweep_dir, rows):
     for r in rows:
         try:
             with open(os.path.join(sweep_dir, r["run"], "summary.json")) as f:
-                s = json.load(f)["run"]
+                whole = json.load(f)
+            s = whole["run"]
         except (OSError, ValueError, KeyError):
             continue
-        if s.get("final_strain"):
-            sps.append(s["wall_seconds"] / s["final_strain"])
+        strain = s.get("steps_this_session", 0) / whole.get("derived", {}).get("steps_per_strain", math.inf)
+        if strain > 0:
+            sps.append(s["wall_seconds"] / strain)
         if "force_balance" in s:
             its.append(s["force_balance"]["iterations_mean"])
     mean = lambda x: sum(x) / len(x) if x else math.nan  # noqa: E731

@@ -30,7 +30,9 @@ def seconds_per_strain(sweep_dir, rows):
         except (OSError, ValueError):
             continue
         run = s.get("run", {})
-        wall, strain = run.get("wall_seconds"), run.get("final_strain")  # a run done in one session
+        # The strain of this session (a resumed run reports only its last session's time).
+        wall = run.get("wall_seconds")
+        strain = run.get("steps_this_session", 0) / s.get("derived", {}).get("steps_per_strain", math.inf)
         if wall and strain:
             out.append(wall / strain)
     return sum(out) / len(out) if out else math.nan
