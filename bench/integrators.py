@@ -7,7 +7,9 @@ k_n, eta_f; the Verlet runs' mass sets St):
      (2 threads), so the contact network has formed;
   2. that state is continued from its checkpoint with the overdamped integrator for
      `--od-strain` on one thread: seconds per unit strain, steps, solver iterations;
-  3. the same state starts a velocity-Verlet run (system.initial_state) for
+  3. the same state starts new overdamped runs with other settings (`--od-variants`,
+     scheme:strain_step) for `--od-strain`, one thread each;
+  4. the same state starts a velocity-Verlet run (system.initial_state) for
      `--verlet-steps` steps on one thread: seconds per step. Verlet's cost per step does
      not depend on St, its steps per strain do (dt = min(t_c/25, half the damping time
      m_eff/(eta_f XA(h_min)))), so its seconds per strain are given for each St of
@@ -87,6 +89,8 @@ def main():
     ap.add_argument("--startup-strain", type=float, default=0.5)
     ap.add_argument("--od-strain", type=float, default=0.1)
     ap.add_argument("--verlet-steps", type=int, default=2000)
+    ap.add_argument("--od-variants", nargs="*", default=["euler:0.001", "midpoint:0.002"],
+                    help="further overdamped settings SCHEME:STRAIN_STEP timed from the same state")
     ap.add_argument("--work", default=os.path.join(ROOT, "results", "bench-integrators"))
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
@@ -106,6 +110,21 @@ def main():
             od = continue_run(start, start + ".od", od_steps, 1, ["output.checkpoint_interval=0"])
             od_run = od["run"]
             od_sps = od_run["wall_seconds"] / (od_steps * RATE * s0["derived"]["dt"])
+            # Other overdamped settings, one thread, new runs from the same state.
+            variants = {}
+            for v in args.od_variants:
+                scheme, step = v.split(":")
+                vd = os.path.join(args.work, f"{tag}_{scheme}_{step}")
+                rheodem(["run", cfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
+                         "--set", f'overdamped.scheme="{scheme}"', "--set", f"overdamped.strain_step={step}",
+                         "--set", f"run.strain={args.od_strain!r}", "--set", f"run.window=[0.0, {args.od_strain!r}]",
+                         "--set", f"output.interval={args.od_strain / 2!r}", "--set", "output.checkpoint_interval=0",
+                         "--set", f'output.dir="{vd}"'])
+                vs = read_summary(vd)
+                strain = vs["run"]["steps_this_session"] / vs["derived"]["steps_per_strain"]
+                variants[v] = {"seconds_per_strain": vs["run"]["wall_seconds"] / strain,
+                               "iterations_mean": vs["run"].get("force_balance", {}).get("iterations_mean"),
+                               "substeps_mean": vs["run"].get("force_balance", {}).get("substeps_per_step_mean")}
             # Velocity-Verlet, one thread, from the same state.
             vdir = os.path.join(args.work, tag + "_verlet")
             vcfg = os.path.join(args.work, tag + "_verlet.toml")
@@ -131,6 +150,7 @@ def main():
                                           "iterations_mean": fb.get("iterations_mean"),
                                           "peak_rss_bytes": od_run.get("peak_rss_bytes"),
                                           "settings": od["parameters"].get("overdamped")},
+                           "overdamped_variants": variants,
                            "verlet": {"seconds_per_step": v_per_step, "steps": v_run["steps_this_session"],
                                       "particle_steps_per_second": v_run["particle_steps_per_second"],
                                       "by_stokes": verlet}})
@@ -154,6 +174,12 @@ def main():
         it = o["iterations_mean"]
         print(f"| {p['N']} | {p['phi']:g} | {p['mu']:g} | {o['seconds_per_step']:.3g} | {o['seconds_per_strain']:.3g} | "
               f"{it:.0f} | {v['seconds_per_step']:.3g} | {cells} |")
+    if args.od_variants:
+        print("\n| N | phi | mu | " + " | ".join(f"overdamped {v} s/strain" for v in args.od_variants) + " |")
+        print("|---|---|---|" + "---|" * len(args.od_variants))
+        for p in points:
+            print(f"| {p['N']} | {p['phi']:g} | {p['mu']:g} | "
+                  + " | ".join(f"{p['overdamped_variants'][v]['seconds_per_strain']:.3g}" for v in args.od_variants) + " |")
     print(f"\nresults: {path}", file=sys.stderr)
 
 
