@@ -390,7 +390,7 @@ int Simulation::substeps(double span) const {
   for (std::size_t i = 0; i < p_.size(); ++i)
     fastest = std::max(fastest, norm(p_.velocity[i] - flow_.velocity(p_.position[i])));
   const double n = std::ceil(fastest * span / s_.overdamped.max_displacement - 1e-12);
-  return n > double(kMaxSubsteps) ? kMaxSubsteps + 1 : std::max(1, int(n));
+  return !(n <= double(kMaxSubsteps)) ? kMaxSubsteps + 1 : std::max(1, int(n));  // NaN: too many
 }
 
 void Simulation::step_overdamped() {
