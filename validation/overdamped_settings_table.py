@@ -7,7 +7,6 @@ iterations per solve and the wall time per unit strain (one core). Markdown to s
 
 Usage: overdamped_settings_table.py RESULTS_DIR
 """
-import json
 import math
 import os
 import sys
@@ -15,24 +14,7 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from rheodem.figures import read_table  # noqa: E402
 from rheodem.stats import ensemble  # noqa: E402
-
-
-def run_info(sweep_dir, rows):
-    its, sps = [], []
-    for r in rows:
-        try:
-            with open(os.path.join(sweep_dir, r["run"], "summary.json")) as f:
-                whole = json.load(f)
-            s = whole["run"]
-        except (OSError, ValueError, KeyError):
-            continue
-        strain = s.get("steps_this_session", 0) / whole.get("derived", {}).get("steps_per_strain", math.inf)
-        if strain > 0:
-            sps.append(s["wall_seconds"] / strain)
-        if "force_balance" in s:
-            its.append(s["force_balance"]["iterations_mean"])
-    mean = lambda x: sum(x) / len(x) if x else math.nan  # noqa: E731
-    return mean(its), mean(sps)
+from overdamped_table import run_costs  # noqa: E402  (same folder)
 
 
 def table(root, name, keys, label, reference):
@@ -55,7 +37,7 @@ def table(root, name, keys, label, reference):
     print("|---|---|---|---|---|---|")
     for k in sorted(by):
         e = ensemble([r["eta_rel"] for r in by[k]])
-        its, sps = run_info(d, by[k])
+        its, sps = run_costs(d, by[k])
         diff = f"{100 * (e['mean'] / ref['mean'] - 1):+.1f} %"
         err = math.hypot(e["sem"], ref["sem"]) if e["n"] > 1 and ref["n"] > 1 else math.nan
         z = f"{(e['mean'] - ref['mean']) / err:+.1f}" if k != ref_key and err > 0 else "-"

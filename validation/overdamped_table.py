@@ -19,23 +19,29 @@ from rheodem.figures import read_table  # noqa: E402
 from rheodem.stats import by_phi_mu as groups, ensemble, format_ensemble as fmt  # noqa: E402
 
 
-def seconds_per_strain(sweep_dir, rows):
-    """Wall time per unit strain of each run, from its summary.json."""
-    out = []
+def run_costs(sweep_dir, rows):
+    """Mean CG iterations per solve and mean wall time per unit strain of the runs, from
+    their summary.json (the strain of the last session: a resumed run reports only its
+    time)."""
+    its, sps = [], []
     for r in rows:
-        path = os.path.join(sweep_dir, r["run"], "summary.json")
         try:
-            with open(path) as f:
-                s = json.load(f)
+            with open(os.path.join(sweep_dir, r["run"], "summary.json")) as f:
+                whole = json.load(f)
         except (OSError, ValueError):
             continue
-        run = s.get("run", {})
-        # The strain of this session (a resumed run reports only its last session's time).
-        wall = run.get("wall_seconds")
-        strain = run.get("steps_this_session", 0) / s.get("derived", {}).get("steps_per_strain", math.inf)
-        if wall and strain:
-            out.append(wall / strain)
-    return sum(out) / len(out) if out else math.nan
+        run = whole.get("run", {})
+        strain = run.get("steps_this_session", 0) / whole.get("derived", {}).get("steps_per_strain", math.inf)
+        if run.get("wall_seconds") and strain > 0:
+            sps.append(run["wall_seconds"] / strain)
+        if "force_balance" in run:
+            its.append(run["force_balance"]["iterations_mean"])
+    mean = lambda x: sum(x) / len(x) if x else math.nan  # noqa: E731
+    return mean(its), mean(sps)
+
+
+def seconds_per_strain(sweep_dir, rows):
+    return run_costs(sweep_dir, rows)[1]
 
 
 def main():

@@ -438,13 +438,12 @@ bool Simulation::advance_overdamped(double t0, double t1) {
     const double th = t0 + 0.5 * h;
     const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
     const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
-    Particles half;
-    ContactHistory springs;
-    if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) {
+    Particles& half = half_;
+    if (!midpoint_velocities(h, half_affine, half_flow, half, half_springs_)) {
       rebuild();  // a list for the current positions, then the predictor again
-      if (!midpoint_velocities(h, half_affine, half_flow, half, springs)) return false;  // a shorter step
+      if (!midpoint_velocities(h, half_affine, half_flow, half, half_springs_)) return false;  // a shorter step
     }
-    history_ = std::move(springs);
+    std::swap(history_, half_springs_);
     // The drift below moves y -> exp(Gamma h) y + h u with u = U - Gamma y: give it the
     // midpoint's velocity relative to the flow, carried to the step's end by the affine
     // half step (the exponential midpoint rule, y' = Gamma y + u; without that factor

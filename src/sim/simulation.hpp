@@ -183,6 +183,9 @@ class Simulation {
   ContactHistory history_;
   PairBuffers buffers_;
   PairBuffers scratch_;  // overdamped: contact-only passes
+  // Midpoint predictor's state and springs (kept so a step does not allocate them).
+  Particles half_;
+  ContactHistory half_springs_;
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   int last_substeps_ = 1;
