@@ -17,6 +17,7 @@ set(RHEODEM_TEST_SOURCES
   test_protocol.cpp
   test_resistance_matrix.cpp
   test_overdamped.cpp
+  test_stress_control.cpp
   test_statistics.cpp
   test_sweep.cpp
 )

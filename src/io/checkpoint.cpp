@@ -13,7 +13,8 @@ namespace {
 constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
 // Version 4 stores particle ids (the storage order follows the spatial sort) and
 // contacts by id; version 3 files (ids equal to storage indices) are still read.
-constexpr std::uint32_t kVersion = 4;
+// Version 5 appends the clock of a stress-controlled run (time, strain, dt, rate).
+constexpr std::uint32_t kVersion = 5;
 constexpr std::uint32_t kOldestVersion = 3;
 
 class Writer {
@@ -112,6 +113,10 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s,
       w.pod(c.touching);
       w.pod(c.sliding);
     }
+    w.pod(s.time);
+    w.pod(s.strain);
+    w.pod(s.dt);
+    w.pod(s.rate);
     if (!out) throw std::runtime_error(tmp + ": writing the checkpoint failed");
   }
   std::filesystem::rename(tmp, path);
@@ -177,6 +182,12 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     c.spring = r.pod<Vec3>();
     c.touching = r.pod<std::uint8_t>();
     c.sliding = r.pod<std::uint8_t>();
+  }
+  if (version >= 5) {
+    s.time = r.pod<double>();
+    s.strain = r.pod<double>();
+    s.dt = r.pod<double>();
+    s.rate = r.pod<double>();
   }
   const std::size_t n = p.position.size();
   if (!consistent(p) || s.reference_positions.size() != n)

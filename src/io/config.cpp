@@ -583,6 +583,30 @@ Config read(Reader& r, const std::string& name) {
            "the overlap (fraction of the smaller radius) that stops the run,");
   r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
 
+  r.string("flow", "control", c.flow.control, {"rate", "stress", "pressure"});
+  r.positive("flow", "stress", c.flow.stress, "the flow's scalar stress held by flow.control = \"stress\"");
+  r.positive("flow", "pressure", c.flow.pressure, "the pressure held by flow.control = \"pressure\"");
+  for (const char* key : {"stress", "pressure"}) {
+    const auto f = r.find("flow", key);
+    if (f && c.flow.control != key)
+      r.error(f->second + ": flow." + key + " is only read with flow.control = \"" + key + "\" (here \"" +
+              c.flow.control + "\")");
+    if (!f && c.flow.control == key)
+      r.error(name + ": flow.control = \"" + key + "\" needs flow." + key + ", the value to hold");
+  }
+  if (c.flow.control != "rate") {
+    const auto f = r.find("flow", "control");
+    const std::string at = f ? f->second : name;
+    if (c.run.integrator != "overdamped")
+      r.error(at + ": flow.control = \"" + c.flow.control +
+              "\" needs run.integrator = \"overdamped\" (the rate is solved from the force balance)");
+    if (r.file().get("protocol"))
+      r.error(at + ": flow.control = \"" + c.flow.control + "\" runs one steady flow; it cannot follow a [[protocol]]");
+    if (c.run.dt > 0.0)
+      r.error(at + ": flow.control = \"" + c.flow.control +
+              "\": the time step follows the solved rate (overdamped.strain_step per step); leave run.dt out");
+  }
+
   r.string("overdamped", "scheme", c.overdamped.scheme, {"euler", "midpoint"});
   r.string("overdamped", "solver", c.overdamped.solver, {"pcg", "cholmod"});
   r.number("overdamped", "tolerance", c.overdamped.tolerance, 0.0, 0.1, true, false,
@@ -677,7 +701,9 @@ std::string to_toml(const Config& c) {
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});
-  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}});
+  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}, {"control", c.flow.control}});
+  if (c.flow.control == "stress") t["flow"].as_table()->insert("stress", c.flow.stress);
+  if (c.flow.control == "pressure") t["flow"].as_table()->insert("pressure", c.flow.pressure);
   if (c.protocol.empty()) t["flow"].as_table()->insert("boundaries", c.flow.boundaries);
   if (c.flow.type == "general") {
     toml::array g;

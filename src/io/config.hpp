@@ -57,6 +57,16 @@ struct Config {
     // cell otherwise), "lees-edwards", "deforming", "kraynik-reinelt" (planar extension,
     // unbounded strain), "generalised-kraynik-reinelt" (any diagonal flow, unbounded).
     std::string boundaries = "auto";
+    // What the run holds fixed (overdamped/stress_control.hpp): "rate" (the rate above), or
+    // "stress" / "pressure" (run.integrator = "overdamped" only): the flow's scalar stress
+    // (sigma_xy in shear, sigma_zz - sigma_xx in uniaxial extension, ...; the stress whose
+    // ratio to the rate is the viscosity) or the pressure -tr(sigma)/3 is held at
+    // flow.stress / flow.pressure and the rate solved for at every step. flow.rate is then
+    // the rate the first step's time step is chosen for (and the one the derived numbers
+    // are printed for).
+    std::string control = "rate";
+    double stress = 0.0;
+    double pressure = 0.0;
   } flow;
 
   struct Run {

@@ -70,6 +70,16 @@ void write_summary(const std::string& path, const RunRecord& r) {
   const WindowAverage w =
       window_average(*r.rows, timeseries_columns(), timeseries_column("strain"), c.run.window_start,
                      c.run.window_end);
+  if (c.flow.control != "rate") {
+    // The rate is an output: "rate" is its steady mean (the time series' rate column over the
+    // window), so rate-based quantities downstream (I_v, the sweep tables) use it.
+    const double target = c.flow.control == "stress" ? c.flow.stress : c.flow.pressure;
+    j["parameters"]["control"] = {{"kind", c.flow.control}, {"target", target}, {"first_step_rate", c.flow.rate}};
+    for (const auto& col : w.columns)
+      if (col.name == "rate" && w.rows > 0) j["parameters"]["rate"] = col.mean;
+  } else {
+    j["parameters"]["control"] = {{"kind", "rate"}};
+  }
   json avg = json::object();
   for (const auto& col : w.columns) {
     if (col.name == "step" || col.name == "time") continue;

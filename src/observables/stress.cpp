@@ -4,14 +4,20 @@
 
 namespace rheodem {
 
+Mat3 fluid_stress(const ImposedFlow& flow, double eta_f) { return 2.0 * eta_f * flow.strain_rate; }
+
+Mat3 einstein_stress(const Box& box, const ImposedFlow& flow, const Particles& p, double eta_f) {
+  double a3 = 0.0;
+  for (double r : p.radius) a3 += r * r * r;
+  return (kEinsteinStressletFactor * eta_f * a3 * (1.0 / box.volume())) * flow.strain_rate;
+}
+
 StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Particles& p,
                            const PairList& list, const PairBuffers& buf, double eta_f) {
   StressParts s;
   const double inv_v = 1.0 / box.volume();
-  s.fluid = 2.0 * eta_f * flow.strain_rate;
-  double a3 = 0.0;
-  for (double r : p.radius) a3 += r * r * r;
-  s.drag = (kEinsteinStressletFactor * eta_f * a3 * inv_v) * flow.strain_rate;
+  s.fluid = fluid_stress(flow, eta_f);
+  s.drag = einstein_stress(box, flow, p, eta_f);
 
   const int n = int(p.size());
   for (int i = 0; i < n; ++i)

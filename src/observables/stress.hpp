@@ -24,6 +24,10 @@ struct StressParts {
   Mat3 total() const { return fluid + drag + lubrication + contact; }
 };
 
+// The fluid and Einstein (drag) terms: the parts that follow from the imposed flow alone.
+Mat3 fluid_stress(const ImposedFlow& flow, double eta_f);
+Mat3 einstein_stress(const Box& box, const ImposedFlow& flow, const Particles& p, double eta_f);
+
 // Sums run serially in pair order: the result is independent of the thread count.
 StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Particles& p,
                            const PairList& list, const PairBuffers& buffers, double eta_f);

@@ -4,13 +4,11 @@
 
 namespace rheodem {
 
-SolveReport solve_force_balance(const Box& box, const ImposedFlow& flow, const PairList& list,
-                                bool lubrication, const LubricationParams& lub,
-                                const ImplicitContacts& contacts, Particles& p, ResistanceSolver& solver) {
+namespace {
+// b += F_c (from p.force, p.torque); x = V - V_inf (the solver's starting guess).
+void add_forces_and_guess(const ImposedFlow& flow, const Particles& p, Eigen::VectorXd& b, Eigen::VectorXd& x) {
   const int n = int(p.size());
-  const ResistanceSystem sys = assemble_resistance(box, flow, p, list, lubrication, lub, contacts);
-  Eigen::VectorXd b = sys.rhs_E;
-  Eigen::VectorXd x(6 * n);
+  x.resize(6 * n);
   for (int i = 0; i < n; ++i) {
     const Vec3 du = p.velocity[i] - flow.velocity(p.position[i]);
     const Vec3 dw = p.angular_velocity[i] - flow.angular_velocity;
@@ -21,12 +19,40 @@ SolveReport solve_force_balance(const Box& box, const ImposedFlow& flow, const P
       x(6 * i + 3 + k) = dw[k];
     }
   }
-  const SolveReport r = solver.solve(sys.R, b, x);
-  if (!r.ok) return r;
-  for (int i = 0; i < n; ++i) {
+}
+
+void set_velocities(const ImposedFlow& flow, const Eigen::VectorXd& x, Particles& p) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
     p.velocity[i] = flow.velocity(p.position[i]) + Vec3{x(6 * i), x(6 * i + 1), x(6 * i + 2)};
     p.angular_velocity[i] = flow.angular_velocity + Vec3{x(6 * i + 3), x(6 * i + 4), x(6 * i + 5)};
   }
+}
+}  // namespace
+
+SolveReport solve_force_balance(const Box& box, const ImposedFlow& flow, const PairList& list,
+                                bool lubrication, const LubricationParams& lub,
+                                const ImplicitContacts& contacts, Particles& p, ResistanceSolver& solver) {
+  const ResistanceSystem sys = assemble_resistance(box, flow, p, list, lubrication, lub, contacts);
+  Eigen::VectorXd b = sys.rhs_E;
+  Eigen::VectorXd x;
+  add_forces_and_guess(flow, p, b, x);
+  const SolveReport r = solver.solve(sys.R, b, x);
+  if (r.ok) set_velocities(flow, x, p);
+  return r;
+}
+
+SolveReport solve_force_balance_with_rate_response(const Box& box, const ImposedFlow& flow,
+                                                   const ImposedFlow& unit_flow, const PairList& list,
+                                                   bool lubrication, const LubricationParams& lub,
+                                                   const ImplicitContacts& contacts, Particles& p,
+                                                   ResistanceSolver& solver, Eigen::VectorXd& unit_response) {
+  const ResistanceSystem sys = assemble_resistance(box, unit_flow, p, list, lubrication, lub, contacts);
+  Eigen::VectorXd b = flow.rate * sys.rhs_E;
+  Eigen::VectorXd x;
+  add_forces_and_guess(flow, p, b, x);
+  unit_response = Eigen::VectorXd::Zero(sys.rhs_E.size());
+  const SolveReport r = solver.solve(sys.R, b, x, sys.rhs_E, unit_response);
+  if (r.ok) set_velocities(flow, x, p);
   return r;
 }
 

@@ -21,6 +21,16 @@ SolveReport solve_force_balance(const Box& box, const ImposedFlow& flow, const P
                                 bool lubrication, const LubricationParams& lub,
                                 const ImplicitContacts& contacts, Particles& p, ResistanceSolver& solver);
 
+// Stress control (stress_control.hpp): the same balance at `flow` (rate g = flow.rate,
+// gradient g G) and, in `unit_response`, the velocities relative to the flow per unit
+// rate at this state: R u_1 = F_E(G), `unit_flow` the flow at g = 1 (solved from zero).
+// One matrix, two right-hand sides.
+SolveReport solve_force_balance_with_rate_response(const Box& box, const ImposedFlow& flow,
+                                                   const ImposedFlow& unit_flow, const PairList& list,
+                                                   bool lubrication, const LubricationParams& lub,
+                                                   const ImplicitContacts& contacts, Particles& p,
+                                                   ResistanceSolver& solver, Eigen::VectorXd& unit_response);
+
 // Removes from p.force and p.torque what the contact forces grew by, to first order, over
 // `dt` at the particles' velocities (the implicit contact law of contact_resistance.hpp).
 // The midpoint scheme's corrector uses it to take the contact forces at its midpoint

@@ -15,7 +15,8 @@
 // for the contact forces at the step's end, which differ from the state's by their growth
 // over one step.
 // Adaptive step: the run's steps keep one length dt (strain_step / rate: the largest strain
-// per step, the grid of outputs and protocol segments), and a step whose fastest particle
+// per step, the grid of outputs and protocol segments; a stress-controlled run instead takes
+// strain_step at the rate solved before each step, stress_control.hpp), and a step whose fastest particle
 // would move more than max_displacement relative to the flow is taken in sub-steps: before
 // each, the rest of the step is divided into n = ceil(max_i |V_i - V_inf(x_i)| rest /
 // max_displacement) parts from the velocities then, and one part is taken; a midpoint

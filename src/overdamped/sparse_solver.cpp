@@ -3,6 +3,7 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/IterativeLinearSolvers>
 
+#include <algorithm>
 #include <vector>
 
 namespace rheodem {
@@ -90,10 +91,25 @@ int conjugate_gradient(const SparseMatrix& lower, const Eigen::VectorXd& b, Eige
 }  // namespace
 
 SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+  Eigen::VectorXd* xs[] = {&x};
+  const Eigen::VectorXd* bs[] = {&b};
+  return solve_columns(lower, bs, xs, 1);
+}
+
+SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
+                                    const Eigen::VectorXd& b2, Eigen::VectorXd& x2) {
+  Eigen::VectorXd* xs[] = {&x1, &x2};
+  const Eigen::VectorXd* bs[] = {&b1, &b2};
+  return solve_columns(lower, bs, xs, 2);
+}
+
+SolveReport ResistanceSolver::solve_columns(const SparseMatrix& lower, const Eigen::VectorXd* const* b,
+                                            Eigen::VectorXd* const* x, int count) {
   SolveReport r;
   SparseMatrix m = lower;
   m.makeCompressed();
-  if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
+  for (int c = 0; c < count; ++c)
+    if (x[c]->size() != b[c]->size()) *x[c] = Eigen::VectorXd::Zero(b[c]->size());
   if (impl_->kind == SolverKind::cholmod) {
     if (!impl_->same_pattern(m)) {
       r.analysed = true;
@@ -102,19 +118,29 @@ SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::Vect
     }
     impl_->cholmod.factorize(m);
     if (impl_->cholmod.info() != Eigen::Success) return r;
-    x = impl_->cholmod.solve(b);
-    r.ok = impl_->cholmod.info() == Eigen::Success;
+    for (int c = 0; c < count; ++c) {
+      *x[c] = impl_->cholmod.solve(*b[c]);
+      if (impl_->cholmod.info() != Eigen::Success) return r;
+    }
   } else {
     if (!impl_->kept) {
       r.analysed = true;
       r.shift = impl_->factorise_ic(m);
       if (r.shift == 0.0) return r;
     }
-    r.iterations = conjugate_gradient(m, b, x, impl_->ic, impl_->tolerance, kMaxIterations);
-    r.ok = r.iterations >= 0;
+    r.ok = true;
+    for (int c = 0; c < count && r.ok; ++c) {
+      const int it = conjugate_gradient(m, *b[c], *x[c], impl_->ic, impl_->tolerance, kMaxIterations);
+      r.ok = it >= 0;
+      r.iterations += r.ok ? it : kMaxIterations;
+    }
   }
-  const double bn = b.norm();
-  r.residual = bn > 0.0 ? (m.selfadjointView<Eigen::Lower>() * x - b).norm() / bn : 0.0;
+  if (impl_->kind == SolverKind::cholmod) r.ok = true;
+  const auto a = m.selfadjointView<Eigen::Lower>();
+  for (int c = 0; c < count; ++c) {
+    const double bn = b[c]->norm();
+    if (bn > 0.0) r.residual = std::max(r.residual, (a * *x[c] - *b[c]).norm() / bn);
+  }
   return r;
 }
 

@@ -39,6 +39,10 @@ class ResistanceSolver {
 
   // `lower`: the lower triangle of R. `x` holds the starting guess (pcg) and the answer.
   SolveReport solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x);
+  // Two right-hand sides of one matrix (cholmod: one factorisation); iterations are summed,
+  // the residual is the larger.
+  SolveReport solve(const SparseMatrix& lower, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
+                    const Eigen::VectorXd& b2, Eigen::VectorXd& x2);
 
   // pcg: precondition every following solve by the incomplete factor of this matrix
   // (lower triangle), until the next call; false if it cannot be factorised.
@@ -48,6 +52,8 @@ class ResistanceSolver {
   static constexpr int kMaxIterations = 5000;
 
  private:
+  SolveReport solve_columns(const SparseMatrix& lower, const Eigen::VectorXd* const* b, Eigen::VectorXd* const* x,
+                            int count);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

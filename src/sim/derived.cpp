@@ -111,6 +111,11 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
       << "\n"
       << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
       << "  steps per unit strain                     = " << d.steps_per_strain << "\n";
+    if (c.flow.control != "rate")
+      s << "  control: " << c.flow.control << " held at "
+        << (c.flow.control == "stress" ? c.flow.stress : c.flow.pressure)
+        << "; the rate is solved for each step (the numbers above are for flow.rate = " << c.flow.rate
+        << ", the first step's; later steps take overdamped.strain_step at the rate then)\n";
     return s.str();
   }
   s << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"

@@ -1,6 +1,7 @@
 // Progress on stderr for long runs: strain reached, steps per second, ETA.
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -8,18 +9,27 @@ namespace rheodem {
 
 class Progress {
  public:
-  Progress(bool enabled, long first_step, long last_step, double seconds_between = 2.0)
-      : enabled_(enabled), first_(first_step), last_(last_step), every_(seconds_between),
-        start_(clock::now()), last_print_(start_) {}
+  // last_step < 0: the number of steps is not known in advance (a stress-controlled run);
+  // the ETA then follows the strain reached since `first_strain`.
+  Progress(bool enabled, long first_step, long last_step, double first_strain = 0.0, double seconds_between = 2.0)
+      : enabled_(enabled), first_(first_step), last_(last_step), first_strain_(first_strain),
+        every_(seconds_between), start_(clock::now()), last_print_(start_) {}
 
   void update(long step, double strain, double total_strain, double viscosity, long particles) {
     if (!enabled_) return;
     const auto now = clock::now();
-    if (std::chrono::duration<double>(now - last_print_).count() < every_ && step < last_) return;
+    const bool by_strain = last_ < 0;
+    if (std::chrono::duration<double>(now - last_print_).count() < every_ &&
+        (by_strain ? strain < total_strain : step < last_))
+      return;
     last_print_ = now;
     const double elapsed = std::chrono::duration<double>(now - start_).count();
     const double rate = elapsed > 0.0 ? double(step - first_) / elapsed : 0.0;
-    const double eta = rate > 0.0 ? double(last_ - step) / rate : 0.0;
+    double eta = rate > 0.0 ? double(last_ - step) / rate : 0.0;
+    if (by_strain) {
+      const double done = strain - first_strain_;
+      eta = done > 0.0 ? std::max(0.0, total_strain - strain) / done * elapsed : 0.0;
+    }
     std::fprintf(stderr,
                  "  strain %.4f / %.4f (%5.1f%%)  %.3g steps/s  %.3g particle-steps/s  "
                  "eta/eta_f %.4g  ETA %s\n",
@@ -42,6 +52,7 @@ class Progress {
   using clock = std::chrono::steady_clock;
   bool enabled_;
   long first_, last_;
+  double first_strain_;
   double every_;
   clock::time_point start_, last_print_;
 };

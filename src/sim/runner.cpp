@@ -82,6 +82,11 @@ std::string trajectory_signature(const Config& c, double dt) {
     s << " integrator=" << c.run.integrator << " scheme=" << c.overdamped.scheme
       << " springs=" << c.overdamped.springs << " solver=" << c.overdamped.solver
       << " tol=" << hexfloat(c.overdamped.tolerance) << " max_disp=" << hexfloat(c.overdamped.max_displacement);
+  // Likewise only for stress-controlled runs (their steps follow overdamped.strain_step).
+  if (c.flow.control != "rate")
+    s << " control=" << c.flow.control
+      << " target=" << hexfloat(c.flow.control == "stress" ? c.flow.stress : c.flow.pressure)
+      << " strain_step=" << hexfloat(c.overdamped.strain_step);
   return s.str();
 }
 
@@ -220,14 +225,21 @@ int run(const Config& c, const RunOptions& opt) {
     initial_origin = init.origin;
     sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
   }
-  long total = c.protocol.empty() ? steps_for(c.run.strain, c.flow.rate, d.dt) : sim->segment_begins().back();
+  // A stress-controlled run's strain per step follows the solved rate: it runs until its
+  // strain reaches run.strain (the last step may pass it by less than one step's strain).
+  const bool by_strain = sim->controlled();
+  double end_strain = c.run.strain;
+  long total = by_strain ? std::numeric_limits<long>::max()
+               : c.protocol.empty() ? steps_for(c.run.strain, c.flow.rate, d.dt)
+                                    : sim->segment_begins().back();
   const double limit = c.protocol.empty()
                            ? box_limit_strain(sim->deformation(), c)
                            : protocol_box_limit(settings.protocol, sim->initial_lattice(), d.dt, min_width);
   std::string stop_at_limit;
   if (std::isfinite(limit)) {
     if (!c.run.end_at_box_limit) refuse(limit);
-    total = std::min(total, sim->steps_to_strain(limit));
+    if (by_strain) end_strain = std::min(end_strain, limit);
+    else total = std::min(total, sim->steps_to_strain(limit));
     stop_at_limit = "ended at the box limit: " + limit_message(limit);
     if (opt.verbosity > 0) std::fprintf(stderr, "note: %s; the run ends there\n", limit_message(limit).c_str());
   } else if (opt.verbosity > 0 && (settings.flow != FlowKind::shear || !c.protocol.empty())) {
@@ -251,7 +263,17 @@ int run(const Config& c, const RunOptions& opt) {
     }
   };
   Every every_row{c.output.interval}, every_dump{c.output.dump_interval}, every_ckpt{c.output.checkpoint_interval};
-  auto per_step = [&] { return sim->protocol()[sim->segment()].rate * d.dt; };
+  auto per_step = [&] {
+    return by_strain ? c.overdamped.strain_step : sim->protocol()[sim->segment()].rate * d.dt;
+  };
+  // Stress control near the box limit: no step may carry the cell past it (a step's strain is
+  // at most about kMaxStepGrowth strain steps).
+  const bool limit_ends = by_strain && end_strain < c.run.strain;
+  auto more = [&] {
+    if (!by_strain) return sim->steps() < total;
+    if (limit_ends) return sim->strain() + kMaxStepGrowth * c.overdamped.strain_step <= end_strain;
+    return sim->strain() < end_strain;
+  };
   for (Every* e : {&every_row, &every_dump, &every_ckpt}) e->start(sim->strain(), per_step());
   const bool dumping = c.output.dump_interval > 0.0;
   if (dumping) {
@@ -285,8 +307,10 @@ int run(const Config& c, const RunOptions& opt) {
     }
   } restore{old_int, old_term};
 
-  Progress progress(opt.verbosity > 0, first, total);
-  const double total_strain = c.protocol.empty() ? double(total) * c.flow.rate * d.dt : std::min(c.run.strain, limit);
+  Progress progress(opt.verbosity > 0, first, by_strain ? -1 : total, sim->strain());
+  const double total_strain = by_strain            ? end_strain
+                              : c.protocol.empty() ? double(total) * c.flow.rate * d.dt
+                                                   : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
   long solves = 0, iterations = 0, substeps = 0;
   int max_iterations = 0, max_substeps = 0;
@@ -294,7 +318,7 @@ int run(const Config& c, const RunOptions& opt) {
   int status = kExitOk;
   std::string stop_reason = "completed";
   try {
-    while (sim->steps() < total) {
+    while (more()) {
       sim->step();
       if (settings.integrator == Integrator::overdamped) {
         const SolveReport& sr = sim->last_solve();
@@ -341,7 +365,7 @@ int run(const Config& c, const RunOptions& opt) {
       long(rows.back()[0]) != sim->steps())
     record();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (status == kExitOk && !stop_at_limit.empty() && sim->steps() >= total) stop_reason = stop_at_limit;
+  if (status == kExitOk && !stop_at_limit.empty() && !more()) stop_reason = stop_at_limit;
   ts.flush();
   if (status == kExitOk) write_checkpoint(ckpt, sim->snapshot(), signature);
 

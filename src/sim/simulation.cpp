@@ -1,10 +1,12 @@
 #include "sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include "box/matrix_exponential.hpp"
+#include "core/constants.hpp"
 #include "box/wrap.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "io/config.hpp"
@@ -39,6 +41,13 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.overdamped.tolerance = c.overdamped.tolerance;
   s.overdamped.implicit_springs = c.overdamped.springs == "implicit";
   s.overdamped.max_displacement = c.overdamped.max_displacement * c.system.radius;
+  s.control.control = flow_control(c.flow.control).value();
+  s.control.value = s.control.control == FlowControl::pressure ? c.flow.pressure : c.flow.stress;
+  s.control.flow = s.flow;
+  s.control.unit_strain_rate = symmetric_part(s.gradient);
+  s.strain_step = c.overdamped.strain_step;
+  if (!s.overdamped.implicit_springs && c.contacts.enabled)  // as derive(): explicit springs bound dt
+    s.max_dt = c.overdamped.explicit_fraction * 6.0 * kPi * c.fluid.eta_f * c.system.radius / c.contacts.k_n;
   for (const Config::Segment& cs : c.protocol) {
     Segment seg;
     seg.flow = flow_kind(cs.flow).value();
@@ -100,13 +109,24 @@ void Simulation::init_protocol(const Mat3& initial_lattice) {
     segment_offsets_.push_back(segment_offsets_[k] +
                                protocol_[k].rate * (double(begins_[k + 1] - begins_[k]) * s_.dt));
   seg_ = segment_of(begins_, step_);
-  flow_ = flow_at(segment_time(step_));
+  flow_ = controlled() ? controlled_flow(rate_) : flow_at(segment_time(step_));
   affine_step_ = matrix_exponential(s_.dt * flow_.gradient);
   enter_segment_law();
 }
 
 double Simulation::strain() const {
+  if (controlled()) return clock_strain_;
   return segment_offsets_[seg_] + protocol_[seg_].rate * segment_time(step_);
+}
+
+double Simulation::cell_strain_now() const {
+  return controlled() ? clock_strain_ : protocol_[seg_].cell_strain(segment_time(step_));
+}
+
+ImposedFlow Simulation::controlled_flow(double rate) const {
+  ImposedFlow f = ImposedFlow::from_gradient(rate * protocol_[seg_].gradient, rate);
+  f.stagnation_point = s_.stagnation_point;
+  return f;
 }
 
 long Simulation::steps_to_strain(double strain) const {
@@ -131,14 +151,14 @@ ImposedFlow Simulation::flow_at(double tau) const { return flow_with_rate(protoc
 
 void Simulation::enter_segment_law() {
   deformation_ = segment_deformation(protocol_, seg_, segment_cells_[seg_]);
-  const CellState cell = deformation_->cell_at(protocol_[seg_].cell_strain(segment_time(step_)));
+  const CellState cell = deformation_->cell_at(cell_strain_now());
   box_ = cell.box;
   epoch_ = cell.epoch;
 }
 
 Simulation::Simulation(const SimulationSettings& s, Particles particles, const Box& initial_box)
     : s_(s), p_(std::move(particles)), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
-      initial_lattice_(initial_box.lattice()) {
+      last_dt_(s.dt), rate_(s.rate), initial_lattice_(initial_box.lattice()) {
   init_protocol(initial_lattice_);
   for (std::size_t i = 0; i < p_.size(); ++i) {
     p_.velocity[i] = flow_.velocity(p_.position[i]);
@@ -150,7 +170,10 @@ Simulation::Simulation(const SimulationSettings& s, Particles particles, const B
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap)
     : s_(s), step_(snap.step), p_(snap.particles), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
+      clock_time_(snap.time), clock_strain_(snap.strain), last_dt_(snap.dt), rate_(snap.rate),
       initial_lattice_(snap.initial_lattice) {
+  if (controlled() && !(snap.dt > 0.0))
+    throw std::runtime_error("checkpoint holds no stress-controlled clock (written by a rate-controlled run)");
   init_protocol(initial_lattice_);
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
@@ -185,7 +208,7 @@ Simulation Simulation::continue_in_new_flow(const SimulationSettings& s,
 
 Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& snap, bool)
     : s_(s), p_(snap.particles), nl_(interaction_range(s), s.skin), solver_(make_solver(s)),
-      initial_lattice_(snap.initial_lattice) {
+      last_dt_(s.dt), rate_(s.rate), initial_lattice_(snap.initial_lattice) {
   init_protocol(initial_lattice_);
   change_flow(p_, snap.velocity_gradient, Vec3{}, flow_);
   rebuild(/*remap=*/true);
@@ -313,10 +336,66 @@ void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Parti
   }
 }
 
+void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                                  double implicit_dt, const Mat3& contact_stress) {
+  ImplicitContacts ic;
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+    ic.dt = implicit_dt;
+    ic.params = s_.interactions.contact;
+    ic.history = &h;
+  }
+  // The balance at the current rate g0 and the response per unit rate: V(g) = V(g0) + (g - g0) u_1.
+  const double g0 = rate_;
+  const ImposedFlow unit = controlled_flow(1.0);
+  Eigen::VectorXd u1;
+  flow = controlled_flow(g0);
+  last_solve_ = solve_force_balance_with_rate_response(box, flow, unit, nl_.pairs(), s_.interactions.lubrication,
+                                                       s_.interactions.lub, ic, p, *solver_, u1);
+  if (!last_solve_.ok) {
+    std::ostringstream msg;
+    msg << "the force balance could not be solved at step " << step_ << " (strain " << strain()
+        << "); residual " << last_solve_.residual;
+    throw SimulationError(msg.str(), step_);
+  }
+  // The stress at g0 and per unit rate (stress_control.hpp).
+  const double eta_f = s_.interactions.eta_f;
+  const bool lub = s_.interactions.lubrication;
+  const Mat3 at_g0 = fluid_stress(flow, eta_f) + einstein_stress(box, flow, p, eta_f) + contact_stress +
+                     linear_pair_stress(box, flow, p, nl_.pairs(), lub, s_.interactions.lub, ic);
+  response_ = p;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    response_.velocity[i] = unit.velocity(p.position[i]) + Vec3{u1(6 * i), u1(6 * i + 1), u1(6 * i + 2)};
+    response_.angular_velocity[i] = unit.angular_velocity + Vec3{u1(6 * i + 3), u1(6 * i + 4), u1(6 * i + 5)};
+  }
+  const Mat3 per_rate = fluid_stress(unit, eta_f) + einstein_stress(box, unit, p, eta_f) +
+                        linear_pair_stress(box, unit, response_, nl_.pairs(), lub, s_.interactions.lub, ic);
+  const double s0 = controlled_scalar(s_.control, at_g0), s1 = controlled_scalar(s_.control, per_rate);
+  const double g = g0 + (s_.control.value - s0) / s1;
+  if (!std::isfinite(g)) {
+    std::ostringstream msg;
+    msg << "no rate holds flow." << flow_control_name(s_.control.control) << " = " << s_.control.value
+        << " at step " << step_ << " (strain " << strain() << "): the stress does not respond to the rate ("
+        << s1 << " per unit rate)";
+    throw SimulationError(msg.str(), step_);
+  }
+  const double dg = g - g0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] += dg * (response_.velocity[i]);
+    p.angular_velocity[i] += dg * (response_.angular_velocity[i]);
+  }
+  rate_ = g;
+  flow = controlled_flow(g);
+  controlled_value_ = s0 + dg * s1;
+}
+
 void Simulation::settle(double implicit_dt) {
   const InteractionSettings contact = contacts_only(s_.interactions);
   check_force_report(compute_forces(box_, flow_, nl_.pairs(), contact, 0.0, p_, history_, scratch_));
-  solve_velocities(box_, flow_, p_, history_, implicit_dt);
+  if (controlled())
+    solve_controlled(box_, flow_, p_, history_, implicit_dt,
+                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, s_.interactions.eta_f).contact);
+  else
+    solve_velocities(box_, flow_, p_, history_, implicit_dt);
   evaluate_forces(0.0);
   mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);
 }
@@ -356,7 +435,7 @@ void Simulation::step_verlet() {
   kick(p_, half, flow_.gradient, x0);
 }
 
-bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, const ImposedFlow& half_flow,
+bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedFlow& half_flow,
                                      Particles& half, ContactHistory& springs) {
   const double half_h = 0.5 * h;
   const InteractionSettings contact = contacts_only(s_.interactions);
@@ -372,7 +451,19 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, const Im
   // Corrector: hydrodynamics at the midpoint; contact springs taken implicitly over the
   // whole step from its start (backward Euler, scheme.hpp), so their forces at the
   // midpoint lose the growth the predictor gave them.
-  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+  const bool implicit = s_.overdamped.implicit_springs && s_.interactions.contacts;
+  if (controlled()) {
+    // The condition on the stress of the same contact forces: the midpoint's, less the
+    // predictor's growth when springs are implicit.
+    Mat3 contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
+    if (implicit) {
+      const ImplicitContacts growth{half_h, s_.interactions.contact, &springs};
+      contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub, growth);
+    }
+    if (implicit)
+      subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
+    solve_controlled(half_box, half_flow, half, springs, implicit ? h : 0.0, contact_stress);
+  } else if (implicit) {
     subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
     solve_velocities(half_box, half_flow, half, springs, h);
   } else {
@@ -397,7 +488,19 @@ void Simulation::step_overdamped() {
   // Sub-steps are chosen afresh before each one from the velocities then (a contact that
   // forms within a step speeds particles up), and halved when a midpoint's half step
   // would leave the neighbour list.
-  const double start = segment_time(step_), end = segment_time(step_ + 1);
+  double start = segment_time(step_), end = segment_time(step_ + 1);
+  if (controlled()) {
+    // The step follows the rate solved at this state (stress_control.hpp).
+    if (!(rate_ > 0.0)) {
+      std::ostringstream msg;
+      msg << "the flow arrested at step " << step_ << " (strain " << strain() << "): the rate that holds flow."
+          << flow_control_name(s_.control.control) << " = " << s_.control.value << " is " << rate_
+          << " (the contacts alone carry that stress: the suspension is jammed at it)";
+      throw SimulationError(msg.str(), step_);
+    }
+    start = 0.0;
+    end = std::min({s_.strain_step / rate_, kMaxStepGrowth * last_dt_, s_.max_dt});
+  }
   double t = start;
   int taken = 0, halvings = 0;
   while (t < end) {
@@ -419,6 +522,7 @@ void Simulation::step_overdamped() {
     ++taken;
   }
   last_substeps_ = taken;
+  if (controlled()) last_dt_ = end - start;
   ++step_;
 }
 
@@ -426,22 +530,35 @@ bool Simulation::advance_overdamped(double t0, double t1) {
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
   const double h = t1 - t0;
-  const ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
-  const Mat3 affine = h == s_.dt && !seg.oscillatory
-                          ? affine_step_
-                          : matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient);
+  const bool ctl = controlled();
+  // The cell strain over a time s from the step's start at the rate of the flow now (stress
+  // control: the rate solved there; the midpoint's replaces it below).
+  auto strain_over = [&](double s0, double s1) {
+    return ctl ? rate_ * (s1 - s0) : seg.cell_strain(s1) - seg.cell_strain(s0);
+  };
+  ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
+  Mat3 affine = h == s_.dt && !seg.oscillatory && !ctl ? affine_step_
+                                                        : matrix_exponential(strain_over(t0, t1) * seg.gradient);
+  double step_strain = strain_over(t0, t1);
   const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
   if (!midpoint) {
     // The springs over the step with the velocities that balance the forces at its start.
     compute_forces(box_, flow_, nl_.pairs(), contacts_only(s_.interactions), h, p_, history_, scratch_);
   } else {
     const double th = t0 + 0.5 * h;
-    const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
-    const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
+    ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
+    Mat3 half_affine = matrix_exponential(strain_over(t0, th) * seg.gradient);
     Particles& half = half_;
     if (!midpoint_velocities(h, half_affine, half_flow, half, half_springs_)) {
       rebuild();  // a list for the current positions, then the predictor again
       if (!midpoint_velocities(h, half_affine, half_flow, half, half_springs_)) return false;  // a shorter step
+    }
+    if (ctl) {
+      // The step runs at the midpoint's rate (the exponential midpoint rule with its gradient).
+      step_strain = rate_ * h;
+      affine = matrix_exponential(step_strain * seg.gradient);
+      half_affine = matrix_exponential((0.5 * step_strain) * seg.gradient);
+      next = half_flow;
     }
     std::swap(history_, half_springs_);
     // The drift below moves y -> exp(Gamma h) y + h u with u = U - Gamma y: give it the
@@ -456,7 +573,11 @@ bool Simulation::advance_overdamped(double t0, double t1) {
   }
   drift(p_, h, flow_.gradient, next.gradient, affine, x0);
   flow_ = next;
-  CellState cell = deformation_->cell_at(seg.cell_strain(t1));
+  if (ctl) {
+    clock_time_ += h;
+    clock_strain_ += step_strain;
+  }
+  CellState cell = deformation_->cell_at(ctl ? clock_strain_ : seg.cell_strain(t1));
   box_ = cell.box;
   const bool remap = !(cell.epoch == epoch_);
   if (remap || nl_.needs_rebuild(box_, p_.position)) {
@@ -474,14 +595,15 @@ Sample Simulation::measure() const {
   m.time = time();
   const Segment& seg = protocol_[seg_];
   m.segment = seg_;
-  m.segment_strain = seg.cell_strain(segment_time(step_));
-  m.rate = seg.rate_at(segment_time(step_));
+  m.segment_strain = cell_strain_now();
+  m.rate = controlled() ? rate_ : seg.rate_at(segment_time(step_));
   m.stress = measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, s_.interactions.eta_f);
   // Viscosity and scalar fabric with the segment's nominal rate (the peak rate of an
-  // oscillation: there eta_rel is the stress over eta_f gamma0 omega).
-  const Mat3 nominal = symmetric_part(seg.rate * seg.gradient);
-  m.flow = flow_observables(seg.flow, symmetric_part(m.stress.total()), nominal, seg.rate,
-                            s_.interactions.eta_f);
+  // oscillation: there eta_rel is the stress over eta_f gamma0 omega; stress control: the
+  // rate solved at this state).
+  const double rate = controlled() ? rate_ : seg.rate;
+  const Mat3 nominal = symmetric_part(rate * seg.gradient);
+  m.flow = flow_observables(seg.flow, symmetric_part(m.stress.total()), nominal, rate, s_.interactions.eta_f);
   m.contacts = measure_contacts(box_, p_, nl_.pairs(), history_);
   m.scalar_fabric = scalar_component(seg.flow, m.contacts.fabric, nominal);
   m.lattice = box_.lattice();
@@ -499,6 +621,12 @@ SimulationSnapshot Simulation::snapshot() const {
   s.reference_lattice = nl_.reference_box().lattice();
   s.neighbour_builds = nl_.builds() + nl_builds_offset_;
   s.contacts = stored_contacts(nl_.pairs(), history_, p_.id);
+  if (controlled()) {
+    s.time = clock_time_;
+    s.strain = clock_strain_;
+    s.dt = last_dt_;
+    s.rate = rate_;
+  }
   return s;
 }
 

@@ -3,6 +3,7 @@
 // state and nothing else (output, checkpoints and progress live in the runner).
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -18,6 +19,7 @@
 #include "observables/stress.hpp"
 #include "overdamped/scheme.hpp"
 #include "overdamped/sparse_solver.hpp"
+#include "overdamped/stress_control.hpp"
 #include "sim/protocol.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
@@ -49,6 +51,12 @@ struct SimulationSettings {
   InteractionSettings interactions;
   Integrator integrator = Integrator::verlet;
   OverdampedSettings overdamped;  // run.integrator = "overdamped"
+  // flow.control = "stress" / "pressure" (overdamped only; overdamped/stress_control.hpp): the
+  // rate is solved for each step, `rate` above only sets the first step's dt, and every step
+  // takes dt = strain_step / (the rate then), grown by at most kMaxStepGrowth per step.
+  StressTarget control;
+  double strain_step = 0.0;
+  double max_dt = std::numeric_limits<double>::infinity();  // explicit springs' bound on dt
   // The run's segments (sim/protocol.hpp); empty: one steady segment of the flow above
   // (flow, gradient, rate, boundaries) without end.
   std::vector<Segment> protocol;
@@ -68,6 +76,12 @@ struct SimulationSnapshot {
   Mat3 reference_lattice;                 // cell at the last neighbour build
   long neighbour_builds = 0;
   std::vector<StoredContact> contacts;
+  // The clock of a stress-controlled run (its strain is not step * rate * dt): time, strain,
+  // the last step's dt and the rate solved at this state. Zero otherwise.
+  double time = 0.0;
+  double strain = 0.0;
+  double dt = 0.0;
+  double rate = 0.0;
 };
 
 struct Sample {
@@ -101,9 +115,17 @@ class Simulation {
   SimulationSnapshot snapshot() const;
 
   long steps() const { return step_; }
-  double time() const { return double(step_) * s_.dt; }
-  // The run's strain coordinate: g dt per step, summed over the segments.
+  double time() const { return controlled() ? clock_time_ : double(step_) * s_.dt; }
+  // The run's strain coordinate: g dt per step, summed over the segments (stress control:
+  // the solved rate times dt, summed).
   double strain() const;
+  // The rate is solved for at each step (flow.control = "stress" or "pressure").
+  bool controlled() const { return s_.control.control != FlowControl::rate; }
+  // Stress control: the rate solved at this state (that of the flow now).
+  double controlled_rate() const { return rate_; }
+  // Stress control: the scalar the condition holds (stress_control.hpp) at the last solve,
+  // from the contact forces the balance holds for (with implicit springs: at the step's end).
+  double controlled_value() const { return controlled_value_; }
   int segment() const { return seg_; }
   const std::vector<Segment>& protocol() const { return protocol_; }
   // First step of each segment and, last, the total (sim/protocol.hpp).
@@ -144,7 +166,7 @@ class Simulation {
   void settle(double implicit_dt);
   // The midpoint scheme's predictor: velocities at the half step (false: the half-step
   // state leaves the neighbour list's reach, the list must be rebuilt first).
-  bool midpoint_velocities(double h, const Mat3& half_affine, const ImposedFlow& half_flow, Particles& half,
+  bool midpoint_velocities(double h, const Mat3& half_affine, ImposedFlow& half_flow, Particles& half,
                            ContactHistory& springs);
   // Overdamped: the state from segment time t0 to t1 (one step or a sub-step of it); false
   // (nothing moved) when the midpoint's half step would leave the neighbour list's reach.
@@ -160,6 +182,15 @@ class Simulation {
   double implicit_dt(double h) const;
   void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
                         double implicit_dt);
+  // Stress control: velocities and rate that balance the forces and hold the target, given
+  // p.force (F_c) and `contact_stress`, the stress of those contact forces; `flow` becomes
+  // the imposed flow at the solved rate.
+  void solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                        double implicit_dt, const Mat3& contact_stress);
+  // The steady flow of the (only) segment at a rate (stress control).
+  ImposedFlow controlled_flow(double rate) const;
+  // The argument of the segment's deformation law at the current step.
+  double cell_strain_now() const;
   // Sets up the protocol (segments, their steps and starting cells).
   void init_protocol(const Mat3& initial_lattice);
   // Time since the current segment started after `step` steps.
@@ -189,6 +220,14 @@ class Simulation {
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   int last_substeps_ = 1;
+  // Stress control: the clock (time, strain), the last step's dt, the rate of the current
+  // flow, the scalar held at the last solve, and the response state of its solve.
+  double clock_time_ = 0.0;
+  double clock_strain_ = 0.0;
+  double last_dt_ = 0.0;
+  double rate_ = 0.0;
+  double controlled_value_ = 0.0;
+  Particles response_;
   double last_overlap_ = 0.0;
   long nl_builds_offset_ = 0;
   Mat3 initial_lattice_;
