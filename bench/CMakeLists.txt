@@ -8,3 +8,6 @@ target_link_libraries(rheodem_core_latency PRIVATE rheodem_warnings Threads::Thr
 
 add_executable(rheodem_resistance_solvers resistance_solvers.cpp)
 target_link_libraries(rheodem_resistance_solvers PRIVATE rheodem_core rheodem_warnings Eigen3::Eigen)
+
+add_executable(rheodem_implicit_step_error implicit_step_error.cpp)
+target_link_libraries(rheodem_implicit_step_error PRIVATE rheodem_core rheodem_warnings)

@@ -9,9 +9,11 @@
 // c_n = dt k_n and c_t = dt k_t: a dashpot of those coefficients. Entered into the
 // resistance matrix, they make the force balance hold with the contact forces at the end
 // of the step, which keeps stiff springs stable at any step. (The terms from the rotation
-// of n over the step, of relative size overlap / a, are left explicit.) A sliding contact
-// (its spring at the Coulomb limit) keeps only the normal part: its tangential force
-// does not grow with the slip.
+// of n over the step are left explicit: relative to the contact force they are of size
+// dt^2 |slip|^2 / (2 r overlap), not small for stiff springs; bench/implicit_step_error.cpp
+// measures them.) A sliding contact (its spring at the Coulomb limit, or capped there for
+// this step: coulomb_caps.hpp) keeps only the normal part: its tangential force does not
+// grow with the slip.
 #pragma once
 
 #include "forces/contact.hpp"
@@ -31,8 +33,8 @@ inline bool contact_at_coulomb_limit(const Vec3& spring, double delta, const Con
 
 // The implicit scalars of a touching pair over a step dt.
 inline LubricationScalars implicit_contact_scalars(double a1, double a2, double delta, const Vec3& spring,
-                                                   double dt, const ContactParams& p) {
-  const double c_t = contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
+                                                   double dt, const ContactParams& p, bool capped = false) {
+  const double c_t = capped || contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
   return contact_resistance_scalars(a1, a2, dt * p.k_n, c_t);
 }
 
