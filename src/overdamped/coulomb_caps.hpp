@@ -3,10 +3,13 @@
 // over the step, linearly, with no limit: a contact whose spring the solved velocities
 // carry past mu k_n delta is held by a tangential force the contact law will not give
 // (the law caps the spring there after the step), so the balance was solved with more
-// friction than the model has. Measured with bench/implicit_step_error.cpp at N = 200,
-// phi = 0.5, mu = 1, k_n = 5e4, 1e-3 strain per step: the contact stress after a step fell
-// 4-7 % short of the one the balance was solved for, about first order in dt (a quarter of
-// the step: 1.5-2 %); without friction 3.6 %, second order (0.24 %).
+// friction than the model has. Measured with bench/implicit_step_error.cpp (N = 200,
+// phi = 0.5, k_n = 5e4, eta_f 0.5, a stress-controlled steady state, 1e-3 strain per step):
+// at mu = 1 the contact stress of the persisting contacts after a step fell 4-7 % short of
+// the one the balance was solved for (a quarter of the step: 1.5-2 %, about first order);
+// with these caps 2-2.5 % (quarter step 0.5 %), the rest being the geometric terms of the
+// normal overlap left explicit (contact_resistance.hpp); without friction 3.6 % (0.24 % at a
+// quarter step: second order).
 // The remedy is an active set: after a solve, every sticking contact whose predicted spring
 // exceeds the limit is capped for this step (its tangential force fixed at the limit, in
 // the predicted spring's direction, and taken out of the matrix), every capped one whose
