@@ -53,7 +53,6 @@ add_library(rheodem_core
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp
   src/overdamped/stress_control.cpp
-  src/overdamped/coulomb_caps.cpp
   src/observables/stress.cpp
   src/observables/contact_statistics.cpp
   src/observables/flow_observables.cpp

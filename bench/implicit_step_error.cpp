@@ -15,7 +15,6 @@
 #include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "overdamped/contact_resistance.hpp"
-#include "overdamped/coulomb_caps.hpp"
 #include "sim/derived.hpp"
 #include "sim/simulation.hpp"
 
@@ -53,14 +52,9 @@ void scan(const Simulation& sim, double dt, bool before, Pairs& out) {
         k.U2 = p.velocity[j] + sim.flow().gradient * shift;
         k.W1 = p.angular_velocity[i];
         k.W2 = p.angular_velocity[j];
-        const bool capped = sim.coulomb_capped()[std::size_t(q)] != 0;
-        f += pair_resistance_force(
-                 k, n, implicit_contact_scalars(k.a1, k.a2, delta, sim.history().spring[q], dt, cp, capped), 1.0)
+        f += pair_resistance_force(k, n, implicit_contact_scalars(k.a1, k.a2, delta, sim.history().spring[q], dt, cp),
+                                   1.0)
                  .force1;
-        if (capped) {  // held at the limit over the step (coulomb_caps.hpp)
-          const Vec3 u0 = project_spring(sim.history().spring[q], n);
-          f -= cp.k_t * (grown_spring(u0, contact_slip_velocity(k, n), n, dt, delta, cp).spring - u0);
-        }
       }
       const Mat3 m = (-1.0 / box.volume()) * outer(f, k.r);
       (before ? s.solved : s.after) = 0.5 * (m(0, 1) + m(1, 0));

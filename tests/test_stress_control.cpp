@@ -8,7 +8,6 @@
 
 #include <omp.h>
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,7 +15,6 @@
 #include <sstream>
 
 #include "io/checkpoint.hpp"
-#include "overdamped/coulomb_caps.hpp"
 #include "io/config.hpp"
 #include "sim/derived.hpp"
 #include "sim/runner.hpp"
@@ -80,79 +78,35 @@ TEST(StressControl, MeasuredStressEqualsTheTargetEveryStepWithExplicitSprings) {
     }
 }
 
-namespace {
-// The contact stress the last solve held beyond the state's: the linear growth of every
-// touching pair over dt (those capped at the Coulomb limit: normal part only) and, for the
-// capped ones, their tangential force moved to the limit (coulomb_caps.hpp).
-Mat3 held_contact_growth(const Simulation& sim, double dt, int& capped, int& consistent) {
-  const ContactParams& cp = sim.settings().interactions.contact;
-  const ImplicitContacts next{dt, cp, &sim.history(), &sim.coulomb_capped()};
-  Mat3 s = linear_pair_stress(sim.box(), sim.flow(), sim.particles(), sim.neighbours().pairs(), false,
-                              sim.settings().interactions.lub, next);
-  const Particles& p = sim.particles();
-  const PairList& list = sim.neighbours().pairs();
-  for (int i = 0; i < int(p.size()); ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      if (!next.is_capped(q)) continue;
-      const int j = list.partner[q];
-      const Vec3 shift = sim.box().shift(list.image[q]);
-      PairKinematics k;
-      k.r = p.position[i] - (p.position[j] + shift);
-      k.a1 = p.radius[i];
-      k.a2 = p.radius[j];
-      k.U1 = p.velocity[i];
-      k.U2 = p.velocity[j] + sim.flow().gradient * shift;
-      k.W1 = p.angular_velocity[i];
-      k.W2 = p.angular_velocity[j];
-      const Vec3 n = k.r / norm(k.r);
-      const Vec3 u0 = project_spring(sim.history().spring[q], n);
-      const Vec3 du = sim.coulomb_cap_change()[std::size_t(q)];
-      // The spring the solve held is at the limit and in the tangent plane ...
-      EXPECT_NEAR(cp.k_t * norm(u0 + du) / (cp.mu * cp.k_n * contact_overlap(k)), 1.0, 1e-9);
-      EXPECT_NEAR(dot(u0 + du, n), 0.0, 1e-9 * norm(u0 + du));
-      // ... and the solved velocities carry the spring past it (unless the last re-solve moved them back).
-      consistent += grown_spring(u0, contact_slip_velocity(k, n), n, dt, contact_overlap(k), cp).limited;
-      ++capped;
-      s -= (1.0 / sim.box().volume()) * outer(-cp.k_t * du, k.r);
-    }
-  return s;
-}
-}  // namespace
-
 TEST(StressControl, HeldStressEqualsTheTargetWithImplicitSprings) {
   // Implicit springs: the rate holds the stress with the contact forces at the step's end
   // (the forces the balance holds for). Rebuilt here from the state after each step (the
   // measured stress plus the springs' growth over the next solve's implicit step, h for
-  // Euler and h/2 for the midpoint's predictor, with the Coulomb caps) it equals the target;
-  // the measured stress (contact forces at the step's start) follows it within that growth.
+  // Euler and h/2 for the midpoint's predictor) it equals the target; the measured stress
+  // (contact forces at the step's start) follows it within the growth over a step.
   const PackingResult init = packing(150, 0.55, 12);
-  for (double mu : {0.0, 1.0})
-    for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint}) {
-      SimulationSettings s = controlled(overdamped(FlowKind::shear, 0.05, 0.02, scheme, true), FlowControl::stress,
-                                        0.1, 1e-3);
-      s.interactions.contact.mu = mu;
-      Simulation sim(s, init.particles, init.box);
-      double t = sim.time(), growth_max = 0.0;
-      int capped = 0, consistent = 0;
-      for (int k = 0; k < 60; ++k) {
-        sim.step();
-        const double h = sim.time() - t;
-        t = sim.time();
-        const Mat3 growth =
-            held_contact_growth(sim, scheme == OverdampedScheme::euler ? h : 0.5 * h, capped, consistent);
-        const double held = controlled_scalar(s.control, sim.measure().stress.total() + growth);
-        ASSERT_NEAR(held / 0.1, 1.0, 1e-9) << "mu " << mu << " step " << k;
-        ASSERT_NEAR(sim.controlled_value() / 0.1, 1.0, 1e-12) << k;
-        growth_max = std::max(growth_max, std::abs(controlled_scalar(s.control, growth)));
-      }
-      EXPECT_GT(growth_max, 1e-4);  // the springs' growth is part of it
-      if (mu > 0.0) {
-        EXPECT_GT(capped, 0);
-        EXPECT_GT(consistent, 0.9 * capped);
-      }
-      EXPECT_NEAR(scalar_of(s, sim.measure()) / 0.1, 1.0, 0.1);
-      EXPECT_GT(sim.measure().contacts.mean_contacts, 1.0);
+  for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint}) {
+    SimulationSettings s = controlled(overdamped(FlowKind::shear, 0.05, 0.02, scheme, true), FlowControl::stress,
+                                      0.1, 1e-3);
+    Simulation sim(s, init.particles, init.box);
+    double t = sim.time(), growth_max = 0.0;
+    for (int k = 0; k < 60; ++k) {
+      sim.step();
+      const double h = sim.time() - t;
+      t = sim.time();
+      const ImplicitContacts next{scheme == OverdampedScheme::euler ? h : 0.5 * h, s.interactions.contact,
+                                  &sim.history()};
+      const Mat3 growth = linear_pair_stress(sim.box(), sim.flow(), sim.particles(), sim.neighbours().pairs(), false,
+                                             s.interactions.lub, next);
+      const double held = controlled_scalar(s.control, sim.measure().stress.total() + growth);
+      ASSERT_NEAR(held / 0.1, 1.0, 1e-9) << k;
+      ASSERT_NEAR(sim.controlled_value() / 0.1, 1.0, 1e-12) << k;
+      growth_max = std::max(growth_max, std::abs(controlled_scalar(s.control, growth)));
     }
+    EXPECT_GT(growth_max, 1e-4);  // the springs' growth is part of it
+    EXPECT_NEAR(scalar_of(s, sim.measure()) / 0.1, 1.0, 0.1);
+    EXPECT_GT(sim.measure().contacts.mean_contacts, 1.0);
+  }
 }
 
 TEST(StressControl, DiluteSuspensionFlowsAtTheEinsteinRate) {

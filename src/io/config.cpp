@@ -616,7 +616,6 @@ Config read(Reader& r, const std::string& name) {
            "the strain per step of the automatic time step,");
   r.number("overdamped", "max_displacement", c.overdamped.max_displacement, 0.0, 1.0, false, false,
            "the largest displacement per (sub-)step relative to the flow, in units of a (0: no sub-steps),");
-  r.boolean("overdamped", "coulomb_caps", c.overdamped.coulomb_caps);
   r.number("overdamped", "explicit_fraction", c.overdamped.explicit_fraction, 0.0, 5.0, true, false,
            "the automatic time step with explicit springs, as a fraction of 6 pi eta_f a / k_n,");
 
@@ -752,8 +751,7 @@ std::string to_toml(const Config& c) {
                                      {"springs", c.overdamped.springs},
                                      {"strain_step", c.overdamped.strain_step},
                                      {"max_displacement", c.overdamped.max_displacement},
-                                     {"explicit_fraction", c.overdamped.explicit_fraction},
-                                     {"coulomb_caps", c.overdamped.coulomb_caps}});
+                                     {"explicit_fraction", c.overdamped.explicit_fraction}});
   t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}, {"sort", c.neighbours.sort}});
   t.insert("limits", toml::table{{"enforce", c.limits.enforce},
                                  {"max_stokes", c.limits.max_stokes},

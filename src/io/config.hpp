@@ -98,9 +98,6 @@ struct Config {
     // automatic dt with explicit springs: at most this fraction of 6 pi eta_f a / k_n
     // (bench/README.md: results unchanged up to 10, silently wrong from 20)
     double explicit_fraction = 1.0;
-    // implicit springs: re-solve for contacts the step carries past the Coulomb limit
-    // (overdamped/coulomb_caps.hpp); false: the linear law over the whole step
-    bool coulomb_caps = true;
   } overdamped;
 
   struct Neighbours {

@@ -56,8 +56,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
                                      {"solver", c.overdamped.solver},
                                      {"tolerance", c.overdamped.tolerance},
                                      {"strain_step", c.overdamped.strain_step},
-                                     {"max_displacement", c.overdamped.max_displacement},
-                                     {"coulomb_caps", c.overdamped.coulomb_caps}};
+                                     {"max_displacement", c.overdamped.max_displacement}};
   j["derived"] = {{"stokes", d.stokes},
                   {"rate_hat", d.rate_hat},
                   {"contact_time", d.contact_time},
@@ -121,8 +120,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
                                  {"iterations_max", r.solver_iterations_max},
                                  {"relative_residual_max", r.solver_residual_max},
                                  {"substeps_per_step_mean", r.substeps_mean},
-                                 {"substeps_per_step_max", r.substeps_max},
-                                 {"coulomb_resolves_mean", r.coulomb_resolves_mean}};
+                                 {"substeps_per_step_max", r.substeps_max}};
   // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0) {

@@ -34,7 +34,6 @@ struct RunRecord {
   double solver_residual_max = 0.0;
   double substeps_mean = 0.0;  // sub-steps per step (overdamped.max_displacement)
   int substeps_max = 0;
-  double coulomb_resolves_mean = 0.0;  // re-solves for the Coulomb limit per step's last solve
 };
 
 void write_summary(const std::string& path, const RunRecord& r);

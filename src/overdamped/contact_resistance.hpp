@@ -11,9 +11,11 @@
 // of the step, which keeps stiff springs stable at any step. (The terms from the rotation
 // of n over the step are left explicit: relative to the contact force they are of size
 // dt^2 |slip|^2 / (2 r overlap), not small for stiff springs; bench/implicit_step_error.cpp
-// measures them.) A sliding contact (its spring at the Coulomb limit, or capped there for
-// this step: coulomb_caps.hpp) keeps only the normal part: its tangential force does not
-// grow with the slip.
+// measures them.) Nor is Coulomb's limit: a sticking contact whose spring the solved
+// velocities carry past it over the step is held by the linear law, and capped only by
+// the contact law after the step. A sliding contact
+// (its spring at the Coulomb limit) keeps only the normal part: its tangential force
+// does not grow with the slip.
 #pragma once
 
 #include "forces/contact.hpp"
@@ -33,8 +35,8 @@ inline bool contact_at_coulomb_limit(const Vec3& spring, double delta, const Con
 
 // The implicit scalars of a touching pair over a step dt.
 inline LubricationScalars implicit_contact_scalars(double a1, double a2, double delta, const Vec3& spring,
-                                                   double dt, const ContactParams& p, bool capped = false) {
-  const double c_t = capped || contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
+                                                   double dt, const ContactParams& p) {
+  const double c_t = contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
   return contact_resistance_scalars(a1, a2, dt * p.k_n, c_t);
 }
 

@@ -95,8 +95,7 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
         }
         if (contacts.dt > 0.0 && gap < 0.0) {
           const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
-          sc = sc + implicit_contact_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params,
-                                             contacts.is_capped(q));
+          sc = sc + implicit_contact_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
           acts = true;
         }
         const Eigen::Matrix<double, 12, 12> b =

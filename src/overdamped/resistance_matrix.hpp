@@ -23,9 +23,6 @@
 // then reuses its analysis between rebuilds).
 #pragma once
 
-#include <cstdint>
-#include <vector>
-
 #include <Eigen/Sparse>
 
 #include "box/box.hpp"
@@ -55,10 +52,6 @@ struct ImplicitContacts {
   double dt = 0.0;
   ContactParams params;
   const ContactHistory* history = nullptr;
-  // Per listed pair, 1: the tangential spring is held at the Coulomb limit over this step
-  // (coulomb_caps.hpp), so only the normal part is implicit. Null: none.
-  const std::vector<std::uint8_t>* capped = nullptr;
-  bool is_capped(int q) const { return capped && (*capped)[std::size_t(q)] != 0; }
 };
 
 struct ResistanceSystem {

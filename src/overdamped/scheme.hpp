@@ -50,7 +50,6 @@ struct OverdampedSettings {
   SolverKind solver = SolverKind::pcg;
   double tolerance = 1e-6;
   bool implicit_springs = true;
-  bool coulomb_caps = true;  // coulomb_caps.hpp
   // Largest displacement relative to the flow in one (sub-)step, absolute length; 0: off.
   double max_displacement = 0.0;
 };

@@ -28,7 +28,6 @@ struct SolveReport {
   int iterations = 0;      // pcg
   double residual = 0.0;   // |R x - b| / |b|
   double shift = 0.0;      // pcg: initial diagonal shift the incomplete factorisation needed
-  int coulomb_resolves = 0;  // re-solves for contacts carried past the Coulomb limit (coulomb_caps.hpp)
 };
 
 class ResistanceSolver {

@@ -56,8 +56,7 @@ Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles
       if (touching) {
         const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
         f += pair_resistance_force(k, nrm,
-                                   implicit_contact_scalars(k.a1, k.a2, -gap, spring, contacts.dt, contacts.params,
-                                                            contacts.is_capped(q)),
+                                   implicit_contact_scalars(k.a1, k.a2, -gap, spring, contacts.dt, contacts.params),
                                    1.0)
                  .force1;
       }

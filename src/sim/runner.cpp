@@ -81,8 +81,7 @@ std::string trajectory_signature(const Config& c, double dt) {
   if (c.run.integrator != "verlet")
     s << " integrator=" << c.run.integrator << " scheme=" << c.overdamped.scheme
       << " springs=" << c.overdamped.springs << " solver=" << c.overdamped.solver
-      << " tol=" << hexfloat(c.overdamped.tolerance) << " max_disp=" << hexfloat(c.overdamped.max_displacement)
-      << " coulomb_caps=" << c.overdamped.coulomb_caps;
+      << " tol=" << hexfloat(c.overdamped.tolerance) << " max_disp=" << hexfloat(c.overdamped.max_displacement);
   // Likewise only for stress-controlled runs (their steps follow overdamped.strain_step).
   if (c.flow.control != "rate")
     s << " control=" << c.flow.control
@@ -313,7 +312,7 @@ int run(const Config& c, const RunOptions& opt) {
                               : c.protocol.empty() ? double(total) * c.flow.rate * d.dt
                                                    : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
-  long solves = 0, iterations = 0, substeps = 0, resolves = 0;
+  long solves = 0, iterations = 0, substeps = 0;
   int max_iterations = 0, max_substeps = 0;
   double max_residual = 0.0;
   int status = kExitOk;
@@ -325,7 +324,6 @@ int run(const Config& c, const RunOptions& opt) {
         const SolveReport& sr = sim->last_solve();
         ++solves;
         iterations += sr.iterations;
-        resolves += sr.coulomb_resolves;
         max_iterations = std::max(max_iterations, sr.iterations);
         max_residual = std::max(max_residual, sr.residual);
         substeps += sim->last_substeps();
@@ -386,7 +384,6 @@ int run(const Config& c, const RunOptions& opt) {
   rec.solver_residual_max = max_residual;
   rec.substeps_mean = solves > 0 ? double(substeps) / double(solves) : 0.0;
   rec.substeps_max = max_substeps;
-  rec.coulomb_resolves_mean = solves > 0 ? double(resolves) / double(solves) : 0.0;
   rec.initial_overlap = initial_overlap;
   rec.initial_state = opt.resume ? "checkpoint" : initial_origin;
   rec.stop_reason = stop_reason;

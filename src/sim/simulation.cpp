@@ -11,7 +11,6 @@
 #include "integrate/velocity_verlet.hpp"
 #include "io/config.hpp"
 #include "neighbours/spatial_order.hpp"
-#include "overdamped/coulomb_caps.hpp"
 #include "overdamped/force_balance.hpp"
 
 namespace rheodem {
@@ -41,7 +40,6 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;
   s.overdamped.tolerance = c.overdamped.tolerance;
   s.overdamped.implicit_springs = c.overdamped.springs == "implicit";
-  s.overdamped.coulomb_caps = c.overdamped.coulomb_caps;
   s.overdamped.max_displacement = c.overdamped.max_displacement * c.system.radius;
   s.control.control = flow_control(c.flow.control).value();
   s.control.value = s.control.control == FlowControl::pressure ? c.flow.pressure : c.flow.stress;
@@ -317,35 +315,14 @@ void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
   }
 }
 
-void Simulation::balance(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& matrix_springs,
-                         const ContactHistory& start_springs, double implicit_dt, Mat3 contact_stress) {
+void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                                  double implicit_dt) {
   ImplicitContacts ic;
-  const bool implicit = s_.overdamped.implicit_springs && s_.interactions.contacts && implicit_dt > 0.0;
-  capped_.assign(nl_.pairs().size(), 0);
-  cap_change_.assign(nl_.pairs().size(), Vec3{});
-  if (implicit) {
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
     ic.dt = implicit_dt;
     ic.params = s_.interactions.contact;
-    ic.history = &matrix_springs;
-    ic.capped = &capped_;
+    ic.history = &h;
   }
-  int iterations = 0, resolves = 0;
-  for (;;) {
-    if (controlled()) solve_controlled(box, flow, p, ic, contact_stress);
-    else solve_velocities(box, flow, p, ic);
-    iterations += last_solve_.iterations;
-    if (!implicit || !s_.overdamped.coulomb_caps || resolves == kMaxCoulombResolves) break;
-    const CoulombCaps caps =
-        update_coulomb_caps(box, flow, nl_.pairs(), start_springs, implicit_dt, ic.params, capped_, cap_change_, p);
-    if (caps.changed == 0) break;
-    contact_stress += caps.stress_change;
-    ++resolves;
-  }
-  last_solve_.iterations = iterations;
-  last_solve_.coulomb_resolves = resolves;
-}
-
-void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ImplicitContacts& ic) {
   last_solve_ = solve_force_balance(box, flow, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic,
                                     p, *solver_);
   if (!last_solve_.ok) {
@@ -359,8 +336,14 @@ void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Parti
   }
 }
 
-void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ImplicitContacts& ic,
-                                  const Mat3& contact_stress) {
+void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                                  double implicit_dt, const Mat3& contact_stress) {
+  ImplicitContacts ic;
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
+    ic.dt = implicit_dt;
+    ic.params = s_.interactions.contact;
+    ic.history = &h;
+  }
   // The balance at the current rate g0 and the response per unit rate: V(g) = V(g0) + (g - g0) u_1.
   const double g0 = rate_;
   const ImposedFlow unit = controlled_flow(1.0);
@@ -408,9 +391,11 @@ void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& 
 void Simulation::settle(double implicit_dt) {
   const InteractionSettings contact = contacts_only(s_.interactions);
   check_force_report(compute_forces(box_, flow_, nl_.pairs(), contact, 0.0, p_, history_, scratch_));
-  const Mat3 contact_stress =
-      controlled() ? measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, s_.interactions.eta_f).contact : Mat3{};
-  balance(box_, flow_, p_, history_, history_, implicit_dt, contact_stress);
+  if (controlled())
+    solve_controlled(box_, flow_, p_, history_, implicit_dt,
+                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, s_.interactions.eta_f).contact);
+  else
+    solve_velocities(box_, flow_, p_, history_, implicit_dt);
   evaluate_forces(0.0);
   mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);
 }
@@ -467,19 +452,23 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedF
   // whole step from its start (backward Euler, scheme.hpp), so their forces at the
   // midpoint lose the growth the predictor gave them.
   const bool implicit = s_.overdamped.implicit_springs && s_.interactions.contacts;
-  // Stress control: the condition on the stress of the same contact forces, the midpoint's
-  // less the predictor's growth when springs are implicit.
-  Mat3 contact_stress;
   if (controlled()) {
-    contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
+    // The condition on the stress of the same contact forces: the midpoint's, less the
+    // predictor's growth when springs are implicit.
+    Mat3 contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
     if (implicit) {
       const ImplicitContacts growth{half_h, s_.interactions.contact, &springs};
       contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub, growth);
     }
+    if (implicit)
+      subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
+    solve_controlled(half_box, half_flow, half, springs, implicit ? h : 0.0, contact_stress);
+  } else if (implicit) {
+    subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
+    solve_velocities(half_box, half_flow, half, springs, h);
+  } else {
+    solve_velocities(half_box, half_flow, half, springs, 0.0);
   }
-  if (implicit) subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
-  // The Coulomb caps follow the springs of the step's start, which the corrector grows over h.
-  balance(half_box, half_flow, half, springs, history_, implicit ? h : 0.0, contact_stress);
   // The springs over the whole step with the midpoint velocities, at the midpoint geometry.
   springs = history_;
   compute_forces(half_box, half_flow, nl_.pairs(), contact, h, half, springs, scratch_);

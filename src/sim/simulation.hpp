@@ -149,11 +149,6 @@ class Simulation {
   const SolveReport& last_solve() const { return last_solve_; }
   // Sub-steps the last overdamped step took (1: none; scheme.hpp).
   int last_substeps() const { return last_substeps_; }
-  // Per listed pair (neighbours().pairs() order): 1 where the last solve held the spring at
-  // the Coulomb limit over its step (coulomb_caps.hpp).
-  const std::vector<std::uint8_t>& coulomb_capped() const { return capped_; }
-  // ... and the change of each capped spring over the step the solve took (spring at the limit - u).
-  const std::vector<Vec3>& coulomb_cap_change() const { return cap_change_; }
   static constexpr int kMaxSubsteps = 1000;
 
  private:
@@ -185,16 +180,13 @@ class Simulation {
   void set_preconditioner(const Box& box, const Particles& at_build);
   // The step over which the balance at the end of a step of length h takes springs implicitly.
   double implicit_dt(double h) const;
-  // The balance at (box, p) with p.force, p.torque the contact forces: velocities (and, under
-  // stress control, the rate: `flow` becomes the flow at it; `contact_stress` is the stress
-  // of those forces). Springs implicit over implicit_dt (0: explicit), their Coulomb limit
-  // checked by re-solves (coulomb_caps.hpp) against the springs `start_springs` grow from;
-  // `matrix_springs` say which contacts slide already.
-  void balance(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& matrix_springs,
-               const ContactHistory& start_springs, double implicit_dt, Mat3 contact_stress);
-  void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ImplicitContacts& ic);
-  void solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ImplicitContacts& ic,
-                        const Mat3& contact_stress);
+  void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                        double implicit_dt);
+  // Stress control: velocities and rate that balance the forces and hold the target, given
+  // p.force (F_c) and `contact_stress`, the stress of those contact forces; `flow` becomes
+  // the imposed flow at the solved rate.
+  void solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& h,
+                        double implicit_dt, const Mat3& contact_stress);
   // The steady flow of the (only) segment at a rate (stress control).
   ImposedFlow controlled_flow(double rate) const;
   // The argument of the segment's deformation law at the current step.
@@ -236,9 +228,6 @@ class Simulation {
   double rate_ = 0.0;
   double controlled_value_ = 0.0;
   Particles response_;
-  // Per listed pair: its spring held at the Coulomb limit over the last solve's step.
-  std::vector<std::uint8_t> capped_;
-  std::vector<Vec3> cap_change_;  // and the change of its spring the solve took
   double last_overlap_ = 0.0;
   long nl_builds_offset_ = 0;
   Mat3 initial_lattice_;
