@@ -15,6 +15,7 @@
 #include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "overdamped/contact_resistance.hpp"
+#include "overdamped/listed_pair.hpp"
 #include "sim/derived.hpp"
 #include "sim/simulation.hpp"
 
@@ -37,21 +38,13 @@ void scan(const Simulation& sim, double dt, bool before, Pairs& out) {
   for (int i = 0; i < int(p.size()); ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      PairKinematics k;
-      k.r = p.position[i] - (p.position[j] + shift);
-      k.a1 = p.radius[i];
-      k.a2 = p.radius[j];
+      const PairKinematics k = listed_pair_kinematics(box, sim.flow(), p, list, i, q);
       const double dist = norm(k.r), delta = k.a1 + k.a2 - dist;
       if (!(delta > 0.0)) continue;
       const Vec3 n = k.r / dist;
       Vec3 f = cp.k_n * delta * n - cp.k_t * project_spring(sim.history().spring[q], n);
       PairStress& s = out[{std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])}];
       if (before) {
-        k.U1 = p.velocity[i];
-        k.U2 = p.velocity[j] + sim.flow().gradient * shift;
-        k.W1 = p.angular_velocity[i];
-        k.W2 = p.angular_velocity[j];
         f += pair_resistance_force(k, n, implicit_contact_scalars(k.a1, k.a2, delta, sim.history().spring[q], dt, cp),
                                    1.0)
                  .force1;

@@ -13,17 +13,13 @@
 #include "io/config.hpp"
 #include "io/dump.hpp"
 #include "sim/runner.hpp"
+#include "test_support.hpp"
 
 using namespace rheodem;
+using rheodem::fixtures::read_text;
 namespace fs = std::filesystem;
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A small, quick, contact-rich system (reduced cost: soft particles, higher rate).
 Config small_config(const fs::path& dir, double strain) {
@@ -52,10 +48,10 @@ TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
   resume.resume = true;
   ASSERT_EQ(run(small_config(base / "split", 0.02), resume), kExitOk);
 
-  const std::string full = slurp(base / "full" / "timeseries.csv");
+  const std::string full = read_text(base / "full" / "timeseries.csv");
   EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 8);
-  EXPECT_EQ(full, slurp(base / "split" / "timeseries.csv"));
-  EXPECT_EQ(slurp(base / "full" / "trajectory.lammpstrj"), slurp(base / "split" / "trajectory.lammpstrj"));
+  EXPECT_EQ(full, read_text(base / "split" / "timeseries.csv"));
+  EXPECT_EQ(read_text(base / "full" / "trajectory.lammpstrj"), read_text(base / "split" / "trajectory.lammpstrj"));
   const Config c = small_config(base / "full", 0.02);
   const DerivedNumbers d = derive(c);
   const std::string sig = trajectory_signature(c, d.dt);
@@ -75,7 +71,7 @@ TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
   }
 
   // The summary averages exactly the rows inside the window.
-  const auto j = nlohmann::json::parse(slurp(base / "full" / "summary.json"));
+  const auto j = nlohmann::json::parse(read_text(base / "full" / "summary.json"));
   EXPECT_TRUE(j["steady"]["window_complete"].get<bool>());
   EXPECT_EQ(j["steady"]["rows"].get<long>(), 6);  // strains 0.010, 0.012, ..., 0.020
   EXPECT_EQ(j["run"]["stop"], "completed");
@@ -128,7 +124,7 @@ TEST(Runner, AnExtensionalRunThatWouldCollapseTheCellIsRefusedOrEndedThere) {
   c.run.strain = 2.5;  // the cube's x and y widths reach 2 list ranges near strain 1.9
   c.output.dump_interval = 0.0;
   ASSERT_EQ(run(c, quiet), kExitOk);
-  const auto j = nlohmann::json::parse(slurp(base / "uni" / "summary.json"));
+  const auto j = nlohmann::json::parse(read_text(base / "uni" / "summary.json"));
   EXPECT_NE(j["run"]["stop"].get<std::string>().find("ended at the box limit"), std::string::npos);
   const double limit = j["run"]["box_limit_strain"].get<double>();
   EXPECT_GT(limit, 0.0);

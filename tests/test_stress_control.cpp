@@ -213,12 +213,6 @@ TEST(StressControl, RestartIsBitIdentical) {
 }
 
 namespace {
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 Config stress_config(const fs::path& dir, double strain) {
   return parse_config("[system]\nN = 150\nphi = 0.5\nseed = 3\n"
@@ -243,10 +237,10 @@ TEST(StressControl, RunnerResumeIsBitIdenticalAndTheSummaryReportsTheMeasuredRat
   RunOptions resume = quiet;
   resume.resume = true;
   ASSERT_EQ(run(stress_config(base / "split", 0.03), resume), kExitOk);
-  const std::string full = slurp(base / "full" / "timeseries.csv");
-  EXPECT_EQ(full, slurp(base / "split" / "timeseries.csv"));
+  const std::string full = read_text(base / "full" / "timeseries.csv");
+  EXPECT_EQ(full, read_text(base / "split" / "timeseries.csv"));
   EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 14);
-  const auto j = nlohmann::json::parse(slurp(base / "full" / "summary.json"));
+  const auto j = nlohmann::json::parse(read_text(base / "full" / "summary.json"));
   EXPECT_EQ(j["parameters"]["control"]["kind"], "stress");
   const double mean_rate = j["steady"]["averages"]["rate"]["mean"].get<double>();
   EXPECT_EQ(j["parameters"]["rate"].get<double>(), mean_rate);

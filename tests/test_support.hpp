@@ -3,11 +3,23 @@
 #pragma once
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include "init/packing.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem::fixtures {
+
+// The whole text of a file (empty if it cannot be read).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 // eta_f = 0.1, lubrication as in the paper (a = 0.5), soft contacts k_n = 2000, mu = 1.
 inline SimulationSettings model_settings(FlowKind k, double rate, double dt) {

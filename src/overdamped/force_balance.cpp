@@ -1,6 +1,7 @@
 #include "overdamped/force_balance.hpp"
 
 #include "overdamped/contact_resistance.hpp"
+#include "overdamped/listed_pair.hpp"
 
 namespace rheodem {
 
@@ -63,18 +64,10 @@ void subtract_contact_growth(const Box& box, const ImposedFlow& flow, const Pair
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      PairKinematics k;
-      k.r = p.position[i] - (p.position[j] + shift);
-      k.a1 = p.radius[i];
-      k.a2 = p.radius[j];
+      const PairKinematics k = listed_pair_kinematics(box, flow, p, list, i, q);
       const double dist = norm(k.r);
       const double delta = k.a1 + k.a2 - dist;
       if (!(delta > 0.0)) continue;
-      k.U1 = p.velocity[i];
-      k.U2 = p.velocity[j] + flow.gradient * shift;
-      k.W1 = p.angular_velocity[i];
-      k.W2 = p.angular_velocity[j];
       const PairForce g = pair_resistance_force(
           k, k.r / dist, implicit_contact_scalars(k.a1, k.a2, delta, history.spring[q], dt, params), 1.0);
       p.force[i] -= g.force1;

@@ -1,6 +1,7 @@
 #include "overdamped/stress_control.hpp"
 
 #include "overdamped/contact_resistance.hpp"
+#include "overdamped/listed_pair.hpp"
 
 namespace rheodem {
 
@@ -32,21 +33,12 @@ Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles
   const int n = int(p.size());
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      PairKinematics k;
-      k.r = p.position[i] - (p.position[j] + shift);
-      k.a1 = p.radius[i];
-      k.a2 = p.radius[j];
+      const PairKinematics k = listed_pair_kinematics(box, flow, p, list, i, q);
       const double dist = norm(k.r);
       const double gap = dist - (k.a1 + k.a2);
       const bool lubricated = lubrication && lubrication_acts(gap, lub);
       const bool touching = contacts.dt > 0.0 && gap < 0.0;
       if (!lubricated && !touching) continue;
-      k.U1 = p.velocity[i];
-      k.U2 = p.velocity[j] + flow.gradient * shift;
-      k.W1 = p.angular_velocity[i];
-      k.W2 = p.angular_velocity[j];
       const Vec3 nrm = k.r / dist;
       Vec3 f;
       if (lubricated)
