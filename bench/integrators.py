@@ -90,7 +90,7 @@ def main():
     ap.add_argument("--od-strain", type=float, default=0.1)
     ap.add_argument("--verlet-steps", type=int, default=2000)
     ap.add_argument("--od-variants", nargs="*", default=["euler:0.001", "midpoint:0.002"],
-                    help="further overdamped settings SCHEME:STRAIN_STEP timed from the same state")
+                    help="further overdamped settings SCHEME:STRAIN_STEP[:TOLERANCE] timed from the same state")
     ap.add_argument("--work", default=os.path.join(ROOT, "results", "bench-integrators"))
     args = ap.parse_args()
     os.makedirs(args.work, exist_ok=True)
@@ -113,10 +113,11 @@ def main():
             # Other overdamped settings, one thread, new runs from the same state.
             variants = {}
             for v in args.od_variants:
-                scheme, step = v.split(":")
-                vd = os.path.join(args.work, f"{tag}_{scheme}_{step}")
+                scheme, step, *tol = v.split(":")
+                vd = os.path.join(args.work, f"{tag}_{scheme}_{step}" + (f"_tol{tol[0]}" if tol else ""))
                 rheodem(["run", cfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
                          "--set", f'overdamped.scheme="{scheme}"', "--set", f"overdamped.strain_step={step}",
+                         *(["--set", f"overdamped.tolerance={tol[0]}"] if tol else []),
                          "--set", f"run.strain={args.od_strain!r}", "--set", f"run.window=[0.0, {args.od_strain!r}]",
                          "--set", f"output.interval={args.od_strain / 2!r}", "--set", "output.checkpoint_interval=0",
                          "--set", f'output.dir="{vd}"'])
