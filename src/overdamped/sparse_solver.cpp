@@ -122,6 +122,7 @@ SolveReport ResistanceSolver::solve_columns(const SparseMatrix& lower, const Eig
       *x[c] = impl_->cholmod.solve(*b[c]);
       if (impl_->cholmod.info() != Eigen::Success) return r;
     }
+    r.ok = true;
   } else {
     if (!impl_->kept) {
       r.analysed = true;
@@ -135,7 +136,6 @@ SolveReport ResistanceSolver::solve_columns(const SparseMatrix& lower, const Eig
       r.iterations += r.ok ? it : kMaxIterations;
     }
   }
-  if (impl_->kind == SolverKind::cholmod) r.ok = true;
   const auto a = m.selfadjointView<Eigen::Lower>();
   for (int c = 0; c < count; ++c) {
     const double bn = b[c]->norm();

@@ -301,11 +301,7 @@ void Simulation::initial_forces() {
 
 void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
   if (s_.integrator != Integrator::overdamped || s_.overdamped.solver != SolverKind::pcg) return;
-  ImplicitContacts ic;
-  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
-    ic.dt = implicit_dt(s_.dt);
-    ic.params = s_.interactions.contact;
-  }
+  const ImplicitContacts ic = implicit_contacts(implicit_dt(s_.dt), nullptr);
   const ResistanceSystem sys =
       assemble_resistance(box, flow_, at_build, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic);
   if (!solver_->set_preconditioner(sys.R)) {
@@ -317,33 +313,35 @@ void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
 
 void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
                                   double implicit_dt) {
+  last_solve_ = solve_force_balance(box, flow, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub,
+                                    implicit_contacts(implicit_dt, &h), p, *solver_);
+  check_solve();
+}
+
+ImplicitContacts Simulation::implicit_contacts(double dt, const ContactHistory* h) const {
   ImplicitContacts ic;
-  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
-    ic.dt = implicit_dt;
+  if (s_.overdamped.implicit_springs && s_.interactions.contacts && dt > 0.0) {
+    ic.dt = dt;
     ic.params = s_.interactions.contact;
-    ic.history = &h;
+    ic.history = h;
   }
-  last_solve_ = solve_force_balance(box, flow, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic,
-                                    p, *solver_);
-  if (!last_solve_.ok) {
-    std::ostringstream msg;
-    msg << "the force balance could not be solved at step " << step_ << " (strain " << strain() << "): "
-        << (s_.overdamped.solver == SolverKind::pcg
-                ? "the conjugate gradient did not reach overdamped.tolerance"
-                : "the Cholesky factorisation failed (the resistance matrix is not positive definite)")
-        << "; residual " << last_solve_.residual;
-    throw SimulationError(msg.str(), step_);
-  }
+  return ic;
+}
+
+void Simulation::check_solve() const {
+  if (last_solve_.ok) return;
+  std::ostringstream msg;
+  msg << "the force balance could not be solved at step " << step_ << " (strain " << strain() << "): "
+      << (s_.overdamped.solver == SolverKind::pcg
+              ? "the conjugate gradient did not reach overdamped.tolerance"
+              : "the Cholesky factorisation failed (the resistance matrix is not positive definite)")
+      << "; residual " << last_solve_.residual;
+  throw SimulationError(msg.str(), step_);
 }
 
 void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& p, const ContactHistory& h,
                                   double implicit_dt, const Mat3& contact_stress) {
-  ImplicitContacts ic;
-  if (s_.overdamped.implicit_springs && s_.interactions.contacts) {
-    ic.dt = implicit_dt;
-    ic.params = s_.interactions.contact;
-    ic.history = &h;
-  }
+  const ImplicitContacts ic = implicit_contacts(implicit_dt, &h);
   // The balance at the current rate g0 and the response per unit rate: V(g) = V(g0) + (g - g0) u_1.
   const double g0 = rate_;
   const ImposedFlow unit = controlled_flow(1.0);
@@ -351,12 +349,7 @@ void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& 
   flow = controlled_flow(g0);
   last_solve_ = solve_force_balance_with_rate_response(box, flow, unit, nl_.pairs(), s_.interactions.lubrication,
                                                        s_.interactions.lub, ic, p, *solver_, u1);
-  if (!last_solve_.ok) {
-    std::ostringstream msg;
-    msg << "the force balance could not be solved at step " << step_ << " (strain " << strain()
-        << "); residual " << last_solve_.residual;
-    throw SimulationError(msg.str(), step_);
-  }
+  check_solve();
   // The stress at g0 and per unit rate (stress_control.hpp).
   const double eta_f = s_.interactions.eta_f;
   const bool lub = s_.interactions.lubrication;
@@ -380,8 +373,8 @@ void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& 
   }
   const double dg = g - g0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    p.velocity[i] += dg * (response_.velocity[i]);
-    p.angular_velocity[i] += dg * (response_.angular_velocity[i]);
+    p.velocity[i] += dg * response_.velocity[i];
+    p.angular_velocity[i] += dg * response_.angular_velocity[i];
   }
   rate_ = g;
   flow = controlled_flow(g);
@@ -452,23 +445,19 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedF
   // whole step from its start (backward Euler, scheme.hpp), so their forces at the
   // midpoint lose the growth the predictor gave them.
   const bool implicit = s_.overdamped.implicit_springs && s_.interactions.contacts;
+  // Stress control holds the stress of the same contact forces: the midpoint's, less the
+  // predictor's growth when springs are implicit.
+  Mat3 contact_stress;
   if (controlled()) {
-    // The condition on the stress of the same contact forces: the midpoint's, less the
-    // predictor's growth when springs are implicit.
-    Mat3 contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
-    if (implicit) {
-      const ImplicitContacts growth{half_h, s_.interactions.contact, &springs};
-      contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub, growth);
-    }
+    contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
     if (implicit)
-      subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
-    solve_controlled(half_box, half_flow, half, springs, implicit ? h : 0.0, contact_stress);
-  } else if (implicit) {
-    subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
-    solve_velocities(half_box, half_flow, half, springs, h);
-  } else {
-    solve_velocities(half_box, half_flow, half, springs, 0.0);
+      contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub,
+                                           implicit_contacts(half_h, &springs));
   }
+  if (implicit) subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
+  const double corrector_dt = implicit ? h : 0.0;
+  if (controlled()) solve_controlled(half_box, half_flow, half, springs, corrector_dt, contact_stress);
+  else solve_velocities(half_box, half_flow, half, springs, corrector_dt);
   // The springs over the whole step with the midpoint velocities, at the midpoint geometry.
   springs = history_;
   compute_forces(half_box, half_flow, nl_.pairs(), contact, h, half, springs, scratch_);

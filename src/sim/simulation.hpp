@@ -180,6 +180,11 @@ class Simulation {
   void set_preconditioner(const Box& box, const Particles& at_build);
   // The step over which the balance at the end of a step of length h takes springs implicitly.
   double implicit_dt(double h) const;
+  // Contact springs taken implicitly over dt (none when springs are explicit, contacts off
+  // or dt = 0), their sliding state from `h`.
+  ImplicitContacts implicit_contacts(double dt, const ContactHistory* h) const;
+  // Throws SimulationError when the last solve failed.
+  void check_solve() const;
   void solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
                         double implicit_dt);
   // Stress control: velocities and rate that balance the forces and hold the target, given
