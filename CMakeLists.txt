@@ -49,6 +49,8 @@ add_library(rheodem_core
   src/neighbours/pair_list.cpp
   src/neighbours/spatial_order.cpp
   src/forces/interactions.cpp
+  src/overdamped/block_incomplete_cholesky.cpp
+  src/overdamped/block_matrix.cpp
   src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp

@@ -34,8 +34,9 @@ int main(int argc, char** argv) {
   Clock::time_point t = Clock::now();
   ResistanceSystem sys;
   for (int k = 0; k < repeats; ++k) sys = assemble_resistance(init.box, flow, init.particles, nl.pairs(), true, lub);
-  std::printf("N = %d, phi = %.3f: %d unknowns, %ld non-zeros in the lower triangle; assembly %.2f ms\n", spec.n,
-              spec.phi, int(sys.rhs_E.size()), long(sys.R.nonZeros()), 1e3 * seconds_since(t) / repeats);
+  std::printf("N = %d, phi = %.3f: %d unknowns, %d pair blocks (%ld non-zeros in the lower triangle); assembly %.2f ms\n",
+              spec.n, spec.phi, int(sys.rhs_E.size()), sys.R.blocks(), long(lower_triangle(sys.R).nonZeros()),
+              1e3 * seconds_since(t) / repeats);
   for (SolverKind kind : {SolverKind::cholmod, SolverKind::pcg}) {
     ResistanceSolver solver(kind, tolerance);
     Eigen::VectorXd x = Eigen::VectorXd::Zero(sys.rhs_E.size());

@@ -16,6 +16,7 @@ set(RHEODEM_TEST_SOURCES
   test_kraynik_reinelt.cpp
   test_protocol.cpp
   test_resistance_matrix.cpp
+  test_block_solver.cpp
   test_overdamped.cpp
   test_stress_control.cpp
   test_statistics.cpp

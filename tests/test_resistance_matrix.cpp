@@ -128,7 +128,9 @@ TEST(ResistanceMatrix, AssembledSystemReproducesTheExplicitPairLoopAtAnyVelociti
       rel(6 * i + 3 + x) = dw[x];
     }
   }
-  const Eigen::VectorXd predicted = -(sys.R.selfadjointView<Eigen::Lower>() * rel) + sys.rhs_E;
+  Eigen::VectorXd r_rel;
+  sys.R.multiply(rel, r_rel);
+  const Eigen::VectorXd predicted = -r_rel + sys.rhs_E;
   double worst = 0.0, scale = 0.0;
   int lubricated = 0;
   for (int i = 0; i < n; ++i)
@@ -173,7 +175,7 @@ TEST(ResistanceMatrix, TwoSpheresPushedTogetherMoveAsTheClosedFormInversion) {
   b.setZero();
   b(1) = F;
   b(7) = -F;
-  const Eigen::MatrixXd dense = Eigen::MatrixXd(symmetric_from_lower(sys.R));
+  const Eigen::MatrixXd dense = Eigen::MatrixXd(symmetric_from_lower(lower_triangle(sys.R)));
   const Eigen::VectorXd ref = dense.ldlt().solve(b);
   ResistanceSolver solver(SolverKind::cholmod);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(12);
@@ -200,7 +202,9 @@ TEST(ResistanceMatrix, CholmodAndPcgAgreeAndTheAnalysisIsReusedWhileThePatternHo
   EXPECT_GT(r2.iterations, 1);
   EXPECT_LT((x1 - x2).norm(), 1e-9 * x1.norm());
   // Same pattern, new values (the cell moved a little): factorised without a new analysis.
-  SparseMatrix scaled = 1.5 * sys.R;
+  BlockMatrix scaled = sys.R;
+  for (Block6& d : scaled.diagonal) d *= 1.5;
+  for (Block6& o : scaled.off) o *= 1.5;
   Eigen::VectorXd x3 = x1;
   const SolveReport r3 = chol.solve(scaled, sys.rhs_E, x3);
   EXPECT_FALSE(r3.analysed);

@@ -68,20 +68,32 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
   const int n = int(p.size());
   ResistanceSystem out;
   out.rhs_E = Eigen::VectorXd::Zero(6 * n);
-  std::vector<Eigen::Triplet<double>> t;
-  const bool pairs = lubrication || contacts.dt > 0.0;
-  t.reserve(std::size_t(6 * n + (pairs ? std::size_t(list.size()) * 78 : 0)));
+  BlockMatrix& m = out.R;
+  m.n = n;
+  m.diagonal.assign(std::size_t(n), Block6::Zero());
   for (int i = 0; i < n; ++i) {
-    const double a = p.radius[i];
-    for (int k = 0; k < 3; ++k) {
-      t.emplace_back(6 * i + k, 6 * i + k, 6.0 * kPi * lub.eta_f * a);
-      t.emplace_back(6 * i + 3 + k, 6 * i + 3 + k, 8.0 * kPi * lub.eta_f * a * a * a);
-    }
+    const double a = p.radius[std::size_t(i)];
+    m.diagonal[std::size_t(i)].diagonal() << Eigen::Vector3d::Constant(6.0 * kPi * lub.eta_f * a),
+        Eigen::Vector3d::Constant(8.0 * kPi * lub.eta_f * a * a * a);
   }
+  const bool pairs = lubrication || contacts.dt > 0.0;
   if (pairs) {
-    for (int i = 0; i < n; ++i)
+    m.row.reserve(std::size_t(list.size()));
+    m.col.reserve(std::size_t(list.size()));
+    m.off.reserve(std::size_t(list.size()));
+    // The block of partner j of the current particle (a pair listed through two images
+    // has one block, the sum of both).
+    std::vector<int> slot(std::size_t(n), -1);
+    for (int i = 0; i < n; ++i) {
       for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-        const int j = list.partner[q];
+        const int j = list.partner[q];  // j > i (half list)
+        int& e = slot[std::size_t(j)];
+        if (e < 0) {
+          e = m.blocks();
+          m.row.push_back(j);
+          m.col.push_back(i);
+          m.off.push_back(Block6::Zero());
+        }
         const Vec3 shift = box.shift(list.image[q]);
         const Vec3 r = p.position[i] - (p.position[j] + shift);
         const double dist = norm(r);
@@ -98,18 +110,13 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
           sc = sc + implicit_contact_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
           acts = true;
         }
-        const Eigen::Matrix<double, 12, 12> b =
-            acts ? pair_resistance(nrm, sc, 1.0) : Eigen::Matrix<double, 12, 12>::Zero();
-        // Every listed pair has its full blocks in the pattern (zeros when it does not act).
-        const int base[4] = {6 * i, 6 * i + 3, 6 * j, 6 * j + 3};
-        for (int bi = 0; bi < 4; ++bi)
-          for (int bj = 0; bj < 4; ++bj)
-            for (int x = 0; x < 3; ++x)
-              for (int y = 0; y < 3; ++y) {
-                const int row = base[bi] + x, col = base[bj] + y;
-                if (row >= col) t.emplace_back(row, col, b(3 * bi + x, 3 * bj + y));
-              }
+        // Every listed pair has its block (zero when it does not act), so the pattern
+        // changes only with the list.
         if (!acts) continue;
+        const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, sc, 1.0);
+        m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
+        m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
+        m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
         // F_E: the pair law at the imposed velocities of the two (image) positions.
         PairKinematics k;
         k.r = r;
@@ -126,9 +133,9 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
           out.rhs_E(6 * j + 3 + x) += f.torque2[x];
         }
       }
+      for (int q = list.first[i]; q < list.first[i + 1]; ++q) slot[std::size_t(list.partner[q])] = -1;
+    }
   }
-  out.R.resize(6 * n, 6 * n);
-  out.R.setFromTriplets(t.begin(), t.end());  // duplicates (pairs sharing a particle) are summed
   return out;
 }
 

@@ -18,24 +18,21 @@
 // imposed-velocity offset Gamma H m enters F_E only, never R.
 // With contact springs taken implicitly over a step dt (contact_resistance.hpp), each
 // touching pair adds the same block with its contact scalars, and F_E their response to
-// the imposed flow. The sparsity pattern holds the full 3x3 blocks of every listed pair,
-// acting or not, so it changes only when the neighbour list is rebuilt (a direct solver
-// then reuses its analysis between rebuilds).
+// the imposed flow. R is stored in 6x6 blocks (block_matrix.hpp), one per listed pair,
+// acting or not, so its pattern changes only when the neighbour list is rebuilt (a direct
+// solver then reuses its analysis between rebuilds).
 #pragma once
-
-#include <Eigen/Sparse>
 
 #include "box/box.hpp"
 #include "forces/contact.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/lubrication.hpp"
 #include "neighbours/pair_list.hpp"
+#include "overdamped/block_matrix.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
 namespace rheodem {
-
-using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
 // The 12x12 block of one pair (rows and columns ordered U1, W1, U2, W2), per the table
 // above, of resistance scalars r times `factor`.
@@ -55,7 +52,7 @@ struct ImplicitContacts {
 };
 
 struct ResistanceSystem {
-  SparseMatrix R;          // lower triangle only (symmetric), 6N x 6N
+  BlockMatrix R;           // 6N x 6N, symmetric
   Eigen::VectorXd rhs_E;   // F_E: hydrodynamic forces and torques at the imposed flow
 };
 

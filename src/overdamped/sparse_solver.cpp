@@ -1,23 +1,20 @@
 #include "overdamped/sparse_solver.hpp"
 
 #include <Eigen/CholmodSupport>
-#include <Eigen/IterativeLinearSolvers>
 
 #include <algorithm>
 #include <vector>
 
+#include "overdamped/block_incomplete_cholesky.hpp"
+
 namespace rheodem {
-
-using IncompleteFactor = Eigen::IncompleteCholesky<double, Eigen::Lower>;
-
 
 struct ResistanceSolver::Impl {
   SolverKind kind;
   double tolerance;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
-  IncompleteFactor ic;
+  BlockIncompleteCholesky ic;
 
-  bool kept = false;  // ic holds a reference preconditioner (set_preconditioner)
   // The pattern of the last analysed matrix (outer index and inner indices).
   std::vector<int> outer, inner;
   bool analysed = false;
@@ -32,20 +29,6 @@ struct ResistanceSolver::Impl {
     inner.assign(m.innerIndexPtr(), m.innerIndexPtr() + m.nonZeros());
     analysed = true;
   }
-
-  // The incomplete factorisation drops fill-in and can break down (a non-positive pivot)
-  // when stiff couplings dominate (implicit contact springs); Eigen then retries with
-  // diagonal shifts up to about 0.5 of the scaled diagonal. Start from larger shifts
-  // until it succeeds: a weaker preconditioner, the same solution. Returns the shift, or 0.
-  double factorise_ic(const SparseMatrix& m) {
-    ic.analyzePattern(m);
-    for (double shift = 1e-3; shift <= 1e3; shift *= 1e3) {
-      ic.setInitialShift(shift);
-      ic.factorize(m);
-      if (ic.info() == Eigen::Success) return shift;
-    }
-    return 0.0;
-  }
 };
 
 ResistanceSolver::ResistanceSolver(SolverKind kind, double tolerance) : impl_(std::make_unique<Impl>()) {
@@ -55,33 +38,25 @@ ResistanceSolver::ResistanceSolver(SolverKind kind, double tolerance) : impl_(st
 
 ResistanceSolver::~ResistanceSolver() = default;
 
-bool ResistanceSolver::set_preconditioner(const SparseMatrix& lower) {
-  SparseMatrix m = lower;
-  m.makeCompressed();
-  impl_->kept = impl_->factorise_ic(m) > 0.0;
-  return impl_->kept;
-}
-
 namespace {
-// Preconditioned conjugate gradient (Hestenes-Stiefel) on A = lower + its transpose.
-template <class Preconditioner>
-int conjugate_gradient(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                       const Preconditioner& m, double tolerance, int max_iterations) {
-  const auto a = lower.selfadjointView<Eigen::Lower>();
+// Preconditioned conjugate gradient (Hestenes-Stiefel); -1 if it does not converge.
+int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                       const BlockIncompleteCholesky& m, double tolerance, int max_iterations) {
   const double target = tolerance * b.norm();
-  Eigen::VectorXd r = b - a * x;
+  Eigen::VectorXd q(b.size()), z(b.size());
+  a.multiply(x, q);
+  Eigen::VectorXd r = b - q;
   if (r.norm() <= target) return 0;
-  Eigen::VectorXd z = m.solve(r);
+  m.solve(r, z);
   Eigen::VectorXd p = z;
-  Eigen::VectorXd q(b.size());
   double rz = r.dot(z);
   for (int it = 1; it <= max_iterations; ++it) {
-    q.noalias() = a * p;
+    a.multiply(p, q);
     const double alpha = rz / p.dot(q);
     x += alpha * p;
     r -= alpha * q;
     if (r.norm() <= target) return it;
-    z = m.solve(r);
+    m.solve(r, z);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
@@ -90,27 +65,26 @@ int conjugate_gradient(const SparseMatrix& lower, const Eigen::VectorXd& b, Eige
 }
 }  // namespace
 
-SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Eigen::VectorXd* xs[] = {&x};
   const Eigen::VectorXd* bs[] = {&b};
-  return solve_columns(lower, bs, xs, 1);
+  return solve_columns(a, bs, xs, 1);
 }
 
-SolveReport ResistanceSolver::solve(const SparseMatrix& lower, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
+SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
                                     const Eigen::VectorXd& b2, Eigen::VectorXd& x2) {
   Eigen::VectorXd* xs[] = {&x1, &x2};
   const Eigen::VectorXd* bs[] = {&b1, &b2};
-  return solve_columns(lower, bs, xs, 2);
+  return solve_columns(a, bs, xs, 2);
 }
 
-SolveReport ResistanceSolver::solve_columns(const SparseMatrix& lower, const Eigen::VectorXd* const* b,
+SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::VectorXd* const* b,
                                             Eigen::VectorXd* const* x, int count) {
   SolveReport r;
-  SparseMatrix m = lower;
-  m.makeCompressed();
   for (int c = 0; c < count; ++c)
     if (x[c]->size() != b[c]->size()) *x[c] = Eigen::VectorXd::Zero(b[c]->size());
   if (impl_->kind == SolverKind::cholmod) {
+    const SparseMatrix m = lower_triangle(a);
     if (!impl_->same_pattern(m)) {
       r.analysed = true;
       impl_->cholmod.analyzePattern(m);
@@ -124,22 +98,22 @@ SolveReport ResistanceSolver::solve_columns(const SparseMatrix& lower, const Eig
     }
     r.ok = true;
   } else {
-    if (!impl_->kept) {
-      r.analysed = true;
-      r.shift = impl_->factorise_ic(m);
-      if (r.shift == 0.0) return r;
-    }
+    if (!impl_->ic.compute(a)) return r;
+    r.shift = impl_->ic.shift();
     r.ok = true;
     for (int c = 0; c < count && r.ok; ++c) {
-      const int it = conjugate_gradient(m, *b[c], *x[c], impl_->ic, impl_->tolerance, kMaxIterations);
+      const int it = conjugate_gradient(a, *b[c], *x[c], impl_->ic, impl_->tolerance, kMaxIterations);
       r.ok = it >= 0;
       r.iterations += r.ok ? it : kMaxIterations;
     }
   }
-  const auto a = m.selfadjointView<Eigen::Lower>();
+  Eigen::VectorXd ax;
   for (int c = 0; c < count; ++c) {
     const double bn = b[c]->norm();
-    if (bn > 0.0) r.residual = std::max(r.residual, (a * *x[c] - *b[c]).norm() / bn);
+    if (bn > 0.0) {
+      a.multiply(*x[c], ax);
+      r.residual = std::max(r.residual, (ax - *b[c]).norm() / bn);
+    }
   }
   return r;
 }

@@ -1,22 +1,24 @@
 // Solvers for the resistance system R x = b (resistance_matrix.hpp), R symmetric positive
-// definite and sparse with 6x6 blocks per pair:
-//   cholmod: supernodal Cholesky from SuiteSparse CHOLMOD (through Eigen's wrapper); the
-//            symbolic analysis (fill-reducing ordering, elimination tree) is reused
-//            while the sparsity pattern is unchanged (between neighbour-list rebuilds);
-//   pcg:     conjugate gradient to a relative residual `tolerance`, started from the
-//            caller's guess, preconditioned by an incomplete Cholesky factor (Eigen) of
-//            either the matrix itself (factorised at every solve) or of a reference
-//            matrix set with set_preconditioner (factorised once and kept, so the cost
-//            of the factorisation is shared by every solve until the next reference).
+// definite and block-sparse with 6x6 blocks per pair (block_matrix.hpp):
+//   cholmod: supernodal Cholesky from SuiteSparse CHOLMOD (through Eigen's wrapper) of
+//            R's scalar lower triangle; the symbolic analysis (fill-reducing ordering,
+//            elimination tree) is reused while the sparsity pattern is unchanged
+//            (between neighbour-list rebuilds);
+//   pcg:     conjugate gradient on the block form to a relative residual `tolerance`,
+//            started from the caller's guess, preconditioned by the incomplete block
+//            Cholesky factor of R (block_incomplete_cholesky.hpp), factorised at every
+//            solve (it costs about as much as a few iterations, and a factor of the
+//            matrix being solved needs far fewer iterations than one kept from the last
+//            neighbour-list rebuild: 62 against 150 per solve at N = 3000, phi = 0.55,
+//            mu = 1).
 // Which is faster depends on N and density: bench/ measures both.
 #pragma once
 
 #include <memory>
-#include <string>
 
 #include <Eigen/Dense>
 
-#include "overdamped/resistance_matrix.hpp"
+#include "overdamped/block_matrix.hpp"
 
 namespace rheodem {
 
@@ -24,10 +26,10 @@ enum class SolverKind { cholmod, pcg };
 
 struct SolveReport {
   bool ok = false;
-  bool analysed = false;   // a new symbolic analysis (or preconditioner) was needed
+  bool analysed = false;   // cholmod: a new symbolic analysis was needed
   int iterations = 0;      // pcg
   double residual = 0.0;   // |R x - b| / |b|
-  double shift = 0.0;      // pcg: initial diagonal shift the incomplete factorisation needed
+  double shift = 0.0;      // pcg: relative diagonal shift the incomplete factor needed
 };
 
 class ResistanceSolver {
@@ -37,22 +39,18 @@ class ResistanceSolver {
   ResistanceSolver(const ResistanceSolver&) = delete;
   ResistanceSolver& operator=(const ResistanceSolver&) = delete;
 
-  // `lower`: the lower triangle of R. `x` holds the starting guess (pcg) and the answer.
-  SolveReport solve(const SparseMatrix& lower, const Eigen::VectorXd& b, Eigen::VectorXd& x);
-  // Two right-hand sides of one matrix (cholmod: one factorisation); iterations are summed,
-  // the residual is the larger.
-  SolveReport solve(const SparseMatrix& lower, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
+  // `x` holds the starting guess (pcg) and the answer.
+  SolveReport solve(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x);
+  // Two right-hand sides of one matrix (one factorisation); iterations are summed, the
+  // residual is the larger.
+  SolveReport solve(const BlockMatrix& a, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
                     const Eigen::VectorXd& b2, Eigen::VectorXd& x2);
-
-  // pcg: precondition every following solve by the incomplete factor of this matrix
-  // (lower triangle), until the next call; false if it cannot be factorised.
-  bool set_preconditioner(const SparseMatrix& lower);
 
   // Iterations a pcg solve may take before it is counted as failed.
   static constexpr int kMaxIterations = 5000;
 
  private:
-  SolveReport solve_columns(const SparseMatrix& lower, const Eigen::VectorXd* const* b, Eigen::VectorXd* const* x,
+  SolveReport solve_columns(const BlockMatrix& a, const Eigen::VectorXd* const* b, Eigen::VectorXd* const* x,
                             int count);
   struct Impl;
   std::unique_ptr<Impl> impl_;

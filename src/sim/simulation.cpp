@@ -177,11 +177,6 @@ Simulation::Simulation(const SimulationSettings& s, const SimulationSnapshot& sn
   init_protocol(initial_lattice_);
   // Rebuilding from the positions of the last build reproduces its pair order exactly.
   nl_.build(Box(snap.reference_lattice), snap.reference_positions, p_.radius);
-  if (s_.integrator == Integrator::overdamped) {
-    Particles at_build = p_;
-    at_build.position = snap.reference_positions;
-    set_preconditioner(Box(snap.reference_lattice), at_build);
-  }
   if (restore_contacts(nl_.pairs(), snap.contacts, p_.index_of_id(), history_) != 0)
     throw std::runtime_error("checkpoint is inconsistent: a stored contact has no listed pair");
   buffers_.resize(nl_.pairs().size());
@@ -258,7 +253,6 @@ void Simulation::rebuild(bool remap) {
   const PairList old = nl_.pairs();
   const ContactHistory old_history = std::move(history_);
   nl_.build(box_, p_.position, p_.radius);
-  set_preconditioner(box_, p_);
   if (old.first.empty()) history_.resize(nl_.pairs().size());
   else history_ = transfer_history(old, old_history, nl_.pairs(), new_index);
   buffers_.resize(nl_.pairs().size());
@@ -297,18 +291,6 @@ double Simulation::implicit_dt(double h) const {
 void Simulation::initial_forces() {
   if (s_.integrator == Integrator::verlet) evaluate_forces(0.0);
   else settle(implicit_dt(s_.dt));
-}
-
-void Simulation::set_preconditioner(const Box& box, const Particles& at_build) {
-  if (s_.integrator != Integrator::overdamped || s_.overdamped.solver != SolverKind::pcg) return;
-  const ImplicitContacts ic = implicit_contacts(implicit_dt(s_.dt), nullptr);
-  const ResistanceSystem sys =
-      assemble_resistance(box, flow_, at_build, nl_.pairs(), s_.interactions.lubrication, s_.interactions.lub, ic);
-  if (!solver_->set_preconditioner(sys.R)) {
-    std::ostringstream msg;
-    msg << "the preconditioner of the force balance could not be factorised at step " << step_;
-    throw SimulationError(msg.str(), step_);
-  }
 }
 
 void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,

@@ -175,9 +175,6 @@ class Simulation {
   // overdamped.max_displacement relative to the flow in one (from the current velocities).
   int substeps(double span) const;
   void check_force_report(const ForceReport& r);
-  // pcg: the preconditioner of every solve until the next list build, from the state of
-  // the build alone (positions and cell; springs unloaded), so a restart rebuilds it exactly.
-  void set_preconditioner(const Box& box, const Particles& at_build);
   // The step over which the balance at the end of a step of length h takes springs implicitly.
   double implicit_dt(double h) const;
   // Contact springs taken implicitly over dt (none when springs are explicit, contacts off
