@@ -80,6 +80,68 @@ def verlet_steps_per_strain(config, stokes):
     return float(m.group(1))
 
 
+def run_point(args, phi, mu):
+    """Times both integrators at one (phi, mu); returns the point's record."""
+    tag = f"N{args.n}_phi{phi}_mu{mu:g}"
+    start = os.path.join(args.work, tag + "_startup")
+    cfg = os.path.join(args.work, tag + ".toml")
+    with open(cfg, "w") as f:
+        f.write(model(args.n, phi, mu, args.startup_strain, start, 'integrator = "overdamped"'))
+    if not os.path.exists(os.path.join(start, "checkpoint.bin")):
+        rheodem(["run", cfg, "-q", "-j", "2"])
+    # Overdamped, one thread, from the start-up state.
+    s0 = read_summary(start)
+    od_steps = int(round(args.od_strain / (RATE * s0["derived"]["dt"])))
+    od = continue_run(start, start + ".od", od_steps, 1, ["output.checkpoint_interval=0"])
+    od_run = od["run"]
+    od_sps = od_run["wall_seconds"] / (od_steps * RATE * s0["derived"]["dt"])
+    # Other overdamped settings, one thread, new runs from the same state.
+    variants = {}
+    for v in args.od_variants:
+        scheme, step, *tol = v.split(":")
+        vd = os.path.join(args.work, f"{tag}_{scheme}_{step}" + (f"_tol{tol[0]}" if tol else ""))
+        rheodem(["run", cfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
+                 "--set", f'overdamped.scheme="{scheme}"', "--set", f"overdamped.strain_step={step}",
+                 *(["--set", f"overdamped.tolerance={tol[0]}"] if tol else []),
+                 "--set", f"run.strain={args.od_strain!r}", "--set", f"run.window=[0.0, {args.od_strain!r}]",
+                 "--set", f"output.interval={args.od_strain / 2!r}", "--set", "output.checkpoint_interval=0",
+                 "--set", f'output.dir="{vd}"'])
+        vs = read_summary(vd)
+        strain = vs["run"]["steps_this_session"] / vs["derived"]["steps_per_strain"]
+        variants[v] = {"seconds_per_strain": vs["run"]["wall_seconds"] / strain,
+                       "iterations_mean": vs["run"].get("force_balance", {}).get("iterations_mean"),
+                       "substeps_mean": vs["run"].get("force_balance", {}).get("substeps_per_step_mean")}
+    # Velocity-Verlet, one thread, from the same state.
+    vdir = os.path.join(args.work, tag + "_verlet")
+    vcfg = os.path.join(args.work, tag + "_verlet.toml")
+    with open(vcfg, "w") as f:
+        f.write(model(args.n, phi, mu, 1.0, vdir))
+    dt_v = float(re.search(r"time step dt \(auto\)\s*=\s*([0-9.e+-]+)", rheodem(["check", vcfg])).group(1))
+    v_strain = args.verlet_steps * RATE * dt_v
+    rheodem(["run", vcfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
+             "--set", f"run.strain={v_strain!r}", "--set", f"run.window=[0.0, {v_strain!r}]",
+             "--set", f"output.interval={v_strain / 2!r}", "--set", "output.checkpoint_interval=0"])
+    v_run = read_summary(vdir)["run"]
+    v_per_step = v_run["wall_seconds"] / v_run["steps_this_session"]
+    verlet = {}
+    for st in args.stokes:
+        sps = verlet_steps_per_strain(vcfg, st)
+        verlet[str(st)] = {"steps_per_strain": sps, "seconds_per_strain": v_per_step * sps,
+                           "speedup_overdamped": v_per_step * sps / od_sps}
+    fb = od_run.get("force_balance", {})
+    return {"N": args.n, "phi": phi, "mu": mu, "startup_strain": args.startup_strain,
+                   "overdamped": {"seconds_per_strain": od_sps, "steps": od_steps,
+                                  "steps_per_strain": 1.0 / (RATE * s0["derived"]["dt"]),
+                                  "seconds_per_step": od_run["wall_seconds"] / od_steps,
+                                  "iterations_mean": fb.get("iterations_mean"),
+                                  "peak_rss_bytes": od_run.get("peak_rss_bytes"),
+                                  "settings": od["parameters"].get("overdamped")},
+                   "overdamped_variants": variants,
+                   "verlet": {"seconds_per_step": v_per_step, "steps": v_run["steps_this_session"],
+                              "particle_steps_per_second": v_run["particle_steps_per_second"],
+                              "by_stokes": verlet}}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, default=3000)
@@ -98,64 +160,13 @@ def main():
     for phi in args.phi:
         for mu in args.mu:
             tag = f"N{args.n}_phi{phi}_mu{mu:g}"
-            start = os.path.join(args.work, tag + "_startup")
-            cfg = os.path.join(args.work, tag + ".toml")
-            with open(cfg, "w") as f:
-                f.write(model(args.n, phi, mu, args.startup_strain, start, 'integrator = "overdamped"'))
-            if not os.path.exists(os.path.join(start, "checkpoint.bin")):
-                rheodem(["run", cfg, "-q", "-j", "2"])
-            # Overdamped, one thread, from the start-up state.
-            s0 = read_summary(start)
-            od_steps = int(round(args.od_strain / (RATE * s0["derived"]["dt"])))
-            od = continue_run(start, start + ".od", od_steps, 1, ["output.checkpoint_interval=0"])
-            od_run = od["run"]
-            od_sps = od_run["wall_seconds"] / (od_steps * RATE * s0["derived"]["dt"])
-            # Other overdamped settings, one thread, new runs from the same state.
-            variants = {}
-            for v in args.od_variants:
-                scheme, step, *tol = v.split(":")
-                vd = os.path.join(args.work, f"{tag}_{scheme}_{step}" + (f"_tol{tol[0]}" if tol else ""))
-                rheodem(["run", cfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
-                         "--set", f'overdamped.scheme="{scheme}"', "--set", f"overdamped.strain_step={step}",
-                         *(["--set", f"overdamped.tolerance={tol[0]}"] if tol else []),
-                         "--set", f"run.strain={args.od_strain!r}", "--set", f"run.window=[0.0, {args.od_strain!r}]",
-                         "--set", f"output.interval={args.od_strain / 2!r}", "--set", "output.checkpoint_interval=0",
-                         "--set", f'output.dir="{vd}"'])
-                vs = read_summary(vd)
-                strain = vs["run"]["steps_this_session"] / vs["derived"]["steps_per_strain"]
-                variants[v] = {"seconds_per_strain": vs["run"]["wall_seconds"] / strain,
-                               "iterations_mean": vs["run"].get("force_balance", {}).get("iterations_mean"),
-                               "substeps_mean": vs["run"].get("force_balance", {}).get("substeps_per_step_mean")}
-            # Velocity-Verlet, one thread, from the same state.
-            vdir = os.path.join(args.work, tag + "_verlet")
-            vcfg = os.path.join(args.work, tag + "_verlet.toml")
-            with open(vcfg, "w") as f:
-                f.write(model(args.n, phi, mu, 1.0, vdir))
-            dt_v = float(re.search(r"time step dt \(auto\)\s*=\s*([0-9.e+-]+)", rheodem(["check", vcfg])).group(1))
-            v_strain = args.verlet_steps * RATE * dt_v
-            rheodem(["run", vcfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
-                     "--set", f"run.strain={v_strain!r}", "--set", f"run.window=[0.0, {v_strain!r}]",
-                     "--set", f"output.interval={v_strain / 2!r}", "--set", "output.checkpoint_interval=0"])
-            v_run = read_summary(vdir)["run"]
-            v_per_step = v_run["wall_seconds"] / v_run["steps_this_session"]
-            verlet = {}
-            for st in args.stokes:
-                sps = verlet_steps_per_strain(vcfg, st)
-                verlet[str(st)] = {"steps_per_strain": sps, "seconds_per_strain": v_per_step * sps,
-                                   "speedup_overdamped": v_per_step * sps / od_sps}
-            fb = od_run.get("force_balance", {})
-            points.append({"N": args.n, "phi": phi, "mu": mu, "startup_strain": args.startup_strain,
-                           "overdamped": {"seconds_per_strain": od_sps, "steps": od_steps,
-                                          "steps_per_strain": 1.0 / (RATE * s0["derived"]["dt"]),
-                                          "seconds_per_step": od_run["wall_seconds"] / od_steps,
-                                          "iterations_mean": fb.get("iterations_mean"),
-                                          "peak_rss_bytes": od_run.get("peak_rss_bytes"),
-                                          "settings": od["parameters"].get("overdamped")},
-                           "overdamped_variants": variants,
-                           "verlet": {"seconds_per_step": v_per_step, "steps": v_run["steps_this_session"],
-                                      "particle_steps_per_second": v_run["particle_steps_per_second"],
-                                      "by_stokes": verlet}})
-            print(f"done {tag}", file=sys.stderr)
+            try:
+                points.append(run_point(args, phi, mu))
+                print(f"done {tag}", file=sys.stderr)
+            except RuntimeError as e:  # e.g. a state that jams: recorded, the grid goes on
+                reason = str(e).strip().splitlines()[-2 if len(str(e).strip().splitlines()) > 1 else -1]
+                points.append({"N": args.n, "phi": phi, "mu": mu, "failed": reason})
+                print(f"failed {tag}: {reason}", file=sys.stderr)
     result = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "revision": revision(),
               "machine": machine(), "compiler": compiler(),
               "model": {"rate": RATE, "k_n": K_N, "eta_f": ETA_F, "viscous_stiffness": ETA_F * 0.5 * RATE / K_N},
@@ -169,6 +180,9 @@ def main():
           + " | ".join(f"Verlet s/strain (St {st:g}) | speed-up (St {st:g})" for st in args.stokes) + " |")
     print("|---|---|---|---|---|---|---|" + "---|---|" * len(args.stokes))
     for p in points:
+        if "failed" in p:
+            print(f"| {p['N']} | {p['phi']:g} | {p['mu']:g} | failed: {p['failed']} |")
+            continue
         o, v = p["overdamped"], p["verlet"]
         cells = " | ".join(f"{v['by_stokes'][str(st)]['seconds_per_strain']:.3g} | "
                            f"{v['by_stokes'][str(st)]['speedup_overdamped']:.3g}" for st in args.stokes)
@@ -179,6 +193,8 @@ def main():
         print("\n| N | phi | mu | " + " | ".join(f"overdamped {v} s/strain" for v in args.od_variants) + " |")
         print("|---|---|---|" + "---|" * len(args.od_variants))
         for p in points:
+            if "failed" in p:
+                continue
             print(f"| {p['N']} | {p['phi']:g} | {p['mu']:g} | "
                   + " | ".join(f"{p['overdamped_variants'][v]['seconds_per_strain']:.3g}" for v in args.od_variants) + " |")
     print(f"\nresults: {path}", file=sys.stderr)
