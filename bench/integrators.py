@@ -19,7 +19,7 @@ One JSON file (machine, compiler, revision, settings, every figure) goes to benc
 and a Markdown table to standard output.
 
 Usage: bench/integrators.py [--n 3000] [--phi 0.55 0.60] [--mu 0 1] [--stokes 0.01 0.001]
-                            [--startup-strain 0.5] [--od-strain 0.1] [--verlet-steps 2000]
+                            [--k-n 50000] [--startup-strain 0.5] [--od-strain 0.1] [--verlet-steps 2000]
 """
 import argparse
 import datetime
@@ -33,11 +33,11 @@ from continue_run import BIN, ROOT, continue_run, read_summary
 from suite import compiler, machine, revision
 
 RATE = 0.02
-K_N = 50000.0
+K_N = 50000.0  # default contact stiffness (--k-n)
 ETA_F = 0.5  # St = 0.01 at density 1, a = 0.5, g = 0.02
 
 
-def model(n, phi, mu, strain, outdir, extra=""):
+def model(n, phi, mu, strain, outdir, extra="", k_n=K_N):
     return f"""# written by bench/integrators.py
 [system]
 N = {n}
@@ -47,7 +47,7 @@ seed = 1
 eta_f = {ETA_F}
 [contacts]
 mu = {mu}
-k_n = {K_N}
+k_n = {k_n}
 [flow]
 type = "shear"
 rate = {RATE}
@@ -82,11 +82,11 @@ def verlet_steps_per_strain(config, stokes):
 
 def run_point(args, phi, mu):
     """Times both integrators at one (phi, mu); returns the point's record."""
-    tag = f"N{args.n}_phi{phi}_mu{mu:g}"
+    tag = f"N{args.n}_phi{phi}_mu{mu:g}" + ("" if args.k_n == K_N else f"_kn{args.k_n:g}")
     start = os.path.join(args.work, tag + "_startup")
     cfg = os.path.join(args.work, tag + ".toml")
     with open(cfg, "w") as f:
-        f.write(model(args.n, phi, mu, args.startup_strain, start, 'integrator = "overdamped"'))
+        f.write(model(args.n, phi, mu, args.startup_strain, start, 'integrator = "overdamped"', args.k_n))
     if not os.path.exists(os.path.join(start, "checkpoint.bin")):
         rheodem(["run", cfg, "-q", "-j", "2"])
     # Overdamped, one thread, from the start-up state.
@@ -115,7 +115,7 @@ def run_point(args, phi, mu):
     vdir = os.path.join(args.work, tag + "_verlet")
     vcfg = os.path.join(args.work, tag + "_verlet.toml")
     with open(vcfg, "w") as f:
-        f.write(model(args.n, phi, mu, 1.0, vdir))
+        f.write(model(args.n, phi, mu, 1.0, vdir, k_n=args.k_n))
     dt_v = float(re.search(r"time step dt \(auto\)\s*=\s*([0-9.e+-]+)", rheodem(["check", vcfg])).group(1))
     v_strain = args.verlet_steps * RATE * dt_v
     rheodem(["run", vcfg, "-q", "-j", "1", "--set", f'system.initial_state="{start}/checkpoint.bin"',
@@ -147,6 +147,7 @@ def main():
     ap.add_argument("--n", type=int, default=3000)
     ap.add_argument("--phi", type=float, nargs="+", default=[0.55, 0.60])
     ap.add_argument("--mu", type=float, nargs="+", default=[0.0, 1.0])
+    ap.add_argument("--k-n", type=float, default=K_N, help="contact stiffness k_n")
     ap.add_argument("--stokes", type=float, nargs="+", default=[0.01, 0.001])
     ap.add_argument("--startup-strain", type=float, default=0.5)
     ap.add_argument("--od-strain", type=float, default=0.1)
@@ -169,7 +170,7 @@ def main():
                 print(f"failed {tag}: {reason}", file=sys.stderr)
     result = {"date": datetime.datetime.now().isoformat(timespec="seconds"), "revision": revision(),
               "machine": machine(), "compiler": compiler(),
-              "model": {"rate": RATE, "k_n": K_N, "eta_f": ETA_F, "viscous_stiffness": ETA_F * 0.5 * RATE / K_N},
+              "model": {"rate": RATE, "k_n": args.k_n, "eta_f": ETA_F, "viscous_stiffness": ETA_F * 0.5 * RATE / args.k_n},
               "points": points}
     out_dir = os.path.join(ROOT, "bench", "results")
     os.makedirs(out_dir, exist_ok=True)
