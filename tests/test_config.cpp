@@ -3,6 +3,9 @@
 // time steps.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "io/config.hpp"
 #include "sim/derived.hpp"
 
@@ -177,4 +180,32 @@ TEST(Config, OverdampedIntegratorSettingsAndTheirTimeStep) {
   const Config back = parse_config(to_toml(e), "resolved.toml", {});
   EXPECT_EQ(back.run.integrator, "overdamped");
   EXPECT_EQ(back.overdamped.springs, "explicit");
+}
+
+TEST(Config, ContactDashpotsAndTheTimeScalesTheySet) {
+  EXPECT_HAS(error_of("[contacts]\ndashpot_n = -1.0\n"), "contacts.dashpot_n = -1");
+  EXPECT_HAS(error_of("[contacts]\ndashpot_t = -0.5\n"), "contacts.dashpot_t");
+  const Config plain = parse_config("", "case.toml", {});
+  const Config c = parse_config("[contacts]\ndashpot_n = 2.0\ndashpot_t = 0.5\n", "case.toml", {});
+  EXPECT_EQ(plain.contacts.dashpot_n, 0.0);
+  const Config back = parse_config(to_toml(c), "resolved.toml", {});
+  EXPECT_EQ(back.contacts.dashpot_n, 2.0);
+  EXPECT_EQ(back.contacts.dashpot_t, 0.5);
+  // Velocity-Verlet: the normal dashpot adds to the pair's lubrication damping,
+  // m_eff / (eta_f XA11(h_min) + gamma_n); the tangential one damps co-rotation in m / (5 gamma_t).
+  const DerivedNumbers d0 = derive(plain), d = derive(c);
+  const double m = c.system.density * 4.0 / 3.0 * 3.141592653589793 * std::pow(c.system.radius, 3);
+  const double lub = 0.5 * m / d0.damping_time;  // eta_f XA11(h_min)
+  EXPECT_NEAR(d.damping_time, std::min(0.5 * m / (lub + 2.0), m / (5.0 * 0.5)), 1e-12 * d.damping_time);
+  // The paper's step is set by the contact time; a strong dashpot shortens it.
+  const DerivedNumbers strong = derive(parse_config("[contacts]\ndashpot_n = 1000.0\n", "case.toml", {}));
+  EXPECT_EQ(d.dt, d0.dt);
+  EXPECT_LT(strong.dt, 0.8 * d0.dt);
+  EXPECT_NEAR(strong.dt, 0.5 * strong.damping_time, 0.01 * strong.dt);
+  // Inertialess with explicit springs: the relaxation time (6 pi eta_f a + 2 gamma_n) / k_n
+  // (the stability bound of two spheres pressed apart, tested in test_overdamped) grows.
+  const std::string od = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"explicit\"\n";
+  const DerivedNumbers e0 = derive(parse_config(od, "case.toml", {}));
+  const DerivedNumbers e = derive(parse_config(od + "[contacts]\ndashpot_n = 2.0\n", "case.toml", {}));
+  EXPECT_NEAR(e.relaxation_time, e0.relaxation_time + 2.0 * 2.0 / c.contacts.k_n, 1e-12 * e.relaxation_time);
 }

@@ -1,12 +1,14 @@
 // Cundall-Strack contacts: normal force, spring growth, Coulomb cap, torques about
-// each centre, the spring kept tangent as the pair rotates, and history that
-// survives neighbour-list rebuilds and is forgotten when a contact opens.
+// each centre, the spring kept tangent as the pair rotates, the optional dashpots, and
+// history that survives neighbour-list rebuilds and is forgotten when a contact opens.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "forces/contact.hpp"
+#include "forces/lubrication.hpp"
 #include "neighbours/pair_list.hpp"
+#include "overdamped/contact_resistance.hpp"
 #include "state/contact_history.hpp"
 #include "neighbours/spatial_order.hpp"
 
@@ -74,6 +76,49 @@ TEST(Contact, CoulombLimitCapsTheTangentialForceAndSlides) {
   EXPECT_NEAR(ft, kParams.mu * kParams.k_n * delta, 1e-9 * kParams.k_n * delta);
   EXPECT_LT(c.force.force1.z, 0.0);
   EXPECT_NEAR(kParams.k_t * norm(c.spring), kParams.mu * kParams.k_n * delta, 1e-9);
+}
+
+TEST(Contact, DashpotsResistTheRelativeVelocityAndStopAtTheCoulombLimit) {
+  // F1 gains -gamma_n (v.n) n - gamma_t s_t, applied at the contact point (torques
+  // -a1 n x F and a2 n x (-F)), v = U1 - U2 and s_t the tangential slip: the same force as
+  // the linear pair law with the dashpot's resistance scalars, which is what the
+  // inertialess integrator enters into its matrix.
+  ContactParams p = kParams;
+  p.gamma_n = 3.0;
+  p.gamma_t = 1.2;
+  const Vec3 n = Vec3{1, 2, -2} / 3.0;
+  const double delta = 1e-3;
+  PairKinematics k = touching(delta, n);
+  k.U1 = {0.3, -0.1, 0.2};
+  k.U2 = {-0.2, 0.4, 0.1};
+  k.W1 = {1.0, 0.5, -0.3};
+  k.W2 = {-0.4, 0.2, 0.8};
+  const Vec3 spring = 1e-5 * cross(n, Vec3{0, 0, 1});  // inside the Coulomb cone
+  const ContactResult with = contact_force(k, spring, 0.0, p);
+  const ContactResult without = contact_force(k, spring, 0.0, kParams);
+  ASSERT_FALSE(with.sliding);
+  const Vec3 v = k.U1 - k.U2;
+  const Vec3 slip = v - cross(k.a1 * k.W1 + k.a2 * k.W2, n);
+  const Vec3 st = slip - dot(slip, n) * n;
+  const Vec3 f = -p.gamma_n * dot(v, n) * n - p.gamma_t * st;
+  const Vec3 df = with.force.force1 - without.force.force1;
+  EXPECT_LT(norm(df - f), 1e-14 * norm(f));
+  EXPECT_LT(norm(with.force.torque1 - without.force.torque1 - cross(-k.a1 * n, f - dot(f, n) * n)), 1e-14);
+  EXPECT_LT(norm(with.force.torque2 - without.force.torque2 - cross(k.a2 * n, -(f - dot(f, n) * n))), 1e-14);
+  const PairForce law = pair_resistance_force(k, n, contact_resistance_scalars(k.a1, k.a2, p.gamma_n, p.gamma_t), 1.0);
+  EXPECT_LT(norm(law.force1 - df), 1e-13 * norm(df));
+  EXPECT_LT(norm(law.torque1 - (with.force.torque1 - without.force.torque1)), 1e-13);
+  EXPECT_LT(norm(law.torque2 - (with.force.torque2 - without.force.torque2)), 1e-13);
+  // A spring at the Coulomb limit slides: only the normal dashpot acts.
+  const Vec3 capped = (p.mu * p.k_n * delta / p.k_t) * cross(n, Vec3{0, 0, 1}) / norm(cross(n, Vec3{0, 0, 1}));
+  const ContactResult sliding = contact_force(k, capped, 0.0, p);
+  const ContactResult sliding0 = contact_force(k, capped, 0.0, kParams);
+  EXPECT_LT(norm(sliding.force.force1 - sliding0.force.force1 + p.gamma_n * dot(v, n) * n), 1e-14);
+  EXPECT_EQ(sliding.force.torque1, sliding0.force.torque1);
+  // Approaching pairs are pushed apart, separating ones held together.
+  PairKinematics approach = touching(delta, n);
+  approach.U1 = -0.1 * n;
+  EXPECT_GT(dot(contact_force(approach, {}, 0.0, p).force.force1, n), p.k_n * delta);
 }
 
 TEST(Contact, FrictionlessContactsHaveNoTangentialForce) {

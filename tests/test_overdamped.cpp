@@ -154,10 +154,13 @@ TEST(Overdamped, SolvedVelocitiesBalanceEveryForceOfThePairLoop) {
   // Explicit springs: the balance is exact at the state itself, so the total force and
   // torque the explicit pair loop finds at the solved velocities (drag + lubrication +
   // contacts) is zero to the solver's tolerance.
+  // With contact dashpots (in the matrix there, in the pair loop's contact law here) too.
   const PackingResult init = packing(150, 0.55, 3);
-  for (SolverKind solver : {SolverKind::pcg, SolverKind::cholmod}) {
+  for (SolverKind solver : {SolverKind::pcg, SolverKind::cholmod})
+    for (bool dashpots : {false, true}) {
     SimulationSettings s = overdamped(FlowKind::shear, 0.05, 1e-3, OverdampedScheme::euler, solver);
     s.overdamped.implicit_springs = false;
+    if (dashpots) s.interactions.contact.gamma_n = 2.0, s.interactions.contact.gamma_t = 0.7;
     Simulation sim(s, init.particles, init.box);
     for (int k = 0; k < 20; ++k) sim.step();
     const Particles& p = sim.particles();
@@ -361,6 +364,40 @@ TEST(Overdamped, ImplicitSpringsRelaxAStiffContactByBackwardEulerInBothSchemes) 
   // Explicit: one step overshoots to a gap of 49 times the overlap.
   const std::vector<double> d = run(OverdampedScheme::euler, false, 1);
   EXPECT_NEAR(d[0] / (delta0 * (1.0 - lambda * dt)), 1.0, 1e-9);
+}
+
+TEST(Overdamped, ContactDashpotsSlowTheRelaxationSoExplicitSpringsTakeLongerSteps) {
+  // The pressed spheres of the test above with a normal dashpot gamma_n between them:
+  // lambda = k_n m / (1 + (eta_f XA(h_min) + gamma_n) m). At a step where the spring alone
+  // would overshoot 49-fold (lambda_0 dt = 50), a dashpot giving lambda dt = 0.5 makes
+  // the explicit Euler step delta -> delta (1 - lambda dt) = delta / 2; implicit springs
+  // take delta / (1 + lambda dt) in both schemes.
+  const double a = 0.5, k_n = 2000.0, eta = 0.1, delta0 = 0.01;
+  const LubricationParams lub{eta, 0.025, 0.0005};
+  const double xa = eta * lubrication_scalars(-delta0, lubrication_coefficients(a, a), lub).xa;
+  const double m = 2.0 / (6.0 * kPi * eta * a);
+  const double lambda0 = k_n * m / (1.0 + xa * m);
+  const double dt = 50.0 / lambda0;
+  const double gamma_n = (100.0 * (1.0 + xa * m) - 1.0) / m - xa;
+  const double lambda = k_n * m / (1.0 + (xa + gamma_n) * m);
+  ASSERT_NEAR(lambda * dt, 0.5, 1e-12);
+  auto run = [&](OverdampedScheme scheme, bool implicit) {
+    Particles p;
+    p.add({0, 0, a - 0.5 * delta0}, a, 0, 1.0);
+    p.add({0, 0, -a + 0.5 * delta0}, a, 1, 1.0);
+    SimulationSettings s = overdamped(FlowKind::shear, 1e-3, dt, scheme);
+    s.interactions.contact = {k_n, 0.0, 0.0, gamma_n, 0.0};
+    s.interactions.lub = lub;
+    s.overdamped.implicit_springs = implicit;
+    s.max_overlap = 1.0;
+    Simulation sim(s, p, Box::triclinic(10, 10, 10));
+    sim.step();
+    const Particles q = in_id_order(sim.particles());
+    return 2 * a - norm(sim.box().minimum_image(q.position[0], q.position[1]));
+  };
+  EXPECT_NEAR(run(OverdampedScheme::euler, false) / (0.5 * delta0), 1.0, 1e-9);
+  for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint})
+    EXPECT_NEAR(run(scheme, true) / (delta0 / (1.0 + lambda * dt)), 1.0, 1e-9);
 }
 
 TEST(Overdamped, SubStepsFollowTheLargestDisplacementAndApproachTheFinerStep) {

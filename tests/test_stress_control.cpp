@@ -1,6 +1,6 @@
 // Stress-controlled runs of the inertialess integrator (overdamped/stress_control.hpp):
 // the measured stress equals the target at every step (explicit springs, where the held
-// and the measured stress are the same), the held stress does with implicit springs, the
+// and the measured stress are the same; with and without contact dashpots), the held stress does with implicit springs, the
 // dilute limit gives the Einstein rate, holding a rate-controlled state's stress gives
 // back its rate, the time step follows the rate, and restarts (in memory and through the
 // runner's checkpoint) are bit-identical.
@@ -61,16 +61,20 @@ TEST(StressControl, MeasuredStressEqualsTheTargetEveryStepWithExplicitSprings) {
   };
   for (const Case& c : {Case{FlowKind::shear, FlowControl::stress, 0.05}, Case{FlowKind::uniaxial, FlowControl::stress, 0.1},
                         Case{FlowKind::shear, FlowControl::pressure, 0.03}})
-    for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint}) {
+    for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint})
+      for (bool dashpots : {false, true}) {
       // dt well inside the explicit springs' bound (6 pi eta_f a / k_n = 4.7e-4 here).
       SimulationSettings s = controlled(overdamped(c.flow, 0.05, 2e-4, scheme, false), c.control, c.target, 1e-5);
+      // Dashpots comparable to the drag (6 pi eta_f a = 0.94): in the matrix, in the stress
+      // the rate is solved for, and in the pair loop's measured stress alike.
+      if (dashpots) s.interactions.contact.gamma_n = 2.0, s.interactions.contact.gamma_t = 0.7;
       Simulation sim(s, init.particles, init.box);
       EXPECT_NEAR(scalar_of(s, sim.measure()) / c.target, 1.0, 1e-12);
       double strain = 0.0;
       for (int k = 0; k < 40; ++k) {
         sim.step();
         ASSERT_NEAR(scalar_of(s, sim.measure()) / c.target, 1.0, 1e-12)
-            << flow_name(c.flow) << " " << flow_control_name(c.control) << " step " << k;
+            << flow_name(c.flow) << " " << flow_control_name(c.control) << " step " << k << " dashpots " << dashpots;
         ASSERT_GT(sim.strain(), strain);
         strain = sim.strain();
       }

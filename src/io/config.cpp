@@ -545,6 +545,8 @@ Config read(Reader& r, const std::string& name) {
   }
   r.non_negative("contacts", "kt_over_kn", c.contacts.kt_over_kn, "the stiffness ratio k_t/k_n");
   r.non_negative("contacts", "mu", c.contacts.mu, "the friction coefficient");
+  r.non_negative("contacts", "dashpot_n", c.contacts.dashpot_n, "the normal dashpot (force per unit velocity)");
+  r.non_negative("contacts", "dashpot_t", c.contacts.dashpot_t, "the tangential dashpot (force per unit velocity)");
 
   r.boolean("lubrication", "enabled", c.lubrication.enabled);
   r.positive("lubrication", "h_cut", c.lubrication.h_cut, "the cutoff gap in units of a");
@@ -697,7 +699,9 @@ std::string to_toml(const Config& c) {
   t.insert("contacts", toml::table{{"enabled", c.contacts.enabled},
                                    {"k_n", c.contacts.k_n},
                                    {"kt_over_kn", c.contacts.kt_over_kn},
-                                   {"mu", c.contacts.mu}});
+                                   {"mu", c.contacts.mu},
+                                   {"dashpot_n", c.contacts.dashpot_n},
+                                   {"dashpot_t", c.contacts.dashpot_t}});
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});

@@ -41,6 +41,10 @@ struct Config {
     double k_n = paper::kNormalStiffness;
     double kt_over_kn = paper::kTangentialRatio;
     double mu = paper::kFriction;
+    // Contact dashpots (force per unit relative velocity; not in the paper's model):
+    // forces/contact.hpp.
+    double dashpot_n = 0.0;
+    double dashpot_t = 0.0;
   } contacts;
 
   struct Lubrication {

@@ -38,6 +38,8 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"k_n", c.contacts.k_n},
       {"k_t", c.contacts.kt_over_kn * c.contacts.k_n},
       {"mu", c.contacts.mu},
+      {"dashpot_n", c.contacts.dashpot_n},
+      {"dashpot_t", c.contacts.dashpot_t},
       {"contacts", c.contacts.enabled},
       {"lubrication", c.lubrication.enabled},
       {"h_cut_over_a", c.lubrication.h_cut},

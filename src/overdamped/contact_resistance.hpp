@@ -15,7 +15,8 @@
 // velocities carry past it over the step is held by the linear law, and capped only by
 // the contact law after the step. A sliding contact
 // (its spring at the Coulomb limit) keeps only the normal part: its tangential force
-// does not grow with the slip.
+// does not grow with the slip. Contact dashpots (contact.hpp) have exactly this form with
+// c_n = gamma_n and c_t = gamma_t, and enter the matrix with the springs.
 #pragma once
 
 #include "forces/contact.hpp"
@@ -27,17 +28,20 @@ inline LubricationScalars contact_resistance_scalars(double a1, double a2, doubl
   return {c_n, c_t, a1 * c_t, a2 * c_t, a1 * a1 * c_t, a2 * a2 * c_t, a1 * a2 * c_t};
 }
 
-// The spring is at the Coulomb limit of a contact of overlap delta (to rounding: the
-// contact law caps it there exactly).
-inline bool contact_at_coulomb_limit(const Vec3& spring, double delta, const ContactParams& p) {
-  return p.k_t * norm(spring) >= (1.0 - 1e-9) * p.mu * p.k_n * delta;
-}
-
-// The implicit scalars of a touching pair over a step dt.
+// The implicit springs' scalars of a touching pair over a step dt.
 inline LubricationScalars implicit_contact_scalars(double a1, double a2, double delta, const Vec3& spring,
                                                    double dt, const ContactParams& p) {
   const double c_t = contact_at_coulomb_limit(spring, delta, p) ? 0.0 : dt * p.k_t;
   return contact_resistance_scalars(a1, a2, dt * p.k_n, c_t);
+}
+
+// Everything a touching pair enters into the resistance matrix over a step dt: its springs
+// taken implicitly (dt = 0: none) and its dashpots (contact.hpp), which have the same form
+// with c_n = gamma_n, c_t = gamma_t (tangential parts dropped while it slides).
+inline LubricationScalars contact_matrix_scalars(double a1, double a2, double delta, const Vec3& spring,
+                                                 double dt, const ContactParams& p) {
+  const bool sliding = contact_at_coulomb_limit(spring, delta, p);
+  return contact_resistance_scalars(a1, a2, dt * p.k_n + p.gamma_n, sliding ? 0.0 : dt * p.k_t + p.gamma_t);
 }
 
 }  // namespace rheodem

@@ -76,7 +76,7 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
     m.diagonal[std::size_t(i)].diagonal() << Eigen::Vector3d::Constant(6.0 * kPi * lub.eta_f * a),
         Eigen::Vector3d::Constant(8.0 * kPi * lub.eta_f * a * a * a);
   }
-  const bool pairs = lubrication || contacts.dt > 0.0;
+  const bool pairs = lubrication || contacts.acts();
   if (pairs) {
     m.row.reserve(std::size_t(list.size()));
     m.col.reserve(std::size_t(list.size()));
@@ -105,9 +105,9 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
           sc = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub);
           acts = true;
         }
-        if (contacts.dt > 0.0 && gap < 0.0) {
+        if (contacts.acts() && gap < 0.0) {
           const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
-          sc = sc + implicit_contact_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
+          sc = sc + contact_matrix_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
           acts = true;
         }
         // Every listed pair has its block (zero when it does not act), so the pattern

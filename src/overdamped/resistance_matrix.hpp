@@ -42,13 +42,22 @@ Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, const LubricationSc
 Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const LubricationCoefficients& c,
                                               const LubricationParams& p);
 
-// Contact springs entered into the matrix over a step dt (dt = 0: none, springs explicit).
+// What touching pairs enter into the matrix: their springs over a step dt (dt = 0: none,
+// springs explicit) and their dashpots (params.gamma_n, gamma_t; zero: none).
 // `history` holds the springs of the listed pairs at these positions (null: every spring
 // unloaded, so a contact is sliding only without friction).
 struct ImplicitContacts {
   double dt = 0.0;
   ContactParams params;
   const ContactHistory* history = nullptr;
+
+  bool acts() const { return dt > 0.0 || params.gamma_n > 0.0 || params.gamma_t > 0.0; }
+  // The springs alone (the dashpots left out).
+  ImplicitContacts springs_only() const {
+    ImplicitContacts c = *this;
+    c.params.gamma_n = c.params.gamma_t = 0.0;
+    return c;
+  }
 };
 
 struct ResistanceSystem {

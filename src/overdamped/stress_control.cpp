@@ -37,7 +37,7 @@ Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles
       const double dist = norm(k.r);
       const double gap = dist - (k.a1 + k.a2);
       const bool lubricated = lubrication && lubrication_acts(gap, lub);
-      const bool touching = contacts.dt > 0.0 && gap < 0.0;
+      const bool touching = contacts.acts() && gap < 0.0;
       if (!lubricated && !touching) continue;
       const Vec3 nrm = k.r / dist;
       Vec3 f;
@@ -48,7 +48,7 @@ Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles
       if (touching) {
         const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
         f += pair_resistance_force(k, nrm,
-                                   implicit_contact_scalars(k.a1, k.a2, -gap, spring, contacts.dt, contacts.params),
+                                   contact_matrix_scalars(k.a1, k.a2, -gap, spring, contacts.dt, contacts.params),
                                    1.0)
                  .force1;
       }

@@ -60,10 +60,10 @@ double controlled_scalar(const StressTarget& t, const Mat3& sigma);
 
 // -(1/V) sum over listed pairs of F_1 r^T, F_1 the force on the first particle of the linear
 // pair law at the particles' velocities and the flow's image offsets: lubrication where it
-// acts (if `lubrication`), plus the implicit contact scalars over contacts.dt at touching
-// pairs (if contacts.dt > 0). The lubrication part is the same stresslet the pair loop's
-// stress measures (observables/stress.hpp); the contact part is the growth of the contact
-// stress over contacts.dt.
+// acts (if `lubrication`), plus what touching pairs enter into the matrix (their springs
+// over contacts.dt and their dashpots, contact_resistance.hpp). The lubrication and dashpot
+// parts are the same stresslets the pair loop's stress measures (observables/stress.hpp);
+// the springs' part is the growth of the contact stress over contacts.dt.
 Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles& p, const PairList& list,
                         bool lubrication, const LubricationParams& lub, const ImplicitContacts& contacts);
 

@@ -26,15 +26,24 @@ DerivedNumbers derive(const Config& c) {
   const double m_eff = 0.5 * m;
   const double inf = std::numeric_limits<double>::infinity();
   d.contact_time = c.contacts.enabled ? kPi * std::sqrt(m_eff / c.contacts.k_n) : inf;
+  const double gamma_n = c.contacts.enabled ? c.contacts.dashpot_n : 0.0;
+  const double gamma_t = c.contacts.enabled ? c.contacts.dashpot_t : 0.0;
   if (c.lubrication.enabled) {
     const double xi = 2.0 * c.lubrication.h_min * a / (2.0 * a);
-    d.damping_time = m_eff / (c.fluid.eta_f * lubrication_resistances(a, a, xi).XA11);
+    d.damping_time = m_eff / (c.fluid.eta_f * lubrication_resistances(a, a, xi).XA11 + gamma_n);
   } else {
     d.damping_time = m / (6.0 * kPi * c.fluid.eta_f * a);  // Stokes drag alone
+    if (gamma_n > 0.0) d.damping_time = std::min(d.damping_time, m_eff / gamma_n);
   }
+  // A tangential dashpot damps the pair's co-rotation fastest: I w' = -2 a^2 gamma_t w,
+  // I = 2 m a^2 / 5, so in m / (5 gamma_t).
+  if (gamma_t > 0.0) d.damping_time = std::min(d.damping_time, m / (5.0 * gamma_t));
   d.overdamped = c.run.integrator == "overdamped";
   d.viscous_rate = c.contacts.enabled ? c.fluid.eta_f * a * g / c.contacts.k_n : 0.0;
-  d.relaxation_time = c.contacts.enabled ? 6.0 * kPi * c.fluid.eta_f * a / c.contacts.k_n : inf;
+  // Without inertia: a spring pressing two spheres apart against their drag 6 pi eta_f a
+  // and a normal dashpot relaxes as exp(-2 k_n t / (6 pi eta_f a + 2 gamma_n)); explicit
+  // Euler is stable below twice that time.
+  d.relaxation_time = c.contacts.enabled ? (6.0 * kPi * c.fluid.eta_f * a + 2.0 * gamma_n) / c.contacts.k_n : inf;
   const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
@@ -106,7 +115,9 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
     s << "  integrator: overdamped (" << c.overdamped.scheme << ", " << c.overdamped.springs << " springs, "
       << c.overdamped.solver << ")\n"
       << "  viscous stiffness number eta_f a g / k_n  = " << d.viscous_rate << "\n"
-      << "  relaxation time 6 pi eta_f a / k_n        = " << d.relaxation_time << "\n"
+      << (c.contacts.dashpot_n > 0.0 ? "  relaxation time (6 pi eta_f a + 2 gamma_n) / k_n = "
+                                      : "  relaxation time 6 pi eta_f a / k_n        = ")
+      << d.relaxation_time << "\n"
       << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = " << d.dt
       << "\n"
       << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
@@ -121,7 +132,10 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
   s << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"
     << "  stiffness-scaled rate 2ga/sqrt(k_n/2rho a) = " << d.rate_hat << "\n"
     << "  contact time pi sqrt(m_eff/k_n)           = " << d.contact_time << "\n"
-    << "  damping time m_eff/(eta_f XA11(h_min))    = " << d.damping_time << "\n"
+    << (c.contacts.dashpot_n > 0.0 || c.contacts.dashpot_t > 0.0
+            ? "  damping time (lubrication and dashpots)   = "
+            : "  damping time m_eff/(eta_f XA11(h_min))    = ")
+    << d.damping_time << "\n"
     << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = "
     << d.dt << "\n"
     << "  contact time / dt                         = " << d.contact_steps << "\n"

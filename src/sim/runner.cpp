@@ -64,6 +64,9 @@ std::string trajectory_signature(const Config& c, double dt) {
     << " state=" << c.system.initial_state << " eta_f=" << hexfloat(c.fluid.eta_f)
     << " contacts=" << c.contacts.enabled << " k_n=" << hexfloat(c.contacts.k_n)
     << " kt/kn=" << hexfloat(c.contacts.kt_over_kn) << " mu=" << hexfloat(c.contacts.mu)
+    << (c.contacts.dashpot_n > 0.0 || c.contacts.dashpot_t > 0.0  // absent before dashpots: old checkpoints resume
+            ? " dashpots=" + hexfloat(c.contacts.dashpot_n) + "," + hexfloat(c.contacts.dashpot_t)
+            : std::string())
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
     << " rate=" << hexfloat(c.flow.rate) << " boundaries=" << c.flow.boundaries << " dt=" << hexfloat(dt)

@@ -35,6 +35,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.interactions.contact.k_n = c.contacts.k_n;
   s.interactions.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
   s.interactions.contact.mu = c.contacts.mu;
+  s.interactions.contact.gamma_n = c.contacts.dashpot_n;
+  s.interactions.contact.gamma_t = c.contacts.dashpot_t;
   s.integrator = integrator_kind(c.run.integrator).value();
   s.overdamped.scheme = c.overdamped.scheme == "euler" ? OverdampedScheme::euler : OverdampedScheme::midpoint;
   s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;
@@ -88,6 +90,8 @@ InteractionSettings contacts_only(const InteractionSettings& s) {
   c.lubrication = false;
   c.eta_f = 0.0;
   c.lub.eta_f = 0.0;
+  // Dashpots depend on the velocities being solved for: they are in the matrix.
+  c.contact.gamma_n = c.contact.gamma_t = 0.0;
   return c;
 }
 }  // namespace
@@ -302,11 +306,10 @@ void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Parti
 
 ImplicitContacts Simulation::implicit_contacts(double dt, const ContactHistory* h) const {
   ImplicitContacts ic;
-  if (s_.overdamped.implicit_springs && s_.interactions.contacts && dt > 0.0) {
-    ic.dt = dt;
-    ic.params = s_.interactions.contact;
-    ic.history = h;
-  }
+  if (!s_.interactions.contacts) return ic;
+  ic.params = s_.interactions.contact;
+  ic.history = h;
+  if (s_.overdamped.implicit_springs && dt > 0.0) ic.dt = dt;
   return ic;
 }
 
@@ -434,7 +437,7 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedF
     contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
     if (implicit)
       contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub,
-                                           implicit_contacts(half_h, &springs));
+                                           implicit_contacts(half_h, &springs).springs_only());
   }
   if (implicit) subtract_contact_growth(half_box, half_flow, nl_.pairs(), springs, half_h, s_.interactions.contact, half);
   const double corrector_dt = implicit ? h : 0.0;
