@@ -323,65 +323,20 @@ TEST(Overdamped, ProtocolSegmentsAndOscillationsRunWithoutInertia) {
   EXPECT_LT(worst_eta, 1e-6);
 }
 
-TEST(Overdamped, ImplicitSpringsRelaxAStiffContactByBackwardEulerInBothSchemes) {
-  // Two pressed spheres on the vorticity axis of a shear flow (no imposed relative
-  // motion), without friction: the overlap obeys d delta/dt = -lambda delta with
-  // lambda = k_n m / (1 + eta_f XA(h_min) m), m = 1/zeta_1 + 1/zeta_2. With the springs
-  // implicit both schemes take backward Euler steps, delta -> delta / (1 + lambda dt),
-  // stable however stiff; explicit springs (delta -> delta (1 - lambda dt)) blow up.
-  const double a = 0.5, k_n = 2000.0, eta = 0.1, delta0 = 0.01;
-  const LubricationParams lub{eta, 0.025, 0.0005};
-  const double xa = eta * lubrication_scalars(-delta0, lubrication_coefficients(a, a), lub).xa;
-  const double m = 2.0 / (6.0 * kPi * eta * a);
-  const double lambda = k_n * m / (1.0 + xa * m);
-  const double dt = 50.0 / lambda;
-  auto run = [&](OverdampedScheme scheme, bool implicit, int steps) {
-    Particles p;
-    p.add({0, 0, a - 0.5 * delta0}, a, 0, 1.0);
-    p.add({0, 0, -a + 0.5 * delta0}, a, 1, 1.0);
-    SimulationSettings s = overdamped(FlowKind::shear, 1e-3, dt, scheme);
-    s.interactions.contact = {k_n, 0.0, 0.0};
-    s.interactions.lub = lub;
-    s.overdamped.implicit_springs = implicit;
-    s.max_overlap = 1.0;
-    Simulation sim(s, p, Box::triclinic(10, 10, 10));
-    std::vector<double> overlaps;
-    for (int k = 0; k < steps; ++k) {
-      sim.step();
-      const Particles q = in_id_order(sim.particles());
-      overlaps.push_back(2 * a - norm(sim.box().minimum_image(q.position[0], q.position[1])));
-    }
-    return overlaps;
-  };
-  for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint}) {
-    const std::vector<double> d = run(scheme, true, 3);
-    double expected = delta0;
-    for (int k = 0; k < 3; ++k) {
-      expected /= 1.0 + lambda * dt;
-      EXPECT_NEAR(d[k] / expected, 1.0, 1e-9) << "step " << k;
-    }
-  }
-  // Explicit: one step overshoots to a gap of 49 times the overlap.
-  const std::vector<double> d = run(OverdampedScheme::euler, false, 1);
-  EXPECT_NEAR(d[0] / (delta0 * (1.0 - lambda * dt)), 1.0, 1e-9);
-}
-
-TEST(Overdamped, ContactDashpotsSlowTheRelaxationSoExplicitSpringsTakeLongerSteps) {
-  // The pressed spheres of the test above with a normal dashpot gamma_n between them:
-  // lambda = k_n m / (1 + (eta_f XA(h_min) + gamma_n) m). At a step where the spring alone
-  // would overshoot 49-fold (lambda_0 dt = 50), a dashpot giving lambda dt = 0.5 makes
-  // the explicit Euler step delta -> delta (1 - lambda dt) = delta / 2; implicit springs
-  // take delta / (1 + lambda dt) in both schemes.
-  const double a = 0.5, k_n = 2000.0, eta = 0.1, delta0 = 0.01;
-  const LubricationParams lub{eta, 0.025, 0.0005};
-  const double xa = eta * lubrication_scalars(-delta0, lubrication_coefficients(a, a), lub).xa;
-  const double m = 2.0 / (6.0 * kPi * eta * a);
-  const double lambda0 = k_n * m / (1.0 + xa * m);
-  const double dt = 50.0 / lambda0;
-  const double gamma_n = (100.0 * (1.0 + xa * m) - 1.0) / m - xa;
-  const double lambda = k_n * m / (1.0 + (xa + gamma_n) * m);
-  ASSERT_NEAR(lambda * dt, 0.5, 1e-12);
-  auto run = [&](OverdampedScheme scheme, bool implicit) {
+namespace {
+// Two pressed spheres on the vorticity axis of a shear flow (no imposed relative motion),
+// without friction, with an optional normal dashpot gamma_n: the overlap obeys
+// d delta/dt = -lambda delta with lambda = k_n m / (1 + (eta_f XA(h_min) + gamma_n) m),
+// m = 1/zeta_1 + 1/zeta_2.
+struct PressedSpheres {
+  double a = 0.5, k_n = 2000.0, eta = 0.1, delta0 = 0.01;
+  LubricationParams lub{eta, 0.025, 0.0005};
+  double xa = eta * lubrication_scalars(-delta0, lubrication_coefficients(a, a), lub).xa;
+  double m = 2.0 / (6.0 * kPi * eta * a);
+  double lambda(double gamma_n) const { return k_n * m / (1.0 + (xa + gamma_n) * m); }
+  // The overlap after each of `steps` steps of length dt.
+  std::vector<double> overlaps(double dt, OverdampedScheme scheme, bool implicit, int steps,
+                               double gamma_n = 0.0) const {
     Particles p;
     p.add({0, 0, a - 0.5 * delta0}, a, 0, 1.0);
     p.add({0, 0, -a + 0.5 * delta0}, a, 1, 1.0);
@@ -391,13 +346,50 @@ TEST(Overdamped, ContactDashpotsSlowTheRelaxationSoExplicitSpringsTakeLongerStep
     s.overdamped.implicit_springs = implicit;
     s.max_overlap = 1.0;
     Simulation sim(s, p, Box::triclinic(10, 10, 10));
-    sim.step();
-    const Particles q = in_id_order(sim.particles());
-    return 2 * a - norm(sim.box().minimum_image(q.position[0], q.position[1]));
-  };
-  EXPECT_NEAR(run(OverdampedScheme::euler, false) / (0.5 * delta0), 1.0, 1e-9);
+    std::vector<double> out;
+    for (int k = 0; k < steps; ++k) {
+      sim.step();
+      const Particles q = in_id_order(sim.particles());
+      out.push_back(2 * a - norm(sim.box().minimum_image(q.position[0], q.position[1])));
+    }
+    return out;
+  }
+};
+}  // namespace
+
+TEST(Overdamped, ImplicitSpringsRelaxAStiffContactByBackwardEulerInBothSchemes) {
+  // PressedSpheres without a dashpot. With the springs implicit both schemes take backward
+  // Euler steps, delta -> delta / (1 + lambda dt), stable however stiff; explicit springs
+  // (delta -> delta (1 - lambda dt)) blow up.
+  const PressedSpheres c;
+  const double lambda = c.lambda(0.0);
+  const double dt = 50.0 / lambda;
+  for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint}) {
+    const std::vector<double> d = c.overlaps(dt, scheme, true, 3);
+    double expected = c.delta0;
+    for (int k = 0; k < 3; ++k) {
+      expected /= 1.0 + lambda * dt;
+      EXPECT_NEAR(d[k] / expected, 1.0, 1e-9) << "step " << k;
+    }
+  }
+  // Explicit: one step overshoots to a gap of 49 times the overlap.
+  const std::vector<double> d = c.overlaps(dt, OverdampedScheme::euler, false, 1);
+  EXPECT_NEAR(d[0] / (c.delta0 * (1.0 - lambda * dt)), 1.0, 1e-9);
+}
+
+TEST(Overdamped, ContactDashpotsSlowTheRelaxationSoExplicitSpringsTakeLongerSteps) {
+  // PressedSpheres with a normal dashpot. At a step where the spring alone would overshoot
+  // 49-fold (lambda(0) dt = 50), a dashpot giving lambda dt = 0.5 makes the explicit Euler
+  // step delta -> delta (1 - lambda dt) = delta / 2; implicit springs take
+  // delta / (1 + lambda dt) in both schemes.
+  const PressedSpheres c;
+  const double dt = 50.0 / c.lambda(0.0);
+  const double gamma_n = (100.0 * (1.0 + c.xa * c.m) - 1.0) / c.m - c.xa;
+  const double lambda = c.lambda(gamma_n);
+  ASSERT_NEAR(lambda * dt, 0.5, 1e-12);
+  EXPECT_NEAR(c.overlaps(dt, OverdampedScheme::euler, false, 1, gamma_n)[0] / (0.5 * c.delta0), 1.0, 1e-9);
   for (OverdampedScheme scheme : {OverdampedScheme::euler, OverdampedScheme::midpoint})
-    EXPECT_NEAR(run(scheme, true) / (delta0 / (1.0 + lambda * dt)), 1.0, 1e-9);
+    EXPECT_NEAR(c.overlaps(dt, scheme, true, 1, gamma_n)[0] / (c.delta0 / (1.0 + lambda * dt)), 1.0, 1e-9);
 }
 
 TEST(Overdamped, SubStepsFollowTheLargestDisplacementAndApproachTheFinerStep) {
