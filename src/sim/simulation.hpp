@@ -177,8 +177,9 @@ class Simulation {
   void check_force_report(const ForceReport& r);
   // The step over which the balance at the end of a step of length h takes springs implicitly.
   double implicit_dt(double h) const;
-  // Contact springs taken implicitly over dt (none when springs are explicit, contacts off
-  // or dt = 0), their sliding state from `h`.
+  // What touching pairs enter into the matrix: their springs taken implicitly over dt (none
+  // when springs are explicit or dt = 0) and their dashpots; nothing with contacts off.
+  // Sliding states from `h`.
   ImplicitContacts implicit_contacts(double dt, const ContactHistory* h) const;
   // Throws SimulationError when the last solve failed.
   void check_solve() const;
