@@ -81,6 +81,125 @@ TEST(Interactions, PairForcesCancelSoTotalForceIsTheDrag) {
   EXPECT_LT(norm(total - drag_sum(d.p, flow)), 1e-11 * scale * double(d.p.size()));
 }
 
+namespace {
+// Each particle's force and torque summed pair by pair from the pair laws' own geometry
+// (lubrication_force and contact_force from the kinematics alone), with each pair's
+// spring advanced as the pair loop must: the reference for the batched pair loop.
+struct Reference {
+  std::vector<Vec3> force, torque, spring;
+  std::vector<std::uint8_t> touching;
+};
+Reference pair_by_pair(const Box& box, const ImposedFlow& flow, const PairList& list, const InteractionSettings& s,
+                       double dt, const Particles& p, const ContactHistory& before) {
+  const int n = int(p.size());
+  Reference ref;
+  ref.force.resize(n);
+  ref.torque.resize(n);
+  ref.spring.assign(list.size(), Vec3{});
+  ref.touching.assign(list.size(), 0);
+  for (int i = 0; i < n; ++i) {
+    const DragResult d = stokes_drag(p.radius[i], s.eta_f, p.velocity[i], p.angular_velocity[i],
+                                     flow.velocity(p.position[i]), flow.angular_velocity);
+    ref.force[i] += d.force;
+    ref.torque[i] += d.torque;
+  }
+  for (int i = 0; i < n; ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      PairKinematics k;
+      k.r = pair_vector(box, p.position, list, i, q);
+      k.a1 = p.radius[i];
+      k.a2 = p.radius[j];
+      k.U1 = p.velocity[i];
+      k.U2 = p.velocity[j] + flow.gradient * box.shift(list.image[q]);
+      k.W1 = p.angular_velocity[i];
+      k.W2 = p.angular_velocity[j];
+      PairForce f;
+      const double gap = norm(k.r) - (k.a1 + k.a2);
+      if (gap <= s.lub.h_cut) f = lubrication_force(k, s.lub);
+      if (gap < 0.0) {
+        const ContactResult c = contact_force(k, before.spring.empty() ? Vec3{} : before.spring[q], dt, s.contact);
+        f.force1 += c.force.force1;
+        f.torque1 += c.force.torque1;
+        f.torque2 += c.force.torque2;
+        ref.spring[q] = c.spring;
+        ref.touching[q] = 1;
+      }
+      ref.force[i] += f.force1;
+      ref.force[j] -= f.force1;
+      ref.torque[i] += f.torque1;
+      ref.torque[j] += f.torque2;
+    }
+  return ref;
+}
+
+void expect_matches_pair_by_pair(const Box& box, const ImposedFlow& flow, const InteractionSettings& s, Particles& p,
+                                 int steps) {
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, p.position, p.radius);
+  ContactHistory h;
+  PairBuffers b;
+  const double dt = 1e-3;
+  for (int step = 0; step < steps; ++step) {
+    const ContactHistory before = h;
+    compute_forces(box, flow, nl.pairs(), s, dt, p, h, b);
+    const Reference ref = pair_by_pair(box, flow, nl.pairs(), s, dt, p, before);
+    double scale = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) scale = std::max({scale, norm(ref.force[i]), norm(ref.torque[i])});
+    int touching = 0;
+    for (int q = 0; q < nl.pairs().size(); ++q) {
+      ASSERT_EQ(h.touching[q], ref.touching[q]) << "pair " << q;
+      EXPECT_LE(norm(h.spring[q] - ref.spring[q]), 1e-13 * kA) << "pair " << q;
+      touching += ref.touching[q];
+    }
+    ASSERT_GT(touching, 10) << "the test needs contacts";
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      EXPECT_LE(norm(p.force[i] - ref.force[i]), 1e-12 * scale) << "particle " << i << " step " << step;
+      EXPECT_LE(norm(p.torque[i] - ref.torque[i]), 1e-12 * scale) << "particle " << i << " step " << step;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) p.position[i] += 1e-3 * p.velocity[i];  // springs grow, contacts change
+  }
+}
+}  // namespace
+
+// The pair loop works in batches of pairs and in stages (interactions.cpp): each particle's
+// force and torque must still be its drag plus every pair law it takes part in.
+TEST(Interactions, BatchedPairLoopEqualsThePairLawsSummedPairByPair) {
+  Dense d = dense(400, 0.55, 7);  // two radii: tabulated coefficients
+  expect_matches_pair_by_pair(d.box, ImposedFlow::simple_shear(0.01), settings(), d.p, 3);
+}
+
+TEST(Interactions, BatchedPairLoopWithManyRadiiAndAParticleOfManyPairs) {
+  // A large sphere listed first with 100 spheres of all different radii around it, at gaps
+  // from -0.01 to 0.04: more own pairs than a batch holds (kBatchPairs = 64), so it gets a
+  // batch of its own, and no coefficient table (more than kMaxRadiusClasses radii).
+  const double big = 2.5, L = 16.0;
+  const Box box = Box::triclinic(L, L, L);
+  const Vec3 centre{0.5 * L, 0.5 * L, 0.5 * L};
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::normal_distribution<double> g(0.0, 0.01);
+  Particles p;
+  p.add(centre, big, 2, 1.0);
+  const int around = 100;
+  for (int k = 0; k < around; ++k) {  // Fibonacci directions: neighbours 1.06 apart
+    const double z = 1.0 - (2.0 * k + 1.0) / around, rho = std::sqrt(1.0 - z * z);
+    const double phi = k * kPi * (3.0 - std::sqrt(5.0));
+    const double radius = kA * (0.97 + 0.06 * u(rng));
+    const double dist = big + radius - 0.01 + 0.05 * u(rng);
+    p.add(centre + dist * Vec3{rho * std::cos(phi), rho * std::sin(phi), z}, radius, 1, 1.0);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] = {g(rng), g(rng), g(rng)};
+    p.angular_velocity[i] = {g(rng), g(rng), g(rng)};
+  }
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, p.position, p.radius);
+  ASSERT_GT(nl.pairs().first[1] - nl.pairs().first[0], 64) << "the large sphere needs more pairs than a batch";
+  const Mat3 gradient{{{{0.01, 0.003, 0.0}, {0.0, -0.005, 0.0}, {0.0, 0.002, -0.005}}}};
+  expect_matches_pair_by_pair(box, ImposedFlow::from_gradient(gradient, 0.01), settings(0.3), p, 3);
+}
+
 TEST(Interactions, MomentumChangeEqualsTheDragImpulse) {
   Dense d = dense(300, 0.5, 9);
   const ImposedFlow flow = ImposedFlow::simple_shear(0.05);

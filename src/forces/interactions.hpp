@@ -1,9 +1,12 @@
 // The pair loop: evaluates the pair laws (lubrication, contact) on every listed
-// pair once (Newton's third law: particle j gets -F). The first particle of a pair
-// adds the pair's force and torque to its Stokes drag right away; what the second
-// particle receives goes to per-pair buffers, which a second pass sums per
-// particle. Both sums run in a fixed order (drag, own pairs, then pairs where the
-// particle is second), so forces do not depend on the thread count at all.
+// pair once (Newton's third law: particle j gets -F). It runs over batches of
+// consecutive particles, in stages across each batch's pairs (separations, then
+// distances of the pairs within reach, the lubrication law, the contact law), so that
+// consecutive pairs' long chains of dependent operations overlap. Each first particle
+// of a pair then adds its pairs' forces and torques to its Stokes drag; what the second
+// particle receives goes to per-pair buffers, which a second pass sums per particle.
+// Both sums run in a fixed order (drag, own pairs, then pairs where the particle is
+// second), so forces do not depend on the thread count or the batching at all.
 #pragma once
 
 #include <cstdint>

@@ -30,12 +30,24 @@ struct LubricationScalars {
   double xa = 0.0, ya = 0.0, yb11 = 0.0, yb21 = 0.0, yc11 = 0.0, yc22 = 0.0, yc12 = 0.0;
 };
 
+// In two parts, so a batched pair loop can take the logarithms of many pairs in a row:
+// the dimensionless gap xi = max(gap, h_min) / mean radius, and the scalars from xi and
+// L = ln(1/xi).
+[[gnu::always_inline]] inline double lubrication_xi(double gap, const LubricationCoefficients& c,
+                                                    const LubricationParams& p) {
+  const double h = gap < p.h_min ? p.h_min : gap;
+  return h * c.inv_mean_radius;
+}
+
+[[gnu::always_inline]] inline LubricationScalars lubrication_scalars_at(double xi, double L,
+                                                                        const LubricationCoefficients& c) {
+  return {c.xa_sq / xi + c.xa_log * L, c.ya * L, c.yb11 * L, c.yb21 * L, c.yc11 * L, c.yc22 * L, c.yc12 * L};
+}
+
 [[gnu::always_inline]] inline LubricationScalars lubrication_scalars(double gap, const LubricationCoefficients& c,
                                                                      const LubricationParams& p) {
-  const double h = gap < p.h_min ? p.h_min : gap;
-  const double xi = h * c.inv_mean_radius;
-  const double L = -std::log(xi);
-  return {c.xa_sq / xi + c.xa_log * L, c.ya * L, c.yb11 * L, c.yb21 * L, c.yc11 * L, c.yc22 * L, c.yc12 * L};
+  const double xi = lubrication_xi(gap, c, p);
+  return lubrication_scalars_at(xi, -std::log(xi), c);
 }
 
 // The linear pair law of a set of resistance scalars, times `factor` (eta_f for
