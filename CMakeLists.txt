@@ -71,6 +71,7 @@ add_library(rheodem_core
   src/sim/protocol.cpp
   src/sim/simulation.cpp
   src/sim/runner.cpp
+  src/sim/thread_affinity.cpp
   src/sweep/sweep_spec.cpp
   src/sweep/sweep_runner.cpp
   src/sweep/results_table.cpp

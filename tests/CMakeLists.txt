@@ -21,6 +21,7 @@ set(RHEODEM_TEST_SOURCES
   test_stress_control.cpp
   test_statistics.cpp
   test_sweep.cpp
+  test_thread_affinity.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -153,6 +153,8 @@ TEST(Config, FlowsAndGradients) {
 
 TEST(Config, OverdampedIntegratorSettingsAndTheirTimeStep) {
   EXPECT_HAS(error_of("[run]\nintegrator = \"brownian\"\n"), "case.toml:2: run.integrator = \"brownian\"");
+  EXPECT_HAS(error_of("[run]\npin_threads = \"always\"\n"), "case.toml:2: run.pin_threads = \"always\"");
+  EXPECT_EQ(parse_config("[run]\npin_threads = \"no\"\n", "case.toml", {}).run.pin_threads, "no");
   EXPECT_HAS(error_of("[overdamped]\nscheme = \"rk4\"\n"), "overdamped.scheme");
   EXPECT_HAS(error_of("[overdamped]\ntolerance = 0.0\n"), "overdamped.tolerance = 0");
   EXPECT_HAS(error_of("[overdamped]\nsprings = \"stiff\"\n"), "\"implicit\" \"explicit\"");

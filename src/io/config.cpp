@@ -584,6 +584,7 @@ Config read(Reader& r, const std::string& name) {
   r.number("run", "max_overlap", c.run.max_overlap, 0.0, 1.0, true, false,
            "the overlap (fraction of the smaller radius) that stops the run,");
   r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
+  r.string("run", "pin_threads", c.run.pin_threads, {"auto", "yes", "no"});
 
   r.string("flow", "control", c.flow.control, {"rate", "stress", "pressure"});
   r.positive("flow", "stress", c.flow.stress, "the flow's scalar stress held by flow.control = \"stress\"");
@@ -745,7 +746,8 @@ std::string to_toml(const Config& c) {
                   {"end_at_box_limit", c.run.end_at_box_limit},
                   {"window", toml::array{c.run.window_start, c.run.window_end}},
                   {"max_overlap", c.run.max_overlap},
-                  {"threads", c.run.threads}};
+                  {"threads", c.run.threads},
+                  {"pin_threads", c.run.pin_threads}};
   if (c.run.dt > 0.0) run.insert("dt", c.run.dt);
   else run.insert("dt", "auto");
   t.insert("run", std::move(run));

@@ -87,6 +87,7 @@ struct Config {
     double window_end = paper::kWindowEnd;
     double max_overlap = 0.1;     // stop when an overlap exceeds this fraction of the smaller radius
     int threads = 0;              // 0: OpenMP default
+    std::string pin_threads = "auto";  // "auto", "yes" or "no" (sim/thread_affinity.hpp)
   } run;
 
   // The inertialess integrator (run.integrator = "overdamped"; overdamped/scheme.hpp).

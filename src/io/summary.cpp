@@ -106,6 +106,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
               {"steps_this_session", r.steps_run},
               {"wall_seconds", r.wall_seconds},
               {"threads", r.threads},
+              {"thread_pinning", r.thread_pinning},
               {"neighbour_builds", r.neighbour_builds},
               {"box_limit_strain", std::isfinite(r.box_limit_strain) ? json(r.box_limit_strain) : json("none")},
               {"final_cell", {{r.lattice(0, 0), r.lattice(0, 1), r.lattice(0, 2)},

@@ -20,6 +20,7 @@ struct RunRecord {
   double final_strain = 0.0;
   int particles = 0;
   int threads = 1;
+  std::string thread_pinning;  // sim/thread_affinity.hpp's description
   long neighbour_builds = 0;
   double initial_overlap = 0.0;
   std::string initial_state;

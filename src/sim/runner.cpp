@@ -18,6 +18,7 @@
 #include "io/timeseries.hpp"
 #include "sim/initial_cell.hpp"
 #include "sim/progress.hpp"
+#include "sim/thread_affinity.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -162,6 +163,8 @@ int run(const Config& c, const RunOptions& opt) {
 #else
   const int threads = 1;
 #endif
+  const ThreadPinning pinning(parse_pin_mode(c.run.pin_threads), threads);
+  if (opt.verbosity > 0) std::fprintf(stderr, "threads: %d, %s\n", threads, pinning.description().c_str());
 
   const fs::path dir(c.output.dir);
   fs::create_directories(dir);
@@ -380,6 +383,7 @@ int run(const Config& c, const RunOptions& opt) {
   rec.steps_run = sim->steps() - first;
   rec.particles = n;
   rec.threads = threads;
+  rec.thread_pinning = pinning.description();
   rec.neighbour_builds = sim->neighbour_builds();
   rec.solves = solves;
   rec.solver_iterations_mean = solves > 0 ? double(iterations) / double(solves) : 0.0;
