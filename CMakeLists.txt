@@ -12,6 +12,13 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -fno-math-errno")
 
 option(RHEODEM_WERROR "Treat warnings as errors" OFF)
+# Code for this machine's instruction set (AVX2 / AVX-512 where present): faster on the
+# machine that built it, unusable on older ones, and results differ from the generic
+# build's in the last bits (fused multiply-adds). Off: binaries run on any x86-64.
+option(RHEODEM_NATIVE "Compile for the building machine's CPU (-march=native)" OFF)
+if(RHEODEM_NATIVE)
+  add_compile_options(-march=native)
+endif()
 option(RHEODEM_TESTS "Build the tests" ON)
 option(RHEODEM_BENCH "Build the micro-benchmarks (Google Benchmark)" ON)
 
@@ -32,7 +39,9 @@ endif()
 
 add_library(rheodem_warnings INTERFACE)
 target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                       -Wno-sign-conversion $<$<BOOL:${RHEODEM_WERROR}>:-Werror>)
+                       -Wno-sign-conversion $<$<BOOL:${RHEODEM_WERROR}>:-Werror>
+                       # GCC 12 reports (maybe-)uninitialized inside its own avx512fintrin.h
+                       $<$<BOOL:${RHEODEM_NATIVE}>:-Wno-maybe-uninitialized -Wno-uninitialized>)
 
 add_library(rheodem_core
   src/box/box.cpp

@@ -192,6 +192,7 @@ def main():
             point[f"particle_steps_per_s_per_core_{t}_threads"] = r["particle_steps_per_second_per_thread"]
             point[f"peak_rss_bytes_per_particle_{t}_threads"] = r.get("peak_rss_bytes_per_particle")
             point[f"neighbour_builds_{t}_threads"] = r["neighbour_builds"]
+            point[f"thread_pinning_{t}_threads"] = r.get("thread_pinning")
         if 2 in a.threads:
             point["core_latency_ns_after_2_threads"] = core_latency()
         if 1 in a.threads and 2 in a.threads:
