@@ -137,7 +137,8 @@ def timed(state, threads, steps, repeats):
     best = None
     for _ in range(repeats):
         tmp = state + f".t{threads}"
-        r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0"])["run"]
+        # Pinned, also on one thread: alone on the machine, a wandering thread loses its cache.
+        r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
         if best is None or r["wall_seconds"] < best["wall_seconds"]:
             best = r
         shutil.rmtree(tmp, ignore_errors=True)
@@ -206,6 +207,7 @@ def main():
               "build": compiler(), "settings": {"rate": a.rate, "startup_strain": a.startup_strain,
                                                 "particle_steps_per_timing": a.particle_steps,
                                                 "repeats": a.repeats, "flow": "shear",
+                                                "thread_pinning": "run.pin_threads = \"yes\" (one CPU per thread)",
                                                 "parameters": "paper defaults (k_n 5e4, eta_f 0.1, a 0.5, "
                                                               "h_cut 0.05a, h_min 0.001a, auto dt)"},
               "wall_seconds": time.time() - t_begin, "points": points}

@@ -31,7 +31,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from continue_run import ROOT, continue_run, read_summary  # noqa: E402
+from continue_run import BIN, ROOT, continue_run, read_summary  # noqa: E402
 
 
 def dump_state(run_dir, work):
@@ -108,8 +108,11 @@ def run_lammps(lmp, work, text, n):
     inp = os.path.join(work, "in.bench")
     with open(inp, "w") as f:
         f.write(text)
+    # On the same single CPU as rheodem's pinned thread (run_rheodem).
+    cpu = min(os.sched_getaffinity(0))
     r = subprocess.run([lmp, "-in", inp, "-log", os.path.join(work, "log.lammps"), "-screen", "none"],
-                       cwd=work, capture_output=True, text=True)
+                       cwd=work, capture_output=True, text=True, env=dict(os.environ, OMP_NUM_THREADS="1"),
+                       preexec_fn=lambda: os.sched_setaffinity(0, {cpu}))
     log = open(os.path.join(work, "log.lammps")).read() if os.path.exists(os.path.join(work, "log.lammps")) else ""
     if r.returncode != 0:
         sys.stderr.write(r.stdout + r.stderr + log[-3000:])
@@ -122,7 +125,7 @@ def run_lammps(lmp, work, text, n):
 
 def run_rheodem(run_dir, work, steps, threads=1):
     d = os.path.join(work, "rheodem")
-    r = continue_run(run_dir, d, steps, threads, ["output.checkpoint_interval=0"])["run"]
+    r = continue_run(run_dir, d, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
     shutil.rmtree(d)
     return {"seconds": r["wall_seconds"], "steps": r["steps_this_session"],
             "particle_steps_per_second": r["particle_steps_per_second"]}
@@ -134,6 +137,7 @@ def main():
     ap.add_argument("--steps", type=int, default=0, help="timed steps (default: 1e7 particle-steps / N)")
     ap.add_argument("--lmp", default=shutil.which("lmp") or "lmp")
     ap.add_argument("--repeats", type=int, default=2, help="best of this many timings of each code")
+    ap.add_argument("--tag", default="", help="appended to the result's file name (e.g. native for a RHEODEM_BIN build)")
     a = ap.parse_args()
     s = read_summary(a.run_dir)
     p = s["parameters"]
@@ -150,7 +154,10 @@ def main():
         write_data(frame, os.path.join(work, "state.data"), p["density"])
         dt, rate = s["derived"]["dt"], p["rate"]
         skin = p["skin_over_a"] * p["a"]
-        out = {"date": datetime.date.today().isoformat(), "N": n, "phi": p["phi"], "mu": p["mu"],
+        rev = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+        out = {"date": datetime.date.today().isoformat(), "revision": rev, "N": n, "phi": p["phi"], "mu": p["mu"],
+               "pinning": "rheodem run.pin_threads = \"yes\" and LAMMPS on the same CPU",
+               "rheodem_binary": os.path.abspath(BIN),
                "dt": dt, "steps": steps, "state": os.path.abspath(a.run_dir)}
         best = {}
         for _ in range(a.repeats):
@@ -174,7 +181,7 @@ def main():
         print(f"  rheodem / LAMMPS granular+lubricate/poly = {out['ratio_rheodem_over_lammps_lub']:.2f}")
         print(f"  rheodem / LAMMPS granular+viscous (no lubrication) = {out['ratio_rheodem_over_lammps_lean']:.2f}")
         os.makedirs(os.path.join(ROOT, "bench", "results"), exist_ok=True)
-        path = os.path.join(ROOT, "bench", "results", f"peer-lammps-{out['date']}-N{n}-phi{p['phi']:.2f}-mu{p['mu']:g}.json")
+        path = os.path.join(ROOT, "bench", "results", f"peer-lammps-{out['date']}-N{n}-phi{p['phi']:.2f}-mu{p['mu']:g}{'-' + a.tag if a.tag else ''}.json")
         with open(path, "w") as f:
             json.dump(out, f, indent=1)
         print(f"results in {path}")
