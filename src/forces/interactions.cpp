@@ -10,11 +10,7 @@
 
 namespace rheodem {
 
-void PairBuffers::resize(int pairs) {
-  lubrication_force.assign(pairs, Vec3{});
-  contact_force.assign(pairs, Vec3{});
-  torque2.assign(pairs, Vec3{});
-}
+void PairBuffers::resize(int pairs) { pair.assign(pairs, PairShare{}); }
 
 namespace {
 // Assigns each particle the index of its radius in buf.radii, extending the table
@@ -123,7 +119,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                            ContactHistory& history, PairBuffers& buf) {
   const int n = int(p.size());
   const int npairs = list.size();
-  if (int(buf.torque2.size()) != npairs) buf.resize(npairs);
+  if (int(buf.pair.size()) != npairs) buf.resize(npairs);
   if (int(history.spring.size()) != npairs) history.resize(npairs);
   const bool tabulated = classify_radii(p, buf);
   // Position and imposed-velocity offsets of the 27 neighbouring images.
@@ -173,9 +169,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           batch.r[l] = r;
           batch.d2[l] = d2;
           batch.torque1[l] = Vec3{};
-          buf.lubrication_force[q] = Vec3{};
-          buf.contact_force[q] = Vec3{};
-          buf.torque2[q] = Vec3{};
+          buf.pair[q] = PairShare{};
           history.touching[q] = 0;
           batch.within[within] = l;
           within += d2 <= reach * reach ? 1 : 0;
@@ -217,9 +211,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const PairForce lf = pair_resistance_force(
               kin, batch.normal[l], lubrication_scalars_at(batch.xi[k], batch.log_inv_xi[k], *batch.coefficients[k]),
               s.lub.eta_f);
-          buf.lubrication_force[q] = lf.force1;
+          buf.pair[q].lubrication_force = lf.force1;
           batch.torque1[l] = lf.torque1;
-          buf.torque2[q] = lf.torque2;
+          buf.pair[q].torque2 = lf.torque2;
         }
       }
 
@@ -231,9 +225,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         const PairKinematics kin = kinematics(p, i, j, velocity_shift[image_code(list.image[q])], batch.r[l]);
         const double delta = -batch.gap[l];
         const ContactResult cr = contact_force(kin, batch.normal[l], delta, history.spring[q], dt, s.contact);
-        buf.contact_force[q] = cr.force.force1;
+        buf.pair[q].contact_force = cr.force.force1;
         batch.torque1[l] += cr.force.torque1;
-        buf.torque2[q] += cr.force.torque2;
+        buf.pair[q].torque2 += cr.force.torque2;
         history.spring[q] = cr.spring;
         history.sliding[q] = cr.sliding ? 1 : 0;
         history.touching[q] = 1;
@@ -251,7 +245,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                             flow.velocity(p.position[i]), flow.angular_velocity);
         Vec3 force_i = drag.force, torque_i = drag.torque;
         for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-          force_i += buf.lubrication_force[q] + buf.contact_force[q];
+          force_i += buf.pair[q].lubrication_force + buf.pair[q].contact_force;
           torque_i += batch.torque1[q - q0];
         }
         p.force[i] = force_i;
@@ -269,13 +263,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     for (int m = list.rev_first[i]; m < list.rev_first[i + 1]; ++m) {
       if (m + kPrefetchAhead < npairs) {
         const int qf = list.rev_pair[m + kPrefetchAhead];
-        __builtin_prefetch(&buf.lubrication_force[qf]);
-        __builtin_prefetch(&buf.contact_force[qf]);
-        __builtin_prefetch(&buf.torque2[qf]);
+        __builtin_prefetch(&buf.pair[qf]);
+        __builtin_prefetch(reinterpret_cast<const char*>(&buf.pair[qf]) + sizeof(PairShare) - 1);
       }
-      const int q = list.rev_pair[m];
-      f -= buf.lubrication_force[q] + buf.contact_force[q];
-      t += buf.torque2[q];
+      const PairShare& share = buf.pair[list.rev_pair[m]];
+      f -= share.lubrication_force + share.contact_force;
+      t += share.torque2;
     }
     p.force[i] = f;
     p.torque[i] = t;

@@ -30,14 +30,21 @@ struct InteractionSettings {
   ContactParams contact;
 };
 
-// Forces of the last evaluation, per listed pair (force on the first particle, torque
-// on the second: the first particle's own sums are made in the pair loop itself), and
-// the pair loop's workspace: the lubrication coefficients of each pair of distinct
-// radii and each particle's radius class (index into `radii`).
+// What the last evaluation left for one listed pair: the force on the first particle by
+// origin, and the torque on the second (the first particle's own sums are made in the
+// pair loop itself). Kept together, so the pass that sums the second particles' shares
+// reads one pair's share at once (one or two cache lines, not three).
+struct PairShare {
+  Vec3 lubrication_force;
+  Vec3 contact_force;
+  Vec3 torque2;
+};
+
+// The pair loop's results per listed pair, and its workspace: the lubrication
+// coefficients of each pair of distinct radii and each particle's radius class (index
+// into `radii`).
 struct PairBuffers {
-  std::vector<Vec3> lubrication_force;
-  std::vector<Vec3> contact_force;
-  std::vector<Vec3> torque2;
+  std::vector<PairShare> pair;
 
   std::vector<double> radii;       // distinct radii seen so far
   LubricationTable table;          // coefficients by pair of radius classes

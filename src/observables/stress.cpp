@@ -22,8 +22,8 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
   const int n = int(p.size());
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const Vec3& fh = buf.lubrication_force[q];
-      const Vec3& fc = buf.contact_force[q];
+      const Vec3& fh = buf.pair[q].lubrication_force;
+      const Vec3& fc = buf.pair[q].contact_force;
       if (norm2(fh) == 0.0 && norm2(fc) == 0.0) continue;
       const Vec3 r = pair_vector(box, p.position, list, i, q);
       s.lubrication -= 0.5 * (outer(fh, r) + outer(r, fh));
