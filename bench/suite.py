@@ -7,7 +7,9 @@ For every N x phi x mu of the grid it
      steps of a fresh packing;
   2. continues that state from its checkpoint for a fixed number of particle-steps
      on 1 and on 2 threads, `--repeats` times each, and keeps the best time (the
-     machine's noise only ever slows a run down);
+     machine's noise only ever slows a run down); with --interleave the repeats run
+     in cycles over all points, so a slow spell of a shared machine costs every point
+     one sample rather than one point all of them;
   3. records particle-steps per second, per core, the 2-thread speedup, the contact
      number Z and lubricated-pair count of the timed state, and the peak resident
      memory per particle.
@@ -17,7 +19,7 @@ bench/results/, a line per point to bench/history.jsonl, and a Markdown table to
 standard output.
 
 Usage: bench/suite.py [--n 1000 3000 12000 50000] [--phi 0.50 0.58] [--mu 0 1]
-                      [--startup-strain 0.1] [--work DIR] [--quick]
+                      [--startup-strain 0.1] [--work DIR] [--keep-states] [--interleave] [--quick]
 """
 import argparse
 import datetime
@@ -145,6 +147,11 @@ def timed(state, threads, steps, repeats):
     return best
 
 
+def latency_range(p):
+    v = [x for x in p.get("core_latency_ns_before_2_threads", []) if x is not None]
+    return f"{min(v):.0f}-{max(v):.0f}" if v else "-"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--n", type=int, nargs="+", default=[1000, 3000, 12000, 50000])
@@ -158,6 +165,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "bench-work"))
     ap.add_argument("--keep-states", action="store_true", help="reuse start-up states found in --work")
+    ap.add_argument("--interleave", action="store_true", help="time the points in cycles (see below)")
     ap.add_argument("--quick", action="store_true", help="N = 1000 only, short start-up (a smoke test)")
     a = ap.parse_args()
     if a.quick:
@@ -166,7 +174,7 @@ def main():
         sys.exit(f"{BIN} not found: run scripts/build first")
     os.makedirs(a.work, exist_ok=True)
 
-    points = []
+    points, states = [], []
     t_begin = time.time()
     grid = [(n, phi, mu) for n in a.n for phi in a.phi for mu in a.mu]
     for k, (n, phi, mu) in enumerate(grid):
@@ -183,30 +191,43 @@ def main():
                   f"in {time.time() - t0:.0f} s", file=sys.stderr, flush=True)
         row = last_row(state)
         steps = max(100, int(a.particle_steps / n))
-        point = {"N": n, "phi": phi, "mu": mu, "startup_strain": a.startup_strain, "timed_steps": steps,
-                 "Z": row.get("Z"), "eta_rel": row.get("eta_rel"), "max_overlap": row.get("max_overlap")}
+        points.append({"N": n, "phi": phi, "mu": mu, "startup_strain": a.startup_strain, "timed_steps": steps,
+                       "Z": row.get("Z"), "eta_rel": row.get("eta_rel"), "max_overlap": row.get("max_overlap"),
+                       "core_latency_ns_before_2_threads": [], "samples": {str(t): [] for t in a.threads}})
+        states.append(state)
+
+    # Each point is timed `repeats` times, keeping the fastest: one after the other, or with
+    # --interleave in cycles over all points (the VM's speed drifts over minutes, so a slow
+    # spell then costs every point one sample instead of one point all of its samples).
+    order = ([(c, k) for c in range(a.repeats) for k in range(len(grid))] if a.interleave
+             else [(c, k) for k in range(len(grid)) for c in range(a.repeats)])
+    best = {}
+    for c, k in order:
+        point, state = points[k], states[k]
         for t in a.threads:
             if t > 1:
-                point["core_latency_ns_before_2_threads"] = core_latency()
-            r = timed(state, t, steps, a.repeats)
+                point["core_latency_ns_before_2_threads"].append(core_latency())
+            r = timed(state, t, point["timed_steps"], 1)
+            point["samples"][str(t)].append(r["particle_steps_per_second"])
+            if (k, t) not in best or r["wall_seconds"] < best[(k, t)]["wall_seconds"]:
+                best[(k, t)] = r
+        print(f"[cycle {c + 1}/{a.repeats}, {k + 1}/{len(grid)}] {os.path.basename(state)}: " + ", ".join(
+            f"{t} thr {point['samples'][str(t)][-1]:.3g}" for t in a.threads), file=sys.stderr, flush=True)
+    for k, point in enumerate(points):
+        for t in a.threads:
+            r = best[(k, t)]
             point[f"particle_steps_per_s_{t}_threads"] = r["particle_steps_per_second"]
             point[f"particle_steps_per_s_per_core_{t}_threads"] = r["particle_steps_per_second_per_thread"]
             point[f"peak_rss_bytes_per_particle_{t}_threads"] = r.get("peak_rss_bytes_per_particle")
             point[f"neighbour_builds_{t}_threads"] = r["neighbour_builds"]
             point[f"thread_pinning_{t}_threads"] = r.get("thread_pinning")
-        if 2 in a.threads:
-            point["core_latency_ns_after_2_threads"] = core_latency()
         if 1 in a.threads and 2 in a.threads:
             point["speedup_2_threads"] = point["particle_steps_per_s_2_threads"] / point["particle_steps_per_s_1_threads"]
-        points.append(point)
-        print(f"[{k + 1}/{len(grid)}] {name}: " + ", ".join(
-            f"{t} thr {point[f'particle_steps_per_s_{t}_threads']:.3g}" for t in a.threads),
-            file=sys.stderr, flush=True)
 
     result = {"date": datetime.date.today().isoformat(), "revision": revision(), "machine": machine(),
               "build": compiler(), "settings": {"rate": a.rate, "startup_strain": a.startup_strain,
                                                 "particle_steps_per_timing": a.particle_steps,
-                                                "repeats": a.repeats, "flow": "shear",
+                                                "repeats": a.repeats, "interleaved": a.interleave, "flow": "shear",
                                                 "thread_pinning": "run.pin_threads = \"yes\" (one CPU per thread)",
                                                 "parameters": "paper defaults (k_n 5e4, eta_f 0.1, a 0.5, "
                                                               "h_cut 0.05a, h_min 0.001a, auto dt)"},
@@ -235,7 +256,7 @@ def main():
         rss = p.get("peak_rss_bytes_per_particle_1_threads") or float("nan")
         print(f"| {p['N']} | {p['phi']:.2f} | {p['mu']:g} | {p['Z']:.2f} | {one:.3g} | {two:.3g} | "
               f"{p.get('speedup_2_threads', float('nan')):.2f} | "
-              f"{p.get('core_latency_ns_before_2_threads') or float('nan'):.0f}/{p.get('core_latency_ns_after_2_threads') or float('nan'):.0f} | "
+              f"{latency_range(p)} | "
               f"{p.get('cost_relative_to_smallest_N', float('nan')):.2f} | "
               f"{rss:.0f} B |")
     print(f"\nresults in {out}")
