@@ -31,7 +31,7 @@ import subprocess
 import sys
 import time
 
-from continue_run import BIN, ROOT, continue_run, read_summary as summary  # noqa: E402
+from continue_run import BIN, ROOT, continue_run  # noqa: E402
 
 
 def machine():
@@ -122,11 +122,6 @@ def run(args, quiet=True):
     return r
 
 
-def summary(d):
-    with open(os.path.join(d, "summary.json")) as f:
-        return json.load(f)
-
-
 def last_row(d):
     with open(os.path.join(d, "timeseries.csv")) as f:
         lines = [l for l in f if l.strip() and not l.startswith("#")]
@@ -134,17 +129,13 @@ def last_row(d):
     return dict(zip(head, map(float, lines[-1].strip().split(","))))
 
 
-def timed(state, threads, steps, repeats):
-    """Best wall time for `steps` more steps from the state's checkpoint."""
-    best = None
-    for _ in range(repeats):
-        tmp = state + f".t{threads}"
-        # Pinned, also on one thread: alone on the machine, a wandering thread loses its cache.
-        r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
-        if best is None or r["wall_seconds"] < best["wall_seconds"]:
-            best = r
-        shutil.rmtree(tmp, ignore_errors=True)
-    return best
+def timed(state, threads, steps):
+    """One timing of `steps` more steps from the state's checkpoint (its run summary)."""
+    tmp = state + f".t{threads}"
+    # Pinned, also on one thread: alone on the machine, a wandering thread loses its cache.
+    r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
+    shutil.rmtree(tmp, ignore_errors=True)
+    return r
 
 
 def latency_range(p):
@@ -207,7 +198,7 @@ def main():
         for t in a.threads:
             if t > 1:
                 point["core_latency_ns_before_2_threads"].append(core_latency())
-            r = timed(state, t, point["timed_steps"], 1)
+            r = timed(state, t, point["timed_steps"])
             point["samples"][str(t)].append(r["particle_steps_per_second"])
             if (k, t) not in best or r["wall_seconds"] < best[(k, t)]["wall_seconds"]:
                 best[(k, t)] = r

@@ -13,6 +13,13 @@ namespace rheodem {
 void PairBuffers::resize(int pairs) { pair.assign(pairs, PairShare{}); }
 
 namespace {
+// Index of radius a in radii; radii.size() if absent.
+int radius_class_of(const std::vector<double>& radii, double a) {
+  int c = 0;
+  while (c < int(radii.size()) && radii[c] != a) ++c;
+  return c;
+}
+
 // Assigns each particle the index of its radius in buf.radii, extending the table
 // when a new radius appears. Returns false when there are too many distinct radii
 // for a table (the pair loop then computes coefficients per pair).
@@ -25,19 +32,16 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
   if (all_known) {
 #pragma omp parallel for schedule(static) reduction(&& : all_known)
     for (int i = 0; i < n; ++i) {
-      int c = 0;
-      while (c < known && buf.radii[c] != p.radius[i]) ++c;
-      buf.radius_class[i] = c;
-      all_known = all_known && c < known;
+      buf.radius_class[i] = radius_class_of(buf.radii, p.radius[i]);
+      all_known = all_known && buf.radius_class[i] < known;
     }
     if (all_known) return true;
   }
   bool grown = false;
   for (int i = 0; i < n; ++i) {
     const double a = p.radius[i];
-    int c = 0;
+    const int c = radius_class_of(buf.radii, a);
     const int k = int(buf.radii.size());
-    while (c < k && buf.radii[c] != a) ++c;
     if (c == k) {
       if (k == kMaxRadiusClasses) return false;
       buf.radii.push_back(a);
@@ -62,6 +66,7 @@ constexpr int kBatchPairs = 64;
 // for the lubrication stage, by its position k in the list of pairs within reach.
 struct PairBatch {
   std::vector<int> owner;  // i of each pair
+  std::vector<int> image;  // image_code of each pair's image of j
   std::vector<Vec3> r, normal, torque1;
   std::vector<double> d2, gap;
   std::vector<int> within, touching;  // pairs within reach / in contact
@@ -71,7 +76,7 @@ struct PairBatch {
 
   void reserve(int m) {
     if (int(owner.size()) >= m) return;
-    for (auto* v : {&owner, &within, &touching}) v->resize(m);
+    for (auto* v : {&owner, &image, &within, &touching}) v->resize(m);
     for (auto* v : {&r, &normal, &torque1}) v->resize(m);
     for (auto* v : {&d2, &gap, &xi, &log_inv_xi}) v->resize(m);
     coefficients.resize(m);
@@ -162,10 +167,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           }
           const int l = q - q0;
           const int j = list.partner[q];
-          const Vec3 r = xi - (p.position[j] + shift[image_code(list.image[q])]);
+          const int code = image_code(list.image[q]);
+          const Vec3 r = xi - (p.position[j] + shift[code]);
           const double reach = (ai + p.radius[j]) + h_reach;
           const double d2 = norm2(r);
           batch.owner[l] = i;
+          batch.image[l] = code;
           batch.r[l] = r;
           batch.d2[l] = d2;
           batch.torque1[l] = Vec3{};
@@ -206,8 +213,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const int l = batch.within[k];
           if (!lubrication_acts(batch.gap[l], s.lub)) continue;
           const int q = q0 + l;
-          const PairKinematics kin = kinematics(p, batch.owner[l], list.partner[q], velocity_shift[image_code(list.image[q])],
-                                                batch.r[l]);
+          const PairKinematics kin =
+              kinematics(p, batch.owner[l], list.partner[q], velocity_shift[batch.image[l]], batch.r[l]);
           const PairForce lf = pair_resistance_force(
               kin, batch.normal[l], lubrication_scalars_at(batch.xi[k], batch.log_inv_xi[k], *batch.coefficients[k]),
               s.lub.eta_f);
@@ -222,7 +229,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         const int l = batch.touching[k];
         const int q = q0 + l;
         const int i = batch.owner[l], j = list.partner[q];
-        const PairKinematics kin = kinematics(p, i, j, velocity_shift[image_code(list.image[q])], batch.r[l]);
+        const PairKinematics kin = kinematics(p, i, j, velocity_shift[batch.image[l]], batch.r[l]);
         const double delta = -batch.gap[l];
         const ContactResult cr = contact_force(kin, batch.normal[l], delta, history.spring[q], dt, s.contact);
         buf.pair[q].contact_force = cr.force.force1;

@@ -6,9 +6,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-#ifdef _OPENMP
 #include <omp.h>
-#endif
 
 namespace rheodem {
 
@@ -79,7 +77,6 @@ ThreadPinning::ThreadPinning(PinMode mode, int threads) {
   }
   std::vector<int> plan = pin_plan(mode, threads, cpus_of(set), environment_binds(), description_);
   if (plan.empty()) return;
-#ifdef _OPENMP
   previous_.assign(threads, {});
   bool ok = true;
 #pragma omp parallel num_threads(threads) reduction(&& : ok)
@@ -92,37 +89,23 @@ ThreadPinning::ThreadPinning(PinMode mode, int threads) {
     ok = set_affinity({plan[t]});
   }
   if (!ok) {  // leave every thread as it was
-#pragma omp parallel num_threads(threads)
-    {
-      const int t = omp_get_thread_num();
-      if (!previous_[t].empty()) set_affinity(previous_[t]);
-    }
+    restore();
     description_ = "not pinned (the operating system refused)";
     return;
   }
-#else
-  previous_.assign(1, cpus_of(set));
-  if (!set_affinity({plan[0]})) {
-    description_ = "not pinned (the operating system refused)";
-    previous_.clear();
-    return;
-  }
-#endif
   cpus_ = std::move(plan);
 }
 
-ThreadPinning::~ThreadPinning() {
-  if (cpus_.empty()) return;
-#ifdef _OPENMP
-  const int threads = int(previous_.size());
-#pragma omp parallel num_threads(threads)
+void ThreadPinning::restore() const {
+#pragma omp parallel num_threads(int(previous_.size()))
   {
     const int t = omp_get_thread_num();
     if (!previous_[t].empty()) set_affinity(previous_[t]);
   }
-#else
-  set_affinity(previous_[0]);
-#endif
+}
+
+ThreadPinning::~ThreadPinning() {
+  if (!cpus_.empty()) restore();
 }
 
 }  // namespace rheodem

@@ -40,6 +40,8 @@ class ThreadPinning {
   const std::string& description() const { return description_; }
 
  private:
+  void restore() const;  // every thread back to its CPU set before pinning
+
   std::vector<int> cpus_;
   std::vector<std::vector<int>> previous_;  // each thread's CPU set before pinning
   std::string description_;
