@@ -67,9 +67,10 @@ inline Vec3 project_spring(const Vec3& u, const Vec3& n) {
   const Vec3 slip = contact_slip_velocity(k, n);
   Vec3 u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
   const double limit = p.mu * p.k_n * delta;
-  const double ft = p.k_t * norm(u);
-  if (ft > limit) {
-    u = ft > 0.0 ? (limit / ft) * u : Vec3{};
+  const double u2 = norm2(u);
+  // Compared squared: the square root only for a contact that slides (then u2 > 0).
+  if (p.k_t * p.k_t * u2 > limit * limit) {
+    u = (limit / (p.k_t * std::sqrt(u2))) * u;
     out.sliding = true;
   }
   out.spring = u;

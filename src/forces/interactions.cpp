@@ -54,6 +54,9 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
 }
 
 constexpr int kPrefetchAhead = 8;  // pairs
+// The second particles' pass does little per pair: it must ask further ahead for its
+// scattered reads to arrive in time (8 cost 7 % at N = 50,000 against 32).
+constexpr int kGatherPrefetchAhead = 32;
 
 // The pair loop runs over batches of consecutive particles with at most this many own
 // pairs together, in stages (separations, then distances, logarithms, the lubrication law,
@@ -238,7 +241,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         history.spring[q] = cr.spring;
         history.sliding[q] = cr.sliding ? 1 : 0;
         history.touching[q] = 1;
-        max_overlap = std::max(max_overlap, delta / std::min(kin.a1, kin.a2));
+        // The division only for a contact that may beat the largest overlap so far.
+        const double a_min = std::min(kin.a1, kin.a2);
+        if (delta >= max_overlap * a_min * (1.0 - 1e-12)) max_overlap = std::max(max_overlap, delta / a_min);
       }
       for (int q = q0; q < q0 + m; ++q)
         if (!history.touching[q]) {  // an open contact forgets its spring
@@ -268,8 +273,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     Vec3 f = p.force[i];
     Vec3 t = p.torque[i];
     for (int m = list.rev_first[i]; m < list.rev_first[i + 1]; ++m) {
-      if (m + kPrefetchAhead < npairs) {
-        const int qf = list.rev_pair[m + kPrefetchAhead];
+      if (m + kGatherPrefetchAhead < npairs) {
+        const int qf = list.rev_pair[m + kGatherPrefetchAhead];
         __builtin_prefetch(&buf.pair[qf]);
         __builtin_prefetch(reinterpret_cast<const char*>(&buf.pair[qf]) + sizeof(PairShare) - 1);
       }

@@ -56,16 +56,17 @@ struct LubricationScalars {
 [[gnu::always_inline]] inline PairForce pair_resistance_force(const PairKinematics& k, const Vec3& n,
                                                               const LubricationScalars& r, double factor) {
   PairForce out;
+  const double xa = factor * r.xa, ya = factor * r.ya, yb11 = factor * r.yb11, yb21 = factor * r.yb21;
+  const double yc11 = factor * r.yc11, yc22 = factor * r.yc22, yc12 = factor * r.yc12;
   const Vec3 dU = k.U2 - k.U1;
-  const Vec3 dU_normal = dot(dU, n) * n;
-  const Vec3 dU_tangential = dU - dU_normal;
-  auto tangential = [&](const Vec3& v) { return v - dot(v, n) * n; };
-
-  out.force1 = factor * (r.xa * dU_normal + r.ya * dU_tangential + r.yb11 * cross(k.W1, n) +
-                         r.yb21 * cross(k.W2, n));
+  // XA along n, YA across it: ya dU + (xa - ya) (dU . n) n; the two couplings to rotation
+  // in one cross product, yb11 W1 x n + yb21 W2 x n = (yb11 W1 + yb21 W2) x n.
+  out.force1 = ya * dU + ((xa - ya) * dot(dU, n)) * n + cross(yb11 * k.W1 + yb21 * k.W2, n);
   const Vec3 dUxn = cross(dU, n);
-  out.torque1 = factor * (r.yb11 * dUxn - tangential(r.yc11 * k.W1 + r.yc12 * k.W2));
-  out.torque2 = factor * (r.yb21 * dUxn - tangential(r.yc22 * k.W2 + r.yc12 * k.W1));
+  const Vec3 c1 = yc11 * k.W1 + yc12 * k.W2;
+  const Vec3 c2 = yc22 * k.W2 + yc12 * k.W1;
+  out.torque1 = yb11 * dUxn - c1 + dot(c1, n) * n;  // - (I - nn) c1
+  out.torque2 = yb21 * dUxn - c2 + dot(c2, n) * n;
   return out;
 }
 
