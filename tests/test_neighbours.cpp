@@ -116,6 +116,28 @@ TEST(NeighbourList, RefusesACellTooSmallForTheInteractionRange) {
   EXPECT_THROW(nl.build(b, c.x, c.r), std::runtime_error);
 }
 
+// A listed pair keeps its image in one byte: all 27 neighbouring images come back as
+// they went in, each under its own code, and the default is no image.
+TEST(NeighbourList, PairImageKeepsEveryNeighbouringImageInOneByte) {
+  static_assert(sizeof(PairImage) == 1);
+  std::set<int> codes;
+  for (int a = -1; a <= 1; ++a)
+    for (int b = -1; b <= 1; ++b)
+      for (int c = -1; c <= 1; ++c) {
+        const Image n{a, b, c};
+        const PairImage m(n);
+        EXPECT_EQ(Image(m), n);
+        EXPECT_EQ(m[0], a);
+        EXPECT_EQ(m[1], b);
+        EXPECT_EQ(m[2], c);
+        codes.insert(m.code());
+      }
+  EXPECT_EQ(codes.size(), 27u);
+  EXPECT_EQ(*codes.begin(), 0);
+  EXPECT_EQ(*codes.rbegin(), 26);
+  EXPECT_EQ(Image(PairImage{}), (Image{0, 0, 0}));
+}
+
 TEST(SpatialOrder, IsAPermutationThatPutsNeighboursNextToEachOther) {
   // 3000 random points in a tilted cell of side L = 20: consecutive points of a
   // random order are ~0.5 L apart (periodic mean distance in a cube); along the

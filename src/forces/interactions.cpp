@@ -118,8 +118,6 @@ inline PairKinematics kinematics(const Particles& p, int i, int j, const Vec3& v
   return k;
 }
 
-// Index of an image with components in {-1, 0, 1} (all the list produces).
-inline int image_code(const Image& m) { return (m[0] + 1) * 9 + (m[1] + 1) * 3 + (m[2] + 1); }
 }  // namespace
 
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,
@@ -136,8 +134,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     for (int b = -1; b <= 1; ++b)
       for (int c = -1; c <= 1; ++c) {
         const Image m{a, b, c};
-        shift[image_code(m)] = box.shift(m);
-        velocity_shift[image_code(m)] = flow.gradient * shift[image_code(m)];
+        const int code = PairImage(m).code();
+        shift[code] = box.shift(m);
+        velocity_shift[code] = flow.gradient * shift[code];
       }
   const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
   double max_overlap = 0.0;
@@ -170,7 +169,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           }
           const int l = q - q0;
           const int j = list.partner[q];
-          const int code = image_code(list.image[q]);
+          const int code = list.image[q].code();
           const Vec3 r = xi - (p.position[j] + shift[code]);
           const double reach = (ai + p.radius[j]) + h_reach;
           const double d2 = norm2(r);

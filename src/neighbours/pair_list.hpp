@@ -10,16 +10,33 @@
 // images, each checked once.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "box/box.hpp"
 
 namespace rheodem {
 
+// The lattice image of a listed pair's second particle. The list looks only into
+// neighbouring cells, so each component is -1, 0 or 1, and the image is kept in one byte
+// (code = 9 (n0 + 1) + 3 (n1 + 1) + (n2 + 1), 0..26) instead of three ints: a listed pair
+// costs 9 bytes less, and the pair loop reads the code directly.
+class PairImage {
+ public:
+  PairImage() = default;
+  PairImage(const Image& n) : code_(std::uint8_t(9 * (n[0] + 1) + 3 * (n[1] + 1) + (n[2] + 1))) {}
+  operator Image() const { return {code_ / 9 - 1, code_ / 3 % 3 - 1, code_ % 3 - 1}; }
+  int operator[](int k) const { return Image(*this)[k]; }
+  int code() const { return code_; }
+
+ private:
+  std::uint8_t code_ = 13;  // (0, 0, 0)
+};
+
 struct PairList {
   std::vector<int> first;     // CSR offsets by i, size N + 1
   std::vector<int> partner;   // j of each pair
-  std::vector<Image> image;   // lattice image of j
+  std::vector<PairImage> image;  // lattice image of j
   std::vector<int> rev_first; // CSR offsets by j, size N + 1
   std::vector<int> rev_pair;  // pair indices in which the particle is j
 
