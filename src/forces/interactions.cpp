@@ -240,7 +240,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         history.spring[q] = cr.spring;
         history.sliding[q] = cr.sliding ? 1 : 0;
         history.touching[q] = 1;
-        // The division only for a contact that may beat the largest overlap so far.
+        // The division only for a contact that may beat the largest overlap so far (the
+        // test's slack keeps every contact whose rounded ratio could: same result as always).
         const double a_min = std::min(kin.a1, kin.a2);
         if (delta >= max_overlap * a_min * (1.0 - 1e-12)) max_overlap = std::max(max_overlap, delta / a_min);
       }
