@@ -22,6 +22,7 @@ set(RHEODEM_TEST_SOURCES
   test_statistics.cpp
   test_sweep.cpp
   test_thread_affinity.cpp
+  test_integrator.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

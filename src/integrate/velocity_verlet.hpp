@@ -16,12 +16,14 @@
 // Particles store lab-frame U; u is formed on the fly.
 #pragma once
 
+#include "core/sparse_mat3.hpp"
 #include "state/particles.hpp"
 
 namespace rheodem {
 
-// u += dt (F/m - Gamma u), with u = U - Gamma (x - x0);  W += dt T/I.
-inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
+namespace detail {
+template <class M>
+void kick(Particles& p, double dt, const M& gamma, const Vec3& x0) {
   const int n = int(p.size());
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
@@ -33,11 +35,8 @@ inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
   }
 }
 
-// y -> step y + dt u (step = exp(integral of Gamma over the step)), u kept:
-// U = u + Gamma y at the new position, with the gradient at the step's start (u = U -
-// gamma_from y) and end (U = u + gamma_to y1); the two differ in an oscillatory flow.
-inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& gamma_to, const Mat3& step,
-                  const Vec3& x0) {
+template <class M>
+void drift(Particles& p, double dt, const M& gamma_from, const M& gamma_to, const M& step, const Vec3& x0) {
   const int n = int(p.size());
 #pragma omp parallel for schedule(static)
   for (int i = 0; i < n; ++i) {
@@ -47,6 +46,24 @@ inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& g
     p.position[i] = y1 + x0;
     p.velocity[i] = u + gamma_to * y1;
   }
+}
+}  // namespace detail
+
+// u += dt (F/m - Gamma u), with u = U - Gamma (x - x0);  W += dt T/I.
+inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
+  if (is_diagonal_plus_xy(gamma)) detail::kick(p, dt, DiagonalPlusXY(gamma), x0);
+  else detail::kick(p, dt, gamma, x0);
+}
+
+// y -> step y + dt u (step = exp(integral of Gamma over the step)), u kept:
+// U = u + Gamma y at the new position, with the gradient at the step's start (u = U -
+// gamma_from y) and end (U = u + gamma_to y1); the two differ in an oscillatory flow.
+inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& gamma_to, const Mat3& step,
+                  const Vec3& x0) {
+  if (is_diagonal_plus_xy(gamma_from) && is_diagonal_plus_xy(gamma_to) && is_diagonal_plus_xy(step))
+    detail::drift(p, dt, DiagonalPlusXY(gamma_from), DiagonalPlusXY(gamma_to), DiagonalPlusXY(step), x0);
+  else
+    detail::drift(p, dt, gamma_from, gamma_to, step, x0);
 }
 
 // A steady flow: step = exp(Gamma dt).

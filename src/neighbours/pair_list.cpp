@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/sparse_mat3.hpp"
 #include "neighbours/cell_list.hpp"
 
 namespace rheodem {
@@ -114,14 +115,18 @@ bool NeighbourList::needs_rebuild(const Box& box, const std::vector<Vec3>& x,
       const double e = d(a, b) - (a == b ? 1.0 : 0.0);
       strain2 += e * e;
     }
-  double max2 = 0.0;
-  const int n = int(x.size());
+  auto largest = [&](const auto& deformation) {
+    double max2 = 0.0;
+    const int n = int(x.size());
 #pragma omp parallel for reduction(max : max2) schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const double u2 = norm2(x[i] - d * x_ref_[i]);
-    // NaN compares false: make it win the reduction so it is reported.
-    max2 = (u2 > max2 || std::isnan(u2)) ? u2 : max2;
-  }
+    for (int i = 0; i < n; ++i) {
+      const double u2 = norm2(x[i] - deformation * x_ref_[i]);
+      // NaN compares false: make it win the reduction so it is reported.
+      max2 = (u2 > max2 || std::isnan(u2)) ? u2 : max2;
+    }
+    return max2;
+  };
+  const double max2 = is_diagonal_plus_xy(d) ? largest(DiagonalPlusXY(d)) : largest(d);
   const double umax = std::sqrt(max2);
   if (max_displacement) *max_displacement = umax;
   return !(2.0 * umax + std::sqrt(strain2) * max_list_range_ <= skin_);
