@@ -106,15 +106,23 @@ ParticleRange static_share(int n) {
   return {begin, begin + q + (t < extra ? 1 : 0)};
 }
 
-inline PairKinematics kinematics(const Particles& p, int i, int j, const Vec3& velocity_shift, const Vec3& r) {
+// The particle arrays the pair loop reads.
+struct ParticleView {
+  const Vec3* x;
+  const double* a;
+  const Vec3* U;
+  const Vec3* W;
+};
+
+inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3& velocity_shift, const Vec3& r) {
   PairKinematics k;
   k.r = r;
-  k.a1 = p.radius[i];
-  k.a2 = p.radius[j];
-  k.U1 = p.velocity[i];
-  k.U2 = p.velocity[j] + velocity_shift;
-  k.W1 = p.angular_velocity[i];
-  k.W2 = p.angular_velocity[j];
+  k.a1 = p.a[i];
+  k.a2 = p.a[j];
+  k.U1 = p.U[i];
+  k.U2 = p.U[j] + velocity_shift;
+  k.W1 = p.W[i];
+  k.W2 = p.W[j];
   return k;
 }
 
@@ -143,150 +151,200 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 
 #pragma omp parallel reduction(max : max_overlap)
   {
+    // Everything the loops read is copied into locals of this (outlined) region: they
+    // store bytes (the contact flags), which may alias any object, so data pointers held in
+    // the vectors, settings, and the region's shared variables (reached through pointers)
+    // would otherwise be loaded again after every such store.
+    const ParticleView pv{p.position.data(), p.radius.data(), p.velocity.data(), p.angular_velocity.data()};
+    Vec3* const force = p.force.data();
+    Vec3* const torque = p.torque.data();
+    const int* const first = list.first.data();
+    const int* const partner = list.partner.data();
+    const PairImage* const image = list.image.data();
+    PairShare* const share = buf.pair.data();
+    Vec3* const spring = history.spring.data();
+    std::uint8_t* const touching_flag = history.touching.data();
+    std::uint8_t* const sliding_flag = history.sliding.data();
+    const int* const radius_class = buf.radius_class.data();
+    const LubricationTable::View table = buf.table.view();
+    const Vec3* const shift_of = shift.data();
+    const Vec3* const velocity_shift_of = velocity_shift.data();
+    const LubricationParams lub = s.lub;
+    const ContactParams contact = s.contact;
+    const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
+    const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
+    const int pairs_total = npairs;
+    const Mat3 gradient = flow.gradient;
+    const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
+    double worst = 0.0;  // largest overlap ratio of this thread's contacts
+
     const ParticleRange range = static_share(n);
     PairBatch& batch = thread_batch();
     for (int i0 = range.begin; i0 < range.end;) {
       // A batch: the next particles whose own pairs together fit kBatchPairs (at least one).
       int i1 = i0 + 1;
-      while (i1 < range.end && list.first[i1 + 1] - list.first[i0] <= kBatchPairs) ++i1;
-      const int q0 = list.first[i0];
-      const int m = list.first[i1] - q0;
+      while (i1 < range.end && first[i1 + 1] - first[i0] <= kBatchPairs) ++i1;
+      const int q0 = first[i0];
+      const int m = first[i1] - q0;
       batch.reserve(m);
+      int* const owner = batch.owner.data();
+      int* const image_code = batch.image.data();
+      Vec3* const r = batch.r.data();
+      Vec3* const normal = batch.normal.data();
+      Vec3* const torque1 = batch.torque1.data();
+      double* const d2 = batch.d2.data();
+      double* const gap = batch.gap.data();
+      int* const within_list = batch.within.data();
+      int* const touching_list = batch.touching.data();
+      const LubricationCoefficients** const coefficients = batch.coefficients.data();
+      LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
+      double* const xi = batch.xi.data();
+      double* const log_inv_xi = batch.log_inv_xi.data();
 
-      // 1. Separation of every pair; those within reach are listed in `within`.
+      // 1. Separation of every pair; those within reach are listed in `within_list`.
       int within = 0;
       for (int i = i0; i < i1; ++i) {
-        const Vec3 xi = p.position[i];
-        const double ai = p.radius[i];
-        for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+        const Vec3 x_i = pv.x[i];
+        const double a_i = pv.a[i];
+        for (int q = first[i]; q < first[i + 1]; ++q) {
           // Ask for the data of a pair a few pairs ahead: partners owned by the other thread
           // (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
-          if (q + kPrefetchAhead < npairs) {
-            const int jf = list.partner[q + kPrefetchAhead];
-            __builtin_prefetch(&p.position[jf]);
-            __builtin_prefetch(&p.velocity[jf]);
-            __builtin_prefetch(&p.angular_velocity[jf]);
+          if (q + kPrefetchAhead < pairs_total) {
+            const int jf = partner[q + kPrefetchAhead];
+            __builtin_prefetch(&pv.x[jf]);
+            __builtin_prefetch(&pv.U[jf]);
+            __builtin_prefetch(&pv.W[jf]);
           }
           const int l = q - q0;
-          const int j = list.partner[q];
-          const int code = list.image[q].code();
-          const Vec3 r = xi - (p.position[j] + shift[code]);
-          const double reach = (ai + p.radius[j]) + h_reach;
-          const double d2 = norm2(r);
-          batch.owner[l] = i;
-          batch.image[l] = code;
-          batch.r[l] = r;
-          batch.d2[l] = d2;
-          batch.torque1[l] = Vec3{};
-          buf.pair[q] = PairShare{};
-          history.touching[q] = 0;
-          batch.within[within] = l;
-          within += d2 <= reach * reach ? 1 : 0;
+          const int j = partner[q];
+          const int code = image[q].code();
+          const Vec3 rl = x_i - (pv.x[j] + shift_of[code]);
+          const double reach = (a_i + pv.a[j]) + reach_beyond_contact;
+          const double d2l = norm2(rl);
+          owner[l] = i;
+          image_code[l] = code;
+          r[l] = rl;
+          d2[l] = d2l;
+          torque1[l] = Vec3{};
+          share[q] = PairShare{};
+          touching_flag[q] = 0;
+          within_list[within] = l;
+          within += d2l <= reach * reach ? 1 : 0;
         }
       }
 
       // 2. Distance, normal and gap of the pairs within reach; touching ones listed.
       int touching = 0;
       for (int k = 0; k < within; ++k) {
-        const int l = batch.within[k];
-        const double dist = std::sqrt(batch.d2[l]);
-        batch.normal[l] = batch.r[l] / dist;
-        const double gap = dist - (p.radius[batch.owner[l]] + p.radius[list.partner[q0 + l]]);
-        batch.gap[l] = gap;
-        batch.touching[touching] = l;
-        touching += s.contacts && gap < 0.0 ? 1 : 0;
+        const int l = within_list[k];
+        const double dist = std::sqrt(d2[l]);
+        normal[l] = r[l] / dist;
+        const double g = dist - (pv.a[owner[l]] + pv.a[partner[q0 + l]]);
+        gap[l] = g;
+        touching_list[touching] = l;
+        touching += contacts && g < 0.0 ? 1 : 0;
       }
 
       // 3. Lubrication: the logarithms in a row, then the pair law.
-      if (s.lubrication) {
+      if (lubrication) {
         for (int k = 0; k < within; ++k) {
-          const int l = batch.within[k];
-          const int i = batch.owner[l], j = list.partner[q0 + l];
-          if (tabulated) {
-            batch.coefficients[k] = &buf.table(buf.radius_class[i], buf.radius_class[j]);
+          const int l = within_list[k];
+          const int i = owner[l], j = partner[q0 + l];
+          if (by_table) {
+            coefficients[k] = &table(radius_class[i], radius_class[j]);
           } else {
-            batch.own_coefficients[k] = lubrication_coefficients(p.radius[i], p.radius[j]);
-            batch.coefficients[k] = &batch.own_coefficients[k];
+            own_coefficients[k] = lubrication_coefficients(pv.a[i], pv.a[j]);
+            coefficients[k] = &own_coefficients[k];
           }
-          batch.xi[k] = lubrication_xi(batch.gap[l], *batch.coefficients[k], s.lub);
+          xi[k] = lubrication_xi(gap[l], *coefficients[k], lub);
         }
-        for (int k = 0; k < within; ++k) batch.log_inv_xi[k] = -std::log(batch.xi[k]);
+        for (int k = 0; k < within; ++k) log_inv_xi[k] = -std::log(xi[k]);
         for (int k = 0; k < within; ++k) {
-          const int l = batch.within[k];
-          if (!lubrication_acts(batch.gap[l], s.lub)) continue;
+          const int l = within_list[k];
+          if (!lubrication_acts(gap[l], lub)) continue;
           const int q = q0 + l;
-          const PairKinematics kin =
-              kinematics(p, batch.owner[l], list.partner[q], velocity_shift[batch.image[l]], batch.r[l]);
+          const PairKinematics kin = kinematics(pv, owner[l], partner[q], velocity_shift_of[image_code[l]], r[l]);
           const PairForce lf = pair_resistance_force(
-              kin, batch.normal[l], lubrication_scalars_at(batch.xi[k], batch.log_inv_xi[k], *batch.coefficients[k]),
-              s.lub.eta_f);
-          buf.pair[q].lubrication_force = lf.force1;
-          batch.torque1[l] = lf.torque1;
-          buf.pair[q].torque2 = lf.torque2;
+              kin, normal[l], lubrication_scalars_at(xi[k], log_inv_xi[k], *coefficients[k]), lub.eta_f);
+          share[q].lubrication_force = lf.force1;
+          torque1[l] = lf.torque1;
+          share[q].torque2 = lf.torque2;
         }
       }
 
       // 4. Contacts.
       for (int k = 0; k < touching; ++k) {
-        const int l = batch.touching[k];
+        const int l = touching_list[k];
         const int q = q0 + l;
-        const int i = batch.owner[l], j = list.partner[q];
-        const PairKinematics kin = kinematics(p, i, j, velocity_shift[batch.image[l]], batch.r[l]);
-        const double delta = -batch.gap[l];
-        const ContactResult cr = contact_force(kin, batch.normal[l], delta, history.spring[q], dt, s.contact);
-        buf.pair[q].contact_force = cr.force.force1;
-        batch.torque1[l] += cr.force.torque1;
-        buf.pair[q].torque2 += cr.force.torque2;
-        history.spring[q] = cr.spring;
-        history.sliding[q] = cr.sliding ? 1 : 0;
-        history.touching[q] = 1;
+        const int i = owner[l], j = partner[q];
+        const PairKinematics kin = kinematics(pv, i, j, velocity_shift_of[image_code[l]], r[l]);
+        const double delta = -gap[l];
+        const ContactResult cr = contact_force(kin, normal[l], delta, spring[q], step, contact);
+        share[q].contact_force = cr.force.force1;
+        torque1[l] += cr.force.torque1;
+        share[q].torque2 += cr.force.torque2;
+        spring[q] = cr.spring;
+        sliding_flag[q] = cr.sliding ? 1 : 0;
+        touching_flag[q] = 1;
         // The division only for a contact that may beat the largest overlap so far (the
         // test's slack keeps every contact whose rounded ratio could: same result as always).
         const double a_min = std::min(kin.a1, kin.a2);
-        if (delta >= max_overlap * a_min * (1.0 - 1e-12)) max_overlap = std::max(max_overlap, delta / a_min);
+        if (delta >= worst * a_min * (1.0 - 1e-12)) worst = std::max(worst, delta / a_min);
       }
       for (int q = q0; q < q0 + m; ++q)
-        if (!history.touching[q]) {  // an open contact forgets its spring
-          history.spring[q] = Vec3{};
-          history.sliding[q] = 0;
+        if (!touching_flag[q]) {  // an open contact forgets its spring
+          spring[q] = Vec3{};
+          sliding_flag[q] = 0;
         }
 
       // 5. Each particle's drag plus its share of its own pairs, in pair order.
       for (int i = i0; i < i1; ++i) {
-        const DragResult drag = stokes_drag(p.radius[i], s.eta_f, p.velocity[i], p.angular_velocity[i],
-                                            flow.velocity(p.position[i]), flow.angular_velocity);
+        const DragResult drag =
+            stokes_drag(pv.a[i], eta_f, pv.U[i], pv.W[i], gradient * (pv.x[i] - x0), flow_rotation);
         Vec3 force_i = drag.force, torque_i = drag.torque;
-        for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-          force_i += buf.pair[q].lubrication_force + buf.pair[q].contact_force;
-          torque_i += batch.torque1[q - q0];
+        for (int q = first[i]; q < first[i + 1]; ++q) {
+          force_i += share[q].lubrication_force + share[q].contact_force;
+          torque_i += torque1[q - q0];
         }
-        p.force[i] = force_i;
-        p.torque[i] = torque_i;
+        force[i] = force_i;
+        torque[i] = torque_i;
       }
       i0 = i1;
     }
+    max_overlap = std::max(max_overlap, worst);
   }
 
   int first_bad = n;
-#pragma omp parallel for schedule(static) reduction(min : first_bad)
-  for (int i = 0; i < n; ++i) {
-    Vec3 f = p.force[i];
-    Vec3 t = p.torque[i];
-    for (int m = list.rev_first[i]; m < list.rev_first[i + 1]; ++m) {
-      if (m + kGatherPrefetchAhead < npairs) {
-        const int qf = list.rev_pair[m + kGatherPrefetchAhead];
-        __builtin_prefetch(&buf.pair[qf]);
-        __builtin_prefetch(reinterpret_cast<const char*>(&buf.pair[qf]) + sizeof(PairShare) - 1);
+#pragma omp parallel reduction(min : first_bad)
+  {
+    const int* const rev_first = list.rev_first.data();
+    const int* const rev_pair = list.rev_pair.data();
+    const PairShare* const share = buf.pair.data();
+    Vec3* const force = p.force.data();
+    Vec3* const torque = p.torque.data();
+    const int pairs_total = npairs;
+    int bad = n;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; ++i) {
+      Vec3 f = force[i];
+      Vec3 t = torque[i];
+      for (int m = rev_first[i]; m < rev_first[i + 1]; ++m) {
+        if (m + kGatherPrefetchAhead < pairs_total) {
+          const int qf = rev_pair[m + kGatherPrefetchAhead];
+          __builtin_prefetch(&share[qf]);
+          __builtin_prefetch(reinterpret_cast<const char*>(&share[qf]) + sizeof(PairShare) - 1);
+        }
+        const PairShare& sh = share[rev_pair[m]];
+        f -= sh.lubrication_force + sh.contact_force;
+        t += sh.torque2;
       }
-      const PairShare& share = buf.pair[list.rev_pair[m]];
-      f -= share.lubrication_force + share.contact_force;
-      t += share.torque2;
+      force[i] = f;
+      torque[i] = t;
+      if (!(std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) && std::isfinite(t.x) &&
+            std::isfinite(t.y) && std::isfinite(t.z)))
+        bad = std::min(bad, i);
     }
-    p.force[i] = f;
-    p.torque[i] = t;
-    if (!(std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) && std::isfinite(t.x) &&
-          std::isfinite(t.y) && std::isfinite(t.z)))
-      first_bad = std::min(first_bad, i);
+    first_bad = std::min(first_bad, bad);
   }
 
   ForceReport r;

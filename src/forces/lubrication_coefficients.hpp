@@ -53,6 +53,14 @@ class LubricationTable {
     return table_[class1 * k_ + class2];
   }
 
+  // The table as a pointer and its size, for loops that keep them in registers.
+  struct View {
+    const LubricationCoefficients* data;
+    int k;
+    const LubricationCoefficients& operator()(int class1, int class2) const { return data[class1 * k + class2]; }
+  };
+  View view() const { return {table_.data(), k_}; }
+
  private:
   int k_ = 0;
   std::vector<LubricationCoefficients> table_;
