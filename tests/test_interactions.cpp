@@ -3,7 +3,11 @@
 // opening, the momentum budget of velocity-Verlet, and the signs of the stresslets.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
+
+#include <omp.h>
 
 #include "box/wrap.hpp"
 #include "core/constants.hpp"
@@ -20,6 +24,7 @@ using namespace rheodem;
 
 namespace {
 constexpr double kA = 0.5, kEta = 0.1;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 InteractionSettings settings(double mu = 1.0) {
   InteractionSettings s;
@@ -167,6 +172,37 @@ void expect_matches_pair_by_pair(const Box& box, const ImposedFlow& flow, const 
 TEST(Interactions, BatchedPairLoopEqualsThePairLawsSummedPairByPair) {
   Dense d = dense(400, 0.55, 7);  // two radii: tabulated coefficients
   expect_matches_pair_by_pair(d.box, ImposedFlow::simple_shear(0.01), settings(), d.p, 3);
+}
+
+// Threads get contiguous shares of the particles with equal pair-loop work (not equal
+// numbers of particles); every particle must be evaluated exactly as on one thread.
+TEST(Interactions, ForcesAreBitIdenticalForAnyThreadCount) {
+  Dense d = dense(400, 0.55, 11);
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(d.box, d.p.position, d.p.radius);
+  const ImposedFlow flow = ImposedFlow::simple_shear(0.01);
+  const int saved = omp_get_max_threads();
+  std::vector<Vec3> force1, torque1;
+  for (int threads : {1, 2, 3, 5}) {
+    omp_set_num_threads(threads);
+    Particles p = d.p;
+    std::fill(p.force.begin(), p.force.end(), Vec3{kNaN, kNaN, kNaN});  // a particle left out stays NaN
+    std::fill(p.torque.begin(), p.torque.end(), Vec3{kNaN, kNaN, kNaN});
+    ContactHistory h;
+    PairBuffers b;
+    const ForceReport r = compute_forces(d.box, flow, nl.pairs(), settings(), 1e-3, p, h, b);
+    ASSERT_TRUE(r.finite) << threads << " threads: particle " << r.first_bad;
+    if (threads == 1) {
+      force1 = p.force;
+      torque1 = p.torque;
+      continue;
+    }
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(p.force[i], force1[i]) << threads << " threads, particle " << i;
+      ASSERT_EQ(p.torque[i], torque1[i]) << threads << " threads, particle " << i;
+    }
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(Interactions, BatchedPairLoopWithManyRadiiAndAParticleOfManyPairs) {

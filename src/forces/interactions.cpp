@@ -102,17 +102,35 @@ PairBatch& thread_batch() {
   return batch;
 }
 
-// The contiguous share of [0, n) that OpenMP's static schedule gives the calling thread
-// (the first n % T threads get one more), so this loop and every `schedule(static)` loop
-// over the particles touch the same particles on the same thread.
 struct ParticleRange {
   int begin, end;
 };
-ParticleRange static_share(int n) {
+
+// The calling thread's contiguous share of [0, n) with equal work in the pair loop, a
+// particle counted as half a pair it owns (a rough ratio of their costs). Equal numbers of
+// particles are not equal work: a half list gives each pair to its lower index, so the
+// first thread owns the pairs across both of its boundaries (in the middle of the sort
+// order and, through the periodic cell, at its ends), the last thread neither: at
+// N = 12,000, phi 0.58 on two threads 54.7 % of the pairs against 45.3 %, and the second
+// thread waited a sixth of the pair loop. The passes over particles alone (integrator,
+// second-particle sums) keep OpenMP's static split; the few particles between the two
+// splits cost less moving between cores than the imbalance did (measured).
+ParticleRange balanced_share(int n, const int* first) {
   const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-  const int q = n / threads, extra = n % threads;
-  const int begin = t * q + std::min(t, extra);
-  return {begin, begin + q + (t < extra ? 1 : 0)};
+  const double total = first[n] + 0.5 * n;
+  auto split = [&](int k) {
+    if (k == 0) return 0;
+    if (k == threads) return n;
+    const double target = total * k / threads;
+    int lo = 0, hi = n;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      if (first[mid] + 0.5 * mid < target) lo = mid + 1;
+      else hi = mid;
+    }
+    return lo;
+  };
+  return {split(t), split(t + 1)};
 }
 
 // The particle arrays the pair loop reads.
@@ -187,7 +205,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
     double worst = 0.0;  // largest overlap ratio of this thread's contacts
 
-    const ParticleRange range = static_share(n);
+    const ParticleRange range = balanced_share(n, first);
     PairBatch& batch = thread_batch();
     for (int i0 = range.begin; i0 < range.end;) {
       // A batch: the next particles whose own pairs together fit kBatchPairs (at least one).
