@@ -102,17 +102,17 @@ PairBatch& thread_batch() {
   return batch;
 }
 
-struct ParticleRange {
+struct ParticleRange {  // [begin, end)
   int begin, end;
 };
 
 // The calling thread's contiguous share of [0, n) with equal work in the pair loop, a
 // particle counted as half a pair it owns (a rough ratio of their costs). Equal numbers of
 // particles are not equal work: a half list gives each pair to its lower index, so the
-// first thread owns the pairs across both of its boundaries (in the middle of the sort
-// order and, through the periodic cell, at its ends), the last thread neither: at
-// N = 12,000, phi 0.58 on two threads 54.7 % of the pairs against 45.3 %, and the second
-// thread waited a sixth of the pair loop. The passes over particles alone (integrator,
+// first thread owns the pairs across both of its boundaries (with the next thread's
+// particles and, through the periodic cell, with the last thread's), the last thread
+// none across its boundaries: at N = 12,000, phi 0.58 on two threads 54.7 % of the pairs
+// against 45.3 %, and the second thread waited a sixth of the pair loop. The passes over particles alone (integrator,
 // second-particle sums) keep OpenMP's static split; the few particles between the two
 // splits cost less moving between cores than the imbalance did (measured).
 ParticleRange balanced_share(int n, const int* first) {
