@@ -13,10 +13,13 @@ namespace rheodem {
 void PairBuffers::resize(int pairs) { pair.assign(pairs, PairShare{}); }
 
 namespace {
-// Index of radius a in radii; radii.size() if absent.
-int radius_class_of(const std::vector<double>& radii, double a) {
-  int c = 0;
-  while (c < int(radii.size()) && radii[c] != a) ++c;
+// Index of radius a among the k radii of `radii`; k if absent. Without branches on the
+// radius: in a spatially sorted bidisperse packing the radius of the next particle is a
+// coin toss, and a search that branched on it mispredicted about every other particle
+// (3 % of a step at N = 12,000).
+int radius_class_of(const double* radii, int k, double a) {
+  int c = k;
+  for (int r = k - 1; r >= 0; --r) c = radii[r] == a ? r : c;
   return c;
 }
 
@@ -30,27 +33,21 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
   const int known = int(buf.radii.size());
   bool all_known = known > 0;
   if (all_known) {
-    // Without branches on the radius: in a spatially sorted bidisperse packing the
-    // radius of the next particle is a coin toss, and a search that branched on it
-    // mispredicted about every other particle (3 % of a step at N = 12,000).
     const double* const table = buf.radii.data();
     const double* const radius = p.radius.data();
     int* const cls = buf.radius_class.data();
 #pragma omp parallel for schedule(static) reduction(&& : all_known)
     for (int i = 0; i < n; ++i) {
-      const double a = radius[i];
-      int c = known;
-      for (int k = known - 1; k >= 0; --k) c = table[k] == a ? k : c;
-      cls[i] = c;
-      all_known = all_known && c < known;
+      cls[i] = radius_class_of(table, known, radius[i]);
+      all_known = all_known && cls[i] < known;
     }
     if (all_known) return true;
   }
   bool grown = false;
   for (int i = 0; i < n; ++i) {
     const double a = p.radius[i];
-    const int c = radius_class_of(buf.radii, a);
     const int k = int(buf.radii.size());
+    const int c = radius_class_of(buf.radii.data(), k, a);
     if (c == k) {
       if (k == kMaxRadiusClasses) return false;
       buf.radii.push_back(a);
@@ -107,25 +104,27 @@ struct ParticleRange {  // [begin, end)
 };
 
 // The calling thread's contiguous share of [0, n) with equal work in the pair loop, a
-// particle counted as half a pair it owns (a rough ratio of their costs). Equal numbers of
-// particles are not equal work: a half list gives each pair to its lower index, so the
-// first thread owns the pairs across both of its boundaries (with the next thread's
-// particles and, through the periodic cell, with the last thread's), the last thread
-// none across its boundaries: at N = 12,000, phi 0.58 on two threads 54.7 % of the pairs
-// against 45.3 %, and the second thread waited a sixth of the pair loop. The passes over particles alone (integrator,
-// second-particle sums) keep OpenMP's static split; the few particles between the two
-// splits cost less moving between cores than the imbalance did (measured).
+// particle counted as kParticleWork pairs it owns (a rough ratio of their costs; 0 to 2
+// measured alike). Equal numbers of particles are not equal work: a half list gives each
+// pair to its lower index, so the first thread owns the pairs across both of its
+// boundaries (with the next thread's particles and, through the periodic cell, with the
+// last thread's), the last thread none across its boundaries: at N = 12,000, phi 0.58 on
+// two threads 54.7 % of the pairs against 45.3 %, and the second thread waited a sixth of
+// the pair loop. The passes over particles alone (integrator, second-particle sums) keep
+// OpenMP's static split; the few particles between the two splits cost less moving
+// between cores than the imbalance did (measured).
+constexpr double kParticleWork = 0.5;
 ParticleRange balanced_share(int n, const int* first) {
   const int threads = omp_get_num_threads(), t = omp_get_thread_num();
-  const double total = first[n] + 0.5 * n;
+  auto work_before = [&](int i) { return first[i] + kParticleWork * i; };  // of particles [0, i)
   auto split = [&](int k) {
     if (k == 0) return 0;
     if (k == threads) return n;
-    const double target = total * k / threads;
-    int lo = 0, hi = n;
+    const double target = work_before(n) * k / threads;
+    int lo = 0, hi = n;  // the first i with work_before(i) >= target
     while (lo < hi) {
       const int mid = (lo + hi) / 2;
-      if (first[mid] + 0.5 * mid < target) lo = mid + 1;
+      if (work_before(mid) < target) lo = mid + 1;
       else hi = mid;
     }
     return lo;

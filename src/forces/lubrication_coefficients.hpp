@@ -49,10 +49,6 @@ class LubricationTable {
     for (int i = 0; i < k_; ++i)
       for (int j = 0; j < k_; ++j) table_[i * k_ + j] = lubrication_coefficients(radii[i], radii[j]);
   }
-  const LubricationCoefficients& operator()(int class1, int class2) const {
-    return table_[class1 * k_ + class2];
-  }
-
   // The table as a pointer and its size, for loops that keep them in registers.
   struct View {
     const LubricationCoefficients* data;
@@ -60,6 +56,7 @@ class LubricationTable {
     const LubricationCoefficients& operator()(int class1, int class2) const { return data[class1 * k + class2]; }
   };
   View view() const { return {table_.data(), k_}; }
+  const LubricationCoefficients& operator()(int class1, int class2) const { return view()(class1, class2); }
 
  private:
   int k_ = 0;
