@@ -205,6 +205,49 @@ TEST(Interactions, ForcesAreBitIdenticalForAnyThreadCount) {
   omp_set_num_threads(saved);
 }
 
+// Four pairs at a time in AVX lanes (InteractionSettings::simd_lanes) must give the scalar
+// law's results to the last bit: the same operations in the same order on each lane.
+void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, InteractionSettings s, const Particles& start,
+                               int steps) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: the pair loop never uses lanes here";
+  NeighbourList nl(0.05 * kA, 0.2 * kA);
+  nl.build(box, start.position, start.radius);
+  Particles p[2] = {start, start};
+  ContactHistory h[2];
+  PairBuffers b[2];
+  for (int step = 0; step < steps; ++step) {
+    for (int k = 0; k < 2; ++k) {
+      s.simd_lanes = k == 0;
+      compute_forces(box, flow, nl.pairs(), s, 1e-3, p[k], h[k], b[k]);
+    }
+    int lubricated = 0;
+    for (int q = 0; q < nl.pairs().size(); ++q) {
+      lubricated += b[1].pair[q].lubrication_force == Vec3{} ? 0 : 1;
+      ASSERT_EQ(b[0].pair[q].lubrication_force, b[1].pair[q].lubrication_force) << "pair " << q << " step " << step;
+      ASSERT_EQ(b[0].pair[q].torque2, b[1].pair[q].torque2) << "pair " << q << " step " << step;
+      ASSERT_EQ(h[0].spring[q], h[1].spring[q]) << "pair " << q << " step " << step;
+    }
+    ASSERT_GT(lubricated, 40) << "the test needs many lubricated pairs";
+    for (std::size_t i = 0; i < start.size(); ++i) {
+      ASSERT_EQ(p[0].force[i], p[1].force[i]) << "particle " << i << " step " << step;
+      ASSERT_EQ(p[0].torque[i], p[1].torque[i]) << "particle " << i << " step " << step;
+    }
+    for (Particles& pk : p)
+      for (std::size_t i = 0; i < pk.size(); ++i) pk.position[i] += 1e-3 * pk.velocity[i];
+  }
+}
+
+TEST(Interactions, LubricationInSimdLanesEqualsTheScalarLawBitForBit) {
+  Dense d = dense(400, 0.55, 13);  // two radii (tabulated), pairs across the periodic cell
+  const Mat3 gradient{{{{0.01, 0.003, 0.0}, {0.0, -0.005, 0.0}, {0.0, 0.002, -0.005}}}};
+  expect_lanes_equal_scalar(d.box, ImposedFlow::from_gradient(gradient, 0.01), settings(), d.p, 3);
+  // Radii all different: the coefficients computed per pair, not tabulated.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.97, 1.03);
+  for (double& a : d.p.radius) a *= u(rng);
+  expect_lanes_equal_scalar(d.box, ImposedFlow::simple_shear(0.01), settings(0.3), d.p, 2);
+}
+
 TEST(Interactions, BatchedPairLoopWithManyRadiiAndAParticleOfManyPairs) {
   // A large sphere listed first with 100 spheres of all different radii around it, at gaps
   // from -0.01 to 0.04: more own pairs than a batch holds (kBatchPairs = 64), so it gets a

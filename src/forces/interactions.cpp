@@ -6,7 +6,12 @@
 
 #include <omp.h>
 
+#include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
+
+// The lane stage's inlined helpers pass AVX vectors by value; GCC's -Wpsabi notes that
+// this would change the ABI of such calls out of line, which none of them is.
+#pragma GCC diagnostic ignored "-Wpsabi"
 
 namespace rheodem {
 
@@ -72,22 +77,25 @@ constexpr int kGatherPrefetchAhead = 32;
 constexpr int kBatchPairs = 64;
 
 // Workspace of one batch, indexed by the pair's position in the batch (l = q - q0) or,
-// for the lubrication stage, by its position k in the list of pairs within reach.
+// for the lubrication stage, by its position k in the list of lubricated pairs.
 struct PairBatch {
   std::vector<int> owner;  // i of each pair
   std::vector<int> image;  // image_code of each pair's image of j
   std::vector<Vec3> r, normal, torque1;
   std::vector<double> d2, gap;
-  std::vector<int> within, touching;  // pairs within reach / in contact
+  std::vector<int> within, lubricated, touching;  // pairs within reach / lubricated / in contact
+  // The lubrication stage's inputs in the order of `lubricated`, four consecutive pairs
+  // loaded into SIMD lanes at once: the normal's components, xi and ln(1/xi).
+  std::vector<double> nx, ny, nz;
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
 
   void reserve(int m) {
     if (int(owner.size()) >= m) return;
-    for (auto* v : {&owner, &image, &within, &touching}) v->resize(m);
+    for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
     for (auto* v : {&r, &normal, &torque1}) v->resize(m);
-    for (auto* v : {&d2, &gap, &xi, &log_inv_xi}) v->resize(m);
+    for (auto* v : {&d2, &gap, &nx, &ny, &nz, &xi, &log_inv_xi}) v->resize(m);
     coefficients.resize(m);
     own_coefficients.resize(m);
   }
@@ -152,6 +160,88 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
   return k;
 }
 
+// What the lubrication law reads and writes for a batch's lubricated pairs k (in the
+// order of `lubricated`): pair l = lubricated[k] of the batch, q = q0 + l of the list.
+struct LubricationStage {
+  ParticleView p;
+  const int* owner;
+  const int* partner;  // of the batch's pairs: partner[l]
+  const int* image_code;
+  const Vec3* velocity_shift_of;
+  const int* lubricated;
+  const double *nx, *ny, *nz, *xi, *log_inv_xi;
+  const LubricationCoefficients* const* coefficients;
+  double eta_f;
+  PairShare* share;  // of the batch's pairs: share[l]
+  Vec3* torque1;
+};
+
+// The law for lubricated pairs [begin, end), one after another.
+[[gnu::always_inline]] inline void lubricate_pairs(const LubricationStage& st, int begin, int end) {
+  for (int k = begin; k < end; ++k) {
+    const int l = st.lubricated[k];
+    const PairKinematics kin =
+        kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]], Vec3{});
+    const Vec3 n{st.nx[k], st.ny[k], st.nz[k]};
+    const PairForce lf = pair_resistance_force(
+        kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *st.coefficients[k]), st.eta_f);
+    st.share[l].lubrication_force = lf.force1;
+    st.torque1[l] = lf.torque1;
+    st.share[l].torque2 = lf.torque2;
+  }
+}
+
+static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationCoefficients, xa_sq) + 8 &&
+              offsetof(LubricationCoefficients, ya) == offsetof(LubricationCoefficients, xa_sq) + 16 &&
+              offsetof(LubricationCoefficients, yb11) == offsetof(LubricationCoefficients, xa_sq) + 24 &&
+              offsetof(LubricationCoefficients, yc11) == offsetof(LubricationCoefficients, yb21) + 8 &&
+              offsetof(LubricationCoefficients, yc22) == offsetof(LubricationCoefficients, yb21) + 16 &&
+              offsetof(LubricationCoefficients, yc12) == offsetof(LubricationCoefficients, yb21) + 24,
+              "the lanes load the law's coefficients four by four");
+
+// The same law, four pairs at a time in AVX lanes (core/vec3_lanes.hpp): bit for bit
+// the results of lubricate_pairs, whose loop takes the last count % 4 pairs.
+[[gnu::target("avx2")]] void lubricate_pairs_in_lanes(const LubricationStage& stage, int count) {
+  const LubricationStage st = stage;
+  const Lanes eta_f = broadcast_lanes(st.eta_f);
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const int* const l = st.lubricated + k;
+    const int i[4] = {st.owner[l[0]], st.owner[l[1]], st.owner[l[2]], st.owner[l[3]]};
+    const int j[4] = {st.partner[l[0]], st.partner[l[1]], st.partner[l[2]], st.partner[l[3]]};
+    const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
+    const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
+    const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
+    const Vec3Lanes U2 = load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
+                         load_lanes(&st.velocity_shift_of[st.image_code[l[0]]],
+                                    &st.velocity_shift_of[st.image_code[l[1]]],
+                                    &st.velocity_shift_of[st.image_code[l[2]]],
+                                    &st.velocity_shift_of[st.image_code[l[3]]]);
+    const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
+    const LubricationCoefficients* const* const c = st.coefficients + k;
+    LubricationCoefficientsOf<Lanes> cl;
+    Lanes group[4];
+    load_lanes_transposed(&c[0]->xa_sq, &c[1]->xa_sq, &c[2]->xa_sq, &c[3]->xa_sq, group);
+    cl.xa_sq = group[0], cl.xa_log = group[1], cl.ya = group[2], cl.yb11 = group[3];
+    load_lanes_transposed(&c[0]->yb21, &c[1]->yb21, &c[2]->yb21, &c[3]->yb21, group);
+    cl.yb21 = group[0], cl.yc11 = group[1], cl.yc22 = group[2], cl.yc12 = group[3];
+    const LubricationScalarsOf<Lanes> r = lubrication_scalars_at(load_lanes(st.xi + k), load_lanes(st.log_inv_xi + k), cl);
+    Vec3Lanes force1, torque1, torque2;
+    resistance_law(U1, U2, W1, W2, n, r, eta_f, force1, torque1, torque2);
+    store_lanes(force1, &st.share[l[0]].lubrication_force, &st.share[l[1]].lubrication_force,
+                &st.share[l[2]].lubrication_force, &st.share[l[3]].lubrication_force);
+    store_lanes(torque1, &st.torque1[l[0]], &st.torque1[l[1]], &st.torque1[l[2]], &st.torque1[l[3]]);
+    store_lanes(torque2, &st.share[l[0]].torque2, &st.share[l[1]].torque2, &st.share[l[2]].torque2,
+                &st.share[l[3]].torque2);
+  }
+  lubricate_pairs(st, k, count);
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
 }  // namespace
 
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,
@@ -200,6 +290,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
     const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
     const int pairs_total = npairs;
+    const bool in_lanes = s.simd_lanes && cpu_has_avx2();
     const Mat3 gradient = flow.gradient;
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
     double worst = 0.0;  // largest overlap ratio of this thread's contacts
@@ -221,7 +312,11 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const d2 = batch.d2.data();
       double* const gap = batch.gap.data();
       int* const within_list = batch.within.data();
+      int* const lubricated_list = batch.lubricated.data();
       int* const touching_list = batch.touching.data();
+      double* const nx = batch.nx.data();
+      double* const ny = batch.ny.data();
+      double* const nz = batch.nz.data();
       const LubricationCoefficients** const coefficients = batch.coefficients.data();
       LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
       double* const xi = batch.xi.data();
@@ -259,22 +354,29 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         }
       }
 
-      // 2. Distance, normal and gap of the pairs within reach; touching ones listed.
-      int touching = 0;
+      // 2. Distance, normal and gap of the pairs within reach; lubricated and touching ones
+      // listed.
+      int lubricated = 0, touching = 0;
       for (int k = 0; k < within; ++k) {
         const int l = within_list[k];
         const double dist = std::sqrt(d2[l]);
-        normal[l] = r[l] / dist;
+        const Vec3 nl = r[l] / dist;
+        normal[l] = nl;
         const double g = dist - (pv.a[owner[l]] + pv.a[partner[q0 + l]]);
         gap[l] = g;
+        lubricated_list[lubricated] = l;
+        nx[lubricated] = nl.x;
+        ny[lubricated] = nl.y;
+        nz[lubricated] = nl.z;
+        lubricated += lubrication && lubrication_acts(g, lub) ? 1 : 0;
         touching_list[touching] = l;
         touching += contacts && g < 0.0 ? 1 : 0;
       }
 
       // 3. Lubrication: the logarithms in a row, then the pair law.
-      if (lubrication) {
-        for (int k = 0; k < within; ++k) {
-          const int l = within_list[k];
+      if (lubricated > 0) {
+        for (int k = 0; k < lubricated; ++k) {
+          const int l = lubricated_list[k];
           const int i = owner[l], j = partner[q0 + l];
           if (by_table) {
             coefficients[k] = &table(radius_class[i], radius_class[j]);
@@ -284,18 +386,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           }
           xi[k] = lubrication_xi(gap[l], *coefficients[k], lub);
         }
-        for (int k = 0; k < within; ++k) log_inv_xi[k] = -std::log(xi[k]);
-        for (int k = 0; k < within; ++k) {
-          const int l = within_list[k];
-          if (!lubrication_acts(gap[l], lub)) continue;
-          const int q = q0 + l;
-          const PairKinematics kin = kinematics(pv, owner[l], partner[q], velocity_shift_of[image_code[l]], r[l]);
-          const PairForce lf = pair_resistance_force(
-              kin, normal[l], lubrication_scalars_at(xi[k], log_inv_xi[k], *coefficients[k]), lub.eta_f);
-          share[q].lubrication_force = lf.force1;
-          torque1[l] = lf.torque1;
-          share[q].torque2 = lf.torque2;
-        }
+        for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -std::log(xi[k]);
+        const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
+                                     lubricated_list, nx, ny, nz, xi, log_inv_xi, coefficients, lub.eta_f,
+                                     share + q0, torque1};
+        if (in_lanes) lubricate_pairs_in_lanes(stage, lubricated);
+        else lubricate_pairs(stage, 0, lubricated);
       }
 
       // 4. Contacts.

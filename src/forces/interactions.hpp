@@ -28,6 +28,10 @@ struct InteractionSettings {
   double eta_f = 0.0;
   LubricationParams lub;
   ContactParams contact;
+  // Evaluate the lubrication law four pairs at a time in AVX lanes where the CPU has AVX2
+  // (checked at run time). The results are bit for bit those of the scalar law; tests
+  // switch it off to compare the two.
+  bool simd_lanes = true;
 };
 
 // What the last evaluation left for one listed pair: the force on the first particle by

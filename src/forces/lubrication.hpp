@@ -26,9 +26,13 @@ inline bool lubrication_acts(double gap, const LubricationParams& p) { return ga
 // The resistance scalars of a pair at a gap (h_min below h_min), all divided by eta_f:
 // XA, YA, |YB11|, |YB21|, YC11, YC22, YC12. The force law below and the inertialess
 // integrator's resistance matrix (overdamped/resistance_matrix.hpp) are built from them.
-struct LubricationScalars {
-  double xa = 0.0, ya = 0.0, yb11 = 0.0, yb21 = 0.0, yc11 = 0.0, yc22 = 0.0, yc12 = 0.0;
+// A template over the number type S, so the pair loop can evaluate four pairs at once in
+// SIMD lanes (S a vector of four doubles) with the very operations of the scalar law.
+template <class S>
+struct LubricationScalarsOf {
+  S xa{}, ya{}, yb11{}, yb21{}, yc11{}, yc22{}, yc12{};
 };
+using LubricationScalars = LubricationScalarsOf<double>;
 
 // In two parts, so a batched pair loop can take the logarithms of many pairs in a row:
 // the dimensionless gap xi = max(gap, h_min) / mean radius, and the scalars from xi and
@@ -39,8 +43,13 @@ struct LubricationScalars {
   return h * c.inv_mean_radius;
 }
 
-[[gnu::always_inline]] inline LubricationScalars lubrication_scalars_at(double xi, double L,
-                                                                        const LubricationCoefficients& c) {
+// (The lanes' instances of these templates return AVX vectors from inlined calls, which
+// -Wpsabi would flag as an ABI change: they are never out-of-line calls.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+template <class S>
+[[gnu::always_inline]] inline LubricationScalarsOf<S> lubrication_scalars_at(const S& xi, const S& L,
+                                                                           const LubricationCoefficientsOf<S>& c) {
   return {c.xa_sq / xi + c.xa_log * L, c.ya * L, c.yb11 * L, c.yb21 * L, c.yc11 * L, c.yc22 * L, c.yc12 * L};
 }
 
@@ -52,21 +61,31 @@ struct LubricationScalars {
 
 // The linear pair law of a set of resistance scalars, times `factor` (eta_f for
 // lubrication): the form every pair resistance here shares (contact springs and
-// dashpots taken implicitly use it too, overdamped/contact_resistance.hpp).
+// dashpots taken implicitly use it too, overdamped/contact_resistance.hpp). Written once
+// for a vector type V of number type S: Vec3 and double, or four pairs in SIMD lanes
+// (core/vec3_lanes.hpp), which then give bit for bit the scalar law's results.
+template <class V, class S>
+[[gnu::always_inline]] inline void resistance_law(const V& U1, const V& U2, const V& W1, const V& W2, const V& n,
+                                                  const LubricationScalarsOf<S>& r, const S& factor, V& force1,
+                                                  V& torque1, V& torque2) {
+  const S xa = factor * r.xa, ya = factor * r.ya, yb11 = factor * r.yb11, yb21 = factor * r.yb21;
+  const S yc11 = factor * r.yc11, yc22 = factor * r.yc22, yc12 = factor * r.yc12;
+  const V dU = U2 - U1;
+  // XA along n, YA across it: ya dU + (xa - ya) (dU . n) n; the two couplings to rotation
+  // in one cross product, yb11 W1 x n + yb21 W2 x n = (yb11 W1 + yb21 W2) x n.
+  force1 = ya * dU + ((xa - ya) * dot(dU, n)) * n + cross(yb11 * W1 + yb21 * W2, n);
+  const V dUxn = cross(dU, n);
+  const V c1 = yc11 * W1 + yc12 * W2;
+  const V c2 = yc22 * W2 + yc12 * W1;
+  torque1 = yb11 * dUxn - c1 + dot(c1, n) * n;  // - (I - nn) c1
+  torque2 = yb21 * dUxn - c2 + dot(c2, n) * n;
+}
+#pragma GCC diagnostic pop
+
 [[gnu::always_inline]] inline PairForce pair_resistance_force(const PairKinematics& k, const Vec3& n,
                                                               const LubricationScalars& r, double factor) {
   PairForce out;
-  const double xa = factor * r.xa, ya = factor * r.ya, yb11 = factor * r.yb11, yb21 = factor * r.yb21;
-  const double yc11 = factor * r.yc11, yc22 = factor * r.yc22, yc12 = factor * r.yc12;
-  const Vec3 dU = k.U2 - k.U1;
-  // XA along n, YA across it: ya dU + (xa - ya) (dU . n) n; the two couplings to rotation
-  // in one cross product, yb11 W1 x n + yb21 W2 x n = (yb11 W1 + yb21 W2) x n.
-  out.force1 = ya * dU + ((xa - ya) * dot(dU, n)) * n + cross(yb11 * k.W1 + yb21 * k.W2, n);
-  const Vec3 dUxn = cross(dU, n);
-  const Vec3 c1 = yc11 * k.W1 + yc12 * k.W2;
-  const Vec3 c2 = yc22 * k.W2 + yc12 * k.W1;
-  out.torque1 = yb11 * dUxn - c1 + dot(c1, n) * n;  // - (I - nn) c1
-  out.torque2 = yb21 * dUxn - c2 + dot(c2, n) * n;
+  resistance_law(k.U1, k.U2, k.W1, k.W2, n, r, factor, out.force1, out.torque1, out.torque2);
   return out;
 }
 

@@ -13,11 +13,16 @@
 
 namespace rheodem {
 
-struct LubricationCoefficients {
-  double xa_sq = 0.0, xa_log = 0.0, ya = 0.0, yb11 = 0.0, yb21 = 0.0;
-  double yc11 = 0.0, yc22 = 0.0, yc12 = 0.0;
-  double inv_mean_radius = 0.0;  // 2 / (a1 + a2): xi = h * inv_mean_radius
+// A template over the number type S like LubricationScalarsOf (lubrication.hpp): the pair
+// loop gathers four pairs' coefficients into SIMD lanes. The eight law coefficients come
+// first and in this order (the lanes' transposing load reads them in two groups of four).
+template <class S>
+struct LubricationCoefficientsOf {
+  S xa_sq{}, xa_log{}, ya{}, yb11{};
+  S yb21{}, yc11{}, yc22{}, yc12{};
+  S inv_mean_radius{};  // 2 / (a1 + a2): xi = h * inv_mean_radius
 };
+using LubricationCoefficients = LubricationCoefficientsOf<double>;
 
 inline LubricationCoefficients lubrication_coefficients(double a1, double a2) {
   const double b = a2 / a1;

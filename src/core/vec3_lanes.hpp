@@ -1,0 +1,102 @@
+// Four Vec3 in SIMD lanes (AVX, four doubles per register): lane s of x, y, z is the
+// s-th vector. The pair loop evaluates four pairs' laws at once with it, through the
+// same templates as the scalar law (forces/lubrication.hpp), so each lane does the
+// scalar code's operations in its order and gives its results bit for bit: AVX's
+// additions, multiplications, divisions and square roots round per lane exactly as the
+// scalar instructions do, and the code using these lanes is compiled without fused
+// multiply-adds (target "avx2", not "fma").
+//
+// The arithmetic below is written with GCC's vector operators, which compile to AVX in
+// the functions that include AVX in their target (the pair loop's lane stage) and into
+// which they are inlined; the loads and stores that move four Vec3 between memory and
+// lanes are AVX functions themselves. Nothing here may be called from code compiled
+// for another target: every function is inlined into the AVX stage.
+#pragma once
+
+#include <immintrin.h>
+
+#include "core/vec3.hpp"
+
+// Passing AVX vectors by value changes the ABI of functions compiled without AVX; none
+// of these is ever an out-of-line call.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+namespace rheodem {
+
+// Four doubles (the type of __m256d without its may_alias attribute, which template
+// arguments drop).
+using Lanes = double __attribute__((vector_size(32)));
+
+struct Vec3Lanes {
+  Lanes x, y, z;
+};
+
+[[gnu::always_inline]] inline Vec3Lanes operator+(const Vec3Lanes& a, const Vec3Lanes& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+[[gnu::always_inline]] inline Vec3Lanes operator-(const Vec3Lanes& a, const Vec3Lanes& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+[[gnu::always_inline]] inline Vec3Lanes operator*(const Lanes& s, const Vec3Lanes& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+// As Vec3's dot and cross, term by term in the same order.
+[[gnu::always_inline]] inline Lanes dot(const Vec3Lanes& a, const Vec3Lanes& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+[[gnu::always_inline]] inline Vec3Lanes cross(const Vec3Lanes& a, const Vec3Lanes& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+// Four doubles from p[0..3] (any alignment).
+[[gnu::target("avx2"), gnu::always_inline]] inline Lanes load_lanes(const double* p) { return _mm256_loadu_pd(p); }
+[[gnu::target("avx2"), gnu::always_inline]] inline Lanes broadcast_lanes(double v) { return _mm256_set1_pd(v); }
+
+// *a, *b, *c, *d into lanes 0..3 (a transposing load: x and y of two vectors per
+// 128-bit load, z two by two).
+[[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes load_lanes(const Vec3* a, const Vec3* b,
+                                                                        const Vec3* c, const Vec3* d) {
+  const __m256d ac = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&a->x)), _mm_loadu_pd(&c->x), 1);
+  const __m256d bd = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(&b->x)), _mm_loadu_pd(&d->x), 1);
+  const __m128d zab = _mm_loadh_pd(_mm_load_sd(&a->z), &b->z);
+  const __m128d zcd = _mm_loadh_pd(_mm_load_sd(&c->z), &d->z);
+  return {_mm256_unpacklo_pd(ac, bd), _mm256_unpackhi_pd(ac, bd),
+          _mm256_insertf128_pd(_mm256_castpd128_pd256(zab), zcd, 1)};
+}
+
+// Lanes 0..3 of v into *a, *b, *c, *d.
+[[gnu::target("avx2"), gnu::always_inline]] inline void store_lanes(const Vec3Lanes& v, Vec3* a, Vec3* b, Vec3* c,
+                                                                    Vec3* d) {
+  const __m256d xy_ac = _mm256_unpacklo_pd(v.x, v.y);  // ax ay cx cy
+  const __m256d xy_bd = _mm256_unpackhi_pd(v.x, v.y);  // bx by dx dy
+  _mm_storeu_pd(&a->x, _mm256_castpd256_pd128(xy_ac));
+  _mm_storeu_pd(&c->x, _mm256_extractf128_pd(xy_ac, 1));
+  _mm_storeu_pd(&b->x, _mm256_castpd256_pd128(xy_bd));
+  _mm_storeu_pd(&d->x, _mm256_extractf128_pd(xy_bd, 1));
+  const __m128d zab = _mm256_castpd256_pd128(v.z), zcd = _mm256_extractf128_pd(v.z, 1);
+  _mm_store_sd(&a->z, zab);
+  _mm_storeh_pd(&b->z, zab);
+  _mm_store_sd(&c->z, zcd);
+  _mm_storeh_pd(&d->z, zcd);
+}
+
+// Members m..m+3 (four consecutive doubles) of four records, one record per lane:
+// lanes[k] holds member m + k of *a, *b, *c, *d (a 4x4 transpose).
+[[gnu::target("avx2"), gnu::always_inline]] inline void load_lanes_transposed(const double* a, const double* b,
+                                                                              const double* c, const double* d,
+                                                                              Lanes lanes[4]) {
+  const __m256d ra = _mm256_loadu_pd(a), rb = _mm256_loadu_pd(b), rc = _mm256_loadu_pd(c), rd = _mm256_loadu_pd(d);
+  const __m256d ab02 = _mm256_unpacklo_pd(ra, rb);  // a0 b0 a2 b2
+  const __m256d ab13 = _mm256_unpackhi_pd(ra, rb);  // a1 b1 a3 b3
+  const __m256d cd02 = _mm256_unpacklo_pd(rc, rd);
+  const __m256d cd13 = _mm256_unpackhi_pd(rc, rd);
+  lanes[0] = _mm256_permute2f128_pd(ab02, cd02, 0x20);
+  lanes[1] = _mm256_permute2f128_pd(ab13, cd13, 0x20);
+  lanes[2] = _mm256_permute2f128_pd(ab02, cd02, 0x31);
+  lanes[3] = _mm256_permute2f128_pd(ab13, cd13, 0x31);
+}
+
+}  // namespace rheodem
+
+#pragma GCC diagnostic pop
