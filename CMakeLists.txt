@@ -40,6 +40,10 @@ endif()
 add_library(rheodem_warnings INTERFACE)
 target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                        -Wno-sign-conversion $<$<BOOL:${RHEODEM_WERROR}>:-Werror>
+                       # -Wpsabi notes that AVX vectors passed by value in code compiled without
+                       # AVX would change the ABI of such calls; the pair laws' lane instances
+                       # (core/vec3_lanes.hpp) are always inlined into AVX code, never called.
+                       -Wno-psabi
                        # GCC 12 reports (maybe-)uninitialized inside its own avx512fintrin.h
                        $<$<BOOL:${RHEODEM_NATIVE}>:-Wno-maybe-uninitialized -Wno-uninitialized>)
 

@@ -216,18 +216,29 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
   ContactHistory h[2];
   PairBuffers b[2];
   for (int step = 0; step < steps; ++step) {
+    ForceReport r[2];
     for (int k = 0; k < 2; ++k) {
       s.simd_lanes = k == 0;
-      compute_forces(box, flow, nl.pairs(), s, 1e-3, p[k], h[k], b[k]);
+      r[k] = compute_forces(box, flow, nl.pairs(), s, 1e-3, p[k], h[k], b[k]);
     }
-    int lubricated = 0;
+    ASSERT_EQ(r[0].max_overlap, r[1].max_overlap);
+    int lubricated = 0, touching = 0, sliding = 0;
     for (int q = 0; q < nl.pairs().size(); ++q) {
       lubricated += b[1].pair[q].lubrication_force == Vec3{} ? 0 : 1;
+      touching += h[1].touching[q];
+      sliding += h[1].sliding[q];
       ASSERT_EQ(b[0].pair[q].lubrication_force, b[1].pair[q].lubrication_force) << "pair " << q << " step " << step;
+      ASSERT_EQ(b[0].pair[q].contact_force, b[1].pair[q].contact_force) << "pair " << q << " step " << step;
       ASSERT_EQ(b[0].pair[q].torque2, b[1].pair[q].torque2) << "pair " << q << " step " << step;
       ASSERT_EQ(h[0].spring[q], h[1].spring[q]) << "pair " << q << " step " << step;
+      ASSERT_EQ(h[0].touching[q], h[1].touching[q]) << "pair " << q << " step " << step;
+      ASSERT_EQ(h[0].sliding[q], h[1].sliding[q]) << "pair " << q << " step " << step;
     }
     ASSERT_GT(lubricated, 40) << "the test needs many lubricated pairs";
+    ASSERT_GT(touching, 20) << "the test needs contacts";
+    if (step > 0) {
+      ASSERT_GT(sliding, 0) << "the test needs sliding contacts";
+    }
     for (std::size_t i = 0; i < start.size(); ++i) {
       ASSERT_EQ(p[0].force[i], p[1].force[i]) << "particle " << i << " step " << step;
       ASSERT_EQ(p[0].torque[i], p[1].torque[i]) << "particle " << i << " step " << step;
@@ -237,15 +248,21 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
   }
 }
 
-TEST(Interactions, LubricationInSimdLanesEqualsTheScalarLawBitForBit) {
+TEST(Interactions, PairLawsInSimdLanesEqualTheScalarLawsBitForBit) {
   Dense d = dense(400, 0.55, 13);  // two radii (tabulated), pairs across the periodic cell
   const Mat3 gradient{{{{0.01, 0.003, 0.0}, {0.0, -0.005, 0.0}, {0.0, 0.002, -0.005}}}};
-  expect_lanes_equal_scalar(d.box, ImposedFlow::from_gradient(gradient, 0.01), settings(), d.p, 3);
+  for (auto& w : d.p.angular_velocity) w *= 100.0;  // slip enough for some contacts to slide
+  expect_lanes_equal_scalar(d.box, ImposedFlow::from_gradient(gradient, 0.01), settings(0.05), d.p, 3);
+  // With both dashpots.
+  InteractionSettings damped = settings(0.05);
+  damped.contact.gamma_n = 30.0;
+  damped.contact.gamma_t = 10.0;
+  expect_lanes_equal_scalar(d.box, ImposedFlow::simple_shear(0.01), damped, d.p, 3);
   // Radii all different: the coefficients computed per pair, not tabulated.
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.97, 1.03);
   for (double& a : d.p.radius) a *= u(rng);
-  expect_lanes_equal_scalar(d.box, ImposedFlow::simple_shear(0.01), settings(0.3), d.p, 2);
+  expect_lanes_equal_scalar(d.box, ImposedFlow::simple_shear(0.01), settings(0.05), d.p, 3);
 }
 
 TEST(Interactions, BatchedPairLoopWithManyRadiiAndAParticleOfManyPairs) {

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <type_traits>
 
 namespace rheodem {
 
@@ -32,6 +33,23 @@ constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
 }
 inline double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
 constexpr double norm2(const Vec3& a) { return dot(a, a); }
+
+// What the pair laws, written as templates over a number type S (a double, or four
+// doubles in SIMD lanes, core/vec3_lanes.hpp), need beyond arithmetic. Conditions are
+// selects, not branches, so the lanes of a SIMD vector can take different sides.
+// The square root of each number of x (one instruction for the lanes, once inlined).
+template <class S>
+[[gnu::always_inline]] inline S square_root(const S& x) {
+  if constexpr (std::is_floating_point_v<S>) {
+    return std::sqrt(x);
+  } else {
+    S r = x;
+    for (int s = 0; s < int(sizeof(S) / sizeof(double)); ++s) r[s] = std::sqrt(x[s]);
+    return r;
+  }
+}
+// a where c holds, else b.
+[[gnu::always_inline]] inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return c ? a : b; }
 
 // Row-major 3x3 matrix: m[i][j] is row i, column j.
 struct Mat3 {

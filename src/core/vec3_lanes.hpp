@@ -17,16 +17,14 @@
 
 #include "core/vec3.hpp"
 
-// Passing AVX vectors by value changes the ABI of functions compiled without AVX; none
-// of these is ever an out-of-line call.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace rheodem {
 
 // Four doubles (the type of __m256d without its may_alias attribute, which template
 // arguments drop).
 using Lanes = double __attribute__((vector_size(32)));
+
+// What comparing lanes gives: all bits set in the lanes where the comparison holds.
+using LanesMask = decltype(Lanes{} < Lanes{});
 
 struct Vec3Lanes {
   Lanes x, y, z;
@@ -41,12 +39,26 @@ struct Vec3Lanes {
 [[gnu::always_inline]] inline Vec3Lanes operator*(const Lanes& s, const Vec3Lanes& a) {
   return {s * a.x, s * a.y, s * a.z};
 }
-// As Vec3's dot and cross, term by term in the same order.
+[[gnu::always_inline]] inline Vec3Lanes operator*(double s, const Vec3Lanes& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+// As Vec3's dot, norm2 and cross, term by term in the same order.
 [[gnu::always_inline]] inline Lanes dot(const Vec3Lanes& a, const Vec3Lanes& b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
+[[gnu::always_inline]] inline Lanes norm2(const Vec3Lanes& a) { return dot(a, a); }
 [[gnu::always_inline]] inline Vec3Lanes cross(const Vec3Lanes& a, const Vec3Lanes& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+// a in the lanes where m is set, else b.
+[[gnu::always_inline]] inline Vec3Lanes select(const LanesMask& m, const Vec3Lanes& a, const Vec3Lanes& b) {
+  return {m ? a.x : b.x, m ? a.y : b.y, m ? a.z : b.z};
+}
+
+// Bit s set where lane s of m is.
+[[gnu::target("avx2"), gnu::always_inline]] inline int lane_bits(const LanesMask& m) {
+  return _mm256_movemask_pd(_mm256_castsi256_pd(__m256i(m)));
 }
 
 // Four doubles from p[0..3] (any alignment).
@@ -99,4 +111,3 @@ struct Vec3Lanes {
 
 }  // namespace rheodem
 
-#pragma GCC diagnostic pop

@@ -37,56 +37,63 @@ struct ContactResult {
 
 inline double contact_overlap(const PairKinematics& k) { return (k.a1 + k.a2) - norm(k.r); }
 
-// Slip velocity of the contact point of 1 relative to that of 2.
-inline Vec3 contact_slip_velocity(const PairKinematics& k, const Vec3& n) {
-  return k.U1 - k.U2 - cross(k.a1 * k.W1 + k.a2 * k.W2, n);
-}
-
 // The spring is at the Coulomb limit of a contact of overlap delta (to rounding: the
-// contact law caps it there exactly).
-inline bool contact_at_coulomb_limit(const Vec3& spring, double delta, const ContactParams& p) {
-  return p.k_t * norm(spring) >= (1.0 - 1e-9) * p.mu * p.k_n * delta;
+// contact law caps it there exactly). The laws below are templates over the vector type
+// V and number type S (Vec3 and double, or four contacts in SIMD lanes: the pair loop
+// evaluates four at once with the very same operations, so with the same results).
+template <class V, class S>
+[[gnu::always_inline]] inline auto contact_at_coulomb_limit(const V& spring, const S& delta, const ContactParams& p) {
+  return p.k_t * square_root(norm2(spring)) >= (1.0 - 1e-9) * p.mu * p.k_n * delta;
 }
 
 // Rotates a spring into the plane normal to n, keeping its length.
-inline Vec3 project_spring(const Vec3& u, const Vec3& n) {
-  const double len2 = norm2(u);
-  if (len2 == 0.0) return u;
-  const Vec3 t = u - dot(u, n) * n;
-  const double t2 = norm2(t);
-  if (t2 == 0.0) return {};
-  return std::sqrt(len2 / t2) * t;
+template <class V>
+[[gnu::always_inline]] inline V project_spring(const V& u, const V& n) {
+  const auto len2 = norm2(u);
+  const V t = u - dot(u, n) * n;
+  const auto t2 = norm2(t);
+  return select(len2 == 0.0, u, select(t2 == 0.0, V{}, square_root(len2 / t2) * t));
 }
 
-// The law given the pair's unit normal n (from 2 to 1) and its overlap delta > 0
-// (what the pair loop calls).
+// The law given the pair's unit normal n (from 2 to 1) and its overlap delta > 0, for
+// velocities U1, U2, W1, W2 and radii a1, a2: the new spring, the force on 1, the torques,
+// and whether the Coulomb cap was applied (a bool, or a mask per lane).
+template <class V, class S, class Mask>
+[[gnu::always_inline]] inline void contact_law(const V& U1, const V& U2, const V& W1, const V& W2, const S& a1,
+                                               const S& a2, const V& n, const S& delta, const V& spring, double dt,
+                                               const ContactParams& p, V& spring_out, V& force1, V& torque1,
+                                               V& torque2, Mask& sliding) {
+  // Slip velocity of the contact point of 1 relative to that of 2.
+  const V slip = U1 - U2 - cross(a1 * W1 + a2 * W2, n);
+  V u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
+  const S limit = p.mu * p.k_n * delta;
+  const S u2 = norm2(u);
+  // Compared squared: the square root only for a contact that slides (then u2 > 0).
+  sliding = p.k_t * p.k_t * u2 > limit * limit;
+  u = select(sliding, (limit / (p.k_t * square_root(u2))) * u, u);
+  spring_out = u;
+  force1 = p.k_n * delta * n - p.k_t * u;
+  const V nxu = cross(n, u);
+  torque1 = a1 * p.k_t * nxu;
+  torque2 = a2 * p.k_t * nxu;
+  if (p.gamma_n > 0.0 || p.gamma_t > 0.0) {
+    const S vn = dot(slip, n);  // (U1 - U2) . n: rotation adds no normal slip
+    const V st = slip - vn * n;
+    const S none{};
+    const S gt = contact_at_coulomb_limit(u, delta, p) ? none : none + p.gamma_t;
+    force1 = force1 - (p.gamma_n * vn * n + gt * st);
+    const V nxs = cross(n, st);
+    torque1 = torque1 + (a1 * gt) * nxs;
+    torque2 = torque2 + (a2 * gt) * nxs;
+  }
+}
+
 [[gnu::always_inline]] inline ContactResult contact_force(const PairKinematics& k, const Vec3& n,
                                                           double delta, const Vec3& spring,
                                                           double dt, const ContactParams& p) {
   ContactResult out;
-  const Vec3 slip = contact_slip_velocity(k, n);
-  Vec3 u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
-  const double limit = p.mu * p.k_n * delta;
-  const double u2 = norm2(u);
-  // Compared squared: the square root only for a contact that slides (then u2 > 0).
-  if (p.k_t * p.k_t * u2 > limit * limit) {
-    u = (limit / (p.k_t * std::sqrt(u2))) * u;
-    out.sliding = true;
-  }
-  out.spring = u;
-  out.force.force1 = p.k_n * delta * n - p.k_t * u;
-  const Vec3 nxu = cross(n, u);
-  out.force.torque1 = k.a1 * p.k_t * nxu;
-  out.force.torque2 = k.a2 * p.k_t * nxu;
-  if (p.gamma_n > 0.0 || p.gamma_t > 0.0) {
-    const double vn = dot(slip, n);  // (U1 - U2) . n: rotation adds no normal slip
-    const Vec3 st = slip - vn * n;
-    const double gt = contact_at_coulomb_limit(u, delta, p) ? 0.0 : p.gamma_t;
-    out.force.force1 -= p.gamma_n * vn * n + gt * st;
-    const Vec3 nxs = cross(n, st);
-    out.force.torque1 += (k.a1 * gt) * nxs;
-    out.force.torque2 += (k.a2 * gt) * nxs;
-  }
+  contact_law(k.U1, k.U2, k.W1, k.W2, k.a1, k.a2, n, delta, spring, dt, p, out.spring, out.force.force1,
+              out.force.torque1, out.force.torque2, out.sliding);
   return out;
 }
 

@@ -9,10 +9,6 @@
 #include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
 
-// The lane stage's inlined helpers pass AVX vectors by value; GCC's -Wpsabi notes that
-// this would change the ABI of such calls out of line, which none of them is.
-#pragma GCC diagnostic ignored "-Wpsabi"
-
 namespace rheodem {
 
 void PairBuffers::resize(int pairs) { pair.assign(pairs, PairShare{}); }
@@ -84,9 +80,10 @@ struct PairBatch {
   std::vector<Vec3> r, normal, torque1;
   std::vector<double> d2, gap;
   std::vector<int> within, lubricated, touching;  // pairs within reach / lubricated / in contact
-  // The lubrication stage's inputs in the order of `lubricated`, four consecutive pairs
-  // loaded into SIMD lanes at once: the normal's components, xi and ln(1/xi).
-  std::vector<double> nx, ny, nz;
+  // The lubrication stage's inputs in the order of `lubricated`, and the contact stage's in
+  // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
+  // normal's components, xi and ln(1/xi); the overlap.
+  std::vector<double> nx, ny, nz, contact_nx, contact_ny, contact_nz, overlap;
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
@@ -95,7 +92,8 @@ struct PairBatch {
     if (int(owner.size()) >= m) return;
     for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
     for (auto* v : {&r, &normal, &torque1}) v->resize(m);
-    for (auto* v : {&d2, &gap, &nx, &ny, &nz, &xi, &log_inv_xi}) v->resize(m);
+    for (auto* v : {&d2, &gap, &nx, &ny, &nz, &contact_nx, &contact_ny, &contact_nz, &overlap, &xi, &log_inv_xi})
+      v->resize(m);
     coefficients.resize(m);
     own_coefficients.resize(m);
   }
@@ -237,6 +235,97 @@ static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationC
   lubricate_pairs(st, k, count);
 }
 
+// What the contact law reads and writes for a batch's touching pairs k (in the order of
+// `touching`): pair l = touching[k] of the batch.
+struct ContactStage {
+  ParticleView p;
+  const int* owner;
+  const int* partner;  // of the batch's pairs: partner[l], and so the arrays below
+  const int* image_code;
+  const Vec3* velocity_shift_of;
+  const int* touching;
+  const double *nx, *ny, *nz, *overlap;
+  double dt;
+  ContactParams contact;
+  PairShare* share;
+  Vec3* torque1;
+  Vec3* spring;
+  std::uint8_t* touching_flag;
+  std::uint8_t* sliding_flag;
+};
+
+// The law for touching pairs [begin, end), one after another; returns the largest of
+// `worst` and their overlaps over the smaller radius.
+[[gnu::always_inline]] inline double touch_pairs(const ContactStage& st, int begin, int end, double worst) {
+  for (int k = begin; k < end; ++k) {
+    const int l = st.touching[k];
+    const PairKinematics kin =
+        kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]], Vec3{});
+    const double delta = st.overlap[k];
+    const ContactResult cr =
+        contact_force(kin, Vec3{st.nx[k], st.ny[k], st.nz[k]}, delta, st.spring[l], st.dt, st.contact);
+    st.share[l].contact_force = cr.force.force1;
+    st.torque1[l] += cr.force.torque1;
+    st.share[l].torque2 += cr.force.torque2;
+    st.spring[l] = cr.spring;
+    st.sliding_flag[l] = cr.sliding ? 1 : 0;
+    st.touching_flag[l] = 1;
+    // The division only for a contact that may beat the largest overlap so far (the
+    // test's slack keeps every contact whose rounded ratio could: same result as always).
+    const double a_min = std::min(kin.a1, kin.a2);
+    if (delta >= worst * a_min * (1.0 - 1e-12)) worst = std::max(worst, delta / a_min);
+  }
+  return worst;
+}
+
+// The same law, four pairs at a time in AVX lanes: bit for bit the results of
+// touch_pairs, whose loop takes the last count % 4 pairs.
+[[gnu::target("avx2")]] double touch_pairs_in_lanes(const ContactStage& stage, int count, double worst) {
+  const ContactStage st = stage;
+  Lanes worst_lanes = broadcast_lanes(worst);
+  int k = 0;
+  for (; k + 4 <= count; k += 4) {
+    const int* const l = st.touching + k;
+    const int i[4] = {st.owner[l[0]], st.owner[l[1]], st.owner[l[2]], st.owner[l[3]]};
+    const int j[4] = {st.partner[l[0]], st.partner[l[1]], st.partner[l[2]], st.partner[l[3]]};
+    const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
+    const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
+    const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
+    const Vec3Lanes U2 = load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
+                         load_lanes(&st.velocity_shift_of[st.image_code[l[0]]],
+                                    &st.velocity_shift_of[st.image_code[l[1]]],
+                                    &st.velocity_shift_of[st.image_code[l[2]]],
+                                    &st.velocity_shift_of[st.image_code[l[3]]]);
+    const Lanes a1{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
+    const Lanes a2{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+    const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
+    const Lanes delta = load_lanes(st.overlap + k);
+    Vec3* const spring[4] = {&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]};
+    Vec3Lanes u, force1, torque1, torque2;
+    LanesMask sliding;
+    contact_law(U1, U2, W1, W2, a1, a2, n, delta, load_lanes(spring[0], spring[1], spring[2], spring[3]), st.dt,
+                st.contact, u, force1, torque1, torque2, sliding);
+    store_lanes(force1, &st.share[l[0]].contact_force, &st.share[l[1]].contact_force,
+                &st.share[l[2]].contact_force, &st.share[l[3]].contact_force);
+    Vec3* const t1[4] = {&st.torque1[l[0]], &st.torque1[l[1]], &st.torque1[l[2]], &st.torque1[l[3]]};
+    store_lanes(load_lanes(t1[0], t1[1], t1[2], t1[3]) + torque1, t1[0], t1[1], t1[2], t1[3]);
+    Vec3* const t2[4] = {&st.share[l[0]].torque2, &st.share[l[1]].torque2, &st.share[l[2]].torque2,
+                         &st.share[l[3]].torque2};
+    store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
+    store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
+    const int slides = lane_bits(sliding);
+    for (int s = 0; s < 4; ++s) {
+      st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
+      st.touching_flag[l[s]] = 1;
+    }
+    const Lanes a_min = a2 < a1 ? a2 : a1;  // std::min(a1, a2)
+    const Lanes ratio = delta / a_min;
+    worst_lanes = worst_lanes < ratio ? ratio : worst_lanes;  // std::max
+  }
+  for (int s = 0; s < 4; ++s) worst = std::max(worst, worst_lanes[s]);
+  return touch_pairs(st, k, count, worst);
+}
+
 bool cpu_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
@@ -317,6 +406,10 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const nx = batch.nx.data();
       double* const ny = batch.ny.data();
       double* const nz = batch.nz.data();
+      double* const contact_nx = batch.contact_nx.data();
+      double* const contact_ny = batch.contact_ny.data();
+      double* const contact_nz = batch.contact_nz.data();
+      double* const overlap = batch.overlap.data();
       const LubricationCoefficients** const coefficients = batch.coefficients.data();
       LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
       double* const xi = batch.xi.data();
@@ -370,6 +463,10 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         nz[lubricated] = nl.z;
         lubricated += lubrication && lubrication_acts(g, lub) ? 1 : 0;
         touching_list[touching] = l;
+        contact_nx[touching] = nl.x;
+        contact_ny[touching] = nl.y;
+        contact_nz[touching] = nl.z;
+        overlap[touching] = -g;
         touching += contacts && g < 0.0 ? 1 : 0;
       }
 
@@ -395,23 +492,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       }
 
       // 4. Contacts.
-      for (int k = 0; k < touching; ++k) {
-        const int l = touching_list[k];
-        const int q = q0 + l;
-        const int i = owner[l], j = partner[q];
-        const PairKinematics kin = kinematics(pv, i, j, velocity_shift_of[image_code[l]], r[l]);
-        const double delta = -gap[l];
-        const ContactResult cr = contact_force(kin, normal[l], delta, spring[q], step, contact);
-        share[q].contact_force = cr.force.force1;
-        torque1[l] += cr.force.torque1;
-        share[q].torque2 += cr.force.torque2;
-        spring[q] = cr.spring;
-        sliding_flag[q] = cr.sliding ? 1 : 0;
-        touching_flag[q] = 1;
-        // The division only for a contact that may beat the largest overlap so far (the
-        // test's slack keeps every contact whose rounded ratio could: same result as always).
-        const double a_min = std::min(kin.a1, kin.a2);
-        if (delta >= worst * a_min * (1.0 - 1e-12)) worst = std::max(worst, delta / a_min);
+      if (touching > 0) {
+        const ContactStage stage{pv,         owner,      partner + q0,       image_code,   velocity_shift_of,
+                                 touching_list, contact_nx, contact_ny,       contact_nz,   overlap,
+                                 step,       contact,    share + q0,         torque1,      spring + q0,
+                                 touching_flag + q0,     sliding_flag + q0};
+        worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
       // An open contact forgets its spring. Written for every pair, as a select: whether a
       // pair touches is a coin toss to the branch predictor.

@@ -43,10 +43,6 @@ using LubricationScalars = LubricationScalarsOf<double>;
   return h * c.inv_mean_radius;
 }
 
-// (The lanes' instances of these templates return AVX vectors from inlined calls, which
-// -Wpsabi would flag as an ABI change: they are never out-of-line calls.)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wpsabi"
 template <class S>
 [[gnu::always_inline]] inline LubricationScalarsOf<S> lubrication_scalars_at(const S& xi, const S& L,
                                                                            const LubricationCoefficientsOf<S>& c) {
@@ -80,7 +76,6 @@ template <class V, class S>
   torque1 = yb11 * dUxn - c1 + dot(c1, n) * n;  // - (I - nn) c1
   torque2 = yb21 * dUxn - c2 + dot(c2, n) * n;
 }
-#pragma GCC diagnostic pop
 
 [[gnu::always_inline]] inline PairForce pair_resistance_force(const PairKinematics& k, const Vec3& n,
                                                               const LubricationScalars& r, double factor) {
