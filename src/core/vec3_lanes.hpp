@@ -15,6 +15,8 @@
 
 #include <immintrin.h>
 
+#include <cstdint>
+
 #include "core/vec3.hpp"
 
 namespace rheodem {
@@ -75,6 +77,24 @@ struct Vec3Lanes {
   const __m128d zcd = _mm_loadh_pd(_mm_load_sd(&c->z), &d->z);
   return {_mm256_unpacklo_pd(ac, bd), _mm256_unpackhi_pd(ac, bd),
           _mm256_insertf128_pd(_mm256_castpd128_pd256(zab), zcd, 1)};
+}
+
+// v into p[0..3] (any alignment).
+[[gnu::target("avx2"), gnu::always_inline]] inline void store_lanes(double* p, const Lanes& v) {
+  _mm256_storeu_pd(p, v);
+}
+
+// The lanes of v rearranged by a permutation of its eight 32-bit halves (two per double).
+[[gnu::target("avx2"), gnu::always_inline]] inline Lanes permute_halves(const Lanes& v, const std::int32_t* halves) {
+  const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(halves));
+  return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), order));
+}
+
+// base + lane[s] into p[s], s = 0..3.
+[[gnu::target("avx2"), gnu::always_inline]] inline void store_lane_numbers(int* p, int base,
+                                                                           const std::int32_t* lane) {
+  const __m128i numbers = _mm_add_epi32(_mm_set1_epi32(base), _mm_load_si128(reinterpret_cast<const __m128i*>(lane)));
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(p), numbers);
 }
 
 // Lanes 0..3 of v into *a, *b, *c, *d.

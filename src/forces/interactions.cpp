@@ -77,22 +77,24 @@ constexpr int kBatchPairs = 64;
 struct PairBatch {
   std::vector<int> owner;  // i of each pair
   std::vector<int> image;  // image_code of each pair's image of j
-  std::vector<Vec3> r, normal, torque1;
-  std::vector<double> d2, gap;
+  std::vector<Vec3> r, torque1;
+  std::vector<double> d2;
   std::vector<int> within, lubricated, touching;  // pairs within reach / lubricated / in contact
   // The lubrication stage's inputs in the order of `lubricated`, and the contact stage's in
   // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
-  // normal's components, xi and ln(1/xi); the overlap.
-  std::vector<double> nx, ny, nz, contact_nx, contact_ny, contact_nz, overlap;
+  // normal's components, the gap, xi and ln(1/xi); the overlap.
+  std::vector<double> nx, ny, nz, lub_gap, contact_nx, contact_ny, contact_nz, overlap;
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
 
-  void reserve(int m) {
+  // Room for m pairs and the lanes' stores of a last group of four.
+  void reserve(int pairs) {
+    const int m = pairs + 4;
     if (int(owner.size()) >= m) return;
     for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
-    for (auto* v : {&r, &normal, &torque1}) v->resize(m);
-    for (auto* v : {&d2, &gap, &nx, &ny, &nz, &contact_nx, &contact_ny, &contact_nz, &overlap, &xi, &log_inv_xi})
+    for (auto* v : {&r, &torque1}) v->resize(m);
+    for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &xi, &log_inv_xi})
       v->resize(m);
     coefficients.resize(m);
     own_coefficients.resize(m);
@@ -156,6 +158,120 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
   k.W1 = p.W[i];
   k.W2 = p.W[j];
   return k;
+}
+
+// For each set of four lanes (bit s: lane s), which lanes to move to the front, in order,
+// to list only those: as 32-bit halves of doubles (for a permute of four doubles) and as
+// lane numbers; and how many.
+struct LeftPack {
+  alignas(32) std::int32_t halves[16][8];
+  alignas(16) std::int32_t lane[16][4];
+  int count[16];
+};
+constexpr LeftPack make_left_pack() {
+  LeftPack t{};
+  for (int m = 0; m < 16; ++m) {
+    int k = 0;
+    for (int s = 0; s < 4; ++s)
+      if ((m >> s) & 1) {
+        t.halves[m][2 * k] = 2 * s;
+        t.halves[m][2 * k + 1] = 2 * s + 1;
+        t.lane[m][k] = s;
+        ++k;
+      }
+    t.count[m] = k;
+  }
+  return t;
+}
+constexpr LeftPack kLeftPack = make_left_pack();
+
+// What the geometry stage reads and writes for a batch's pairs l (pair q = q0 + l).
+struct GeometryStage {
+  ParticleView p;
+  const int* owner;  // of the batch's pairs: owner[l], and so the arrays below
+  const int* partner;
+  const PairImage* image;
+  const Vec3* shift_of;
+  double reach_beyond_contact, h_cut;
+  bool lubrication, contacts;
+  int* image_code;
+  int* lubricated;
+  double *nx, *ny, *nz, *lub_gap;
+  int* touching;
+  double *contact_nx, *contact_ny, *contact_nz, *overlap;
+  Vec3* torque1;
+  PairShare* share;
+  std::uint8_t* touching_flag;
+};
+
+// Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
+// within reach; the lubricated and the touching ones listed) for four pairs at a time in
+// AVX lanes, every pair's distance taken (the lanes are cheaper than listing first):
+// bit for bit what the scalar stages give. Lists the lubricated and touching pairs of
+// [0, m) and returns their numbers.
+[[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
+                                               int& touching_count) {
+  const GeometryStage st = stage;
+  int lubricated = 0, touching = 0;
+  for (int l = 0; l < m; l += 4) {
+    const int valid = std::min(4, m - l);  // the last group's lanes past m repeat pair m - 1
+    int li[4], i[4], j[4], code[4];
+    for (int s = 0; s < 4; ++s) {
+      li[s] = std::min(l + s, m - 1);
+      i[s] = st.owner[li[s]];
+      j[s] = st.partner[li[s]];
+      code[s] = st.image[li[s]].code();
+    }
+    const Vec3Lanes x_i = load_lanes(&st.p.x[i[0]], &st.p.x[i[1]], &st.p.x[i[2]], &st.p.x[i[3]]);
+    const Vec3Lanes x_j = load_lanes(&st.p.x[j[0]], &st.p.x[j[1]], &st.p.x[j[2]], &st.p.x[j[3]]);
+    const Vec3Lanes shift =
+        load_lanes(&st.shift_of[code[0]], &st.shift_of[code[1]], &st.shift_of[code[2]], &st.shift_of[code[3]]);
+    const Vec3Lanes r = x_i - (x_j + shift);
+    const Lanes a_sum = Lanes{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]} +
+                        Lanes{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+    const Lanes reach = a_sum + st.reach_beyond_contact;
+    const Lanes d2 = norm2(r);
+    const LanesMask within = d2 <= reach * reach;
+    const Lanes dist = square_root(d2);
+    const Lanes inv = 1.0 / dist;  // as Vec3's operator/
+    const Vec3Lanes n{r.x * inv, r.y * inv, r.z * inv};
+    const Lanes g = dist - a_sum;
+    const int valid_bits = (1 << valid) - 1;
+    const int lub_bits = st.lubrication ? lane_bits(within & (g <= st.h_cut)) & valid_bits : 0;
+    const int touch_bits = st.contacts ? lane_bits(within & (g < 0.0)) & valid_bits : 0;
+    {
+      const Lanes pack[4] = {permute_halves(n.x, kLeftPack.halves[lub_bits]),
+                             permute_halves(n.y, kLeftPack.halves[lub_bits]),
+                             permute_halves(n.z, kLeftPack.halves[lub_bits]),
+                             permute_halves(g, kLeftPack.halves[lub_bits])};
+      store_lanes(st.nx + lubricated, pack[0]);
+      store_lanes(st.ny + lubricated, pack[1]);
+      store_lanes(st.nz + lubricated, pack[2]);
+      store_lanes(st.lub_gap + lubricated, pack[3]);
+      store_lane_numbers(st.lubricated + lubricated, l, kLeftPack.lane[lub_bits]);
+      lubricated += kLeftPack.count[lub_bits];
+    }
+    {
+      const Lanes pack[4] = {permute_halves(n.x, kLeftPack.halves[touch_bits]),
+                             permute_halves(n.y, kLeftPack.halves[touch_bits]),
+                             permute_halves(n.z, kLeftPack.halves[touch_bits]),
+                             permute_halves(-g, kLeftPack.halves[touch_bits])};
+      store_lanes(st.contact_nx + touching, pack[0]);
+      store_lanes(st.contact_ny + touching, pack[1]);
+      store_lanes(st.contact_nz + touching, pack[2]);
+      store_lanes(st.overlap + touching, pack[3]);
+      store_lane_numbers(st.touching + touching, l, kLeftPack.lane[touch_bits]);
+      touching += kLeftPack.count[touch_bits];
+    }
+    for (int s = 0; s < valid; ++s) {
+      st.image_code[l + s] = code[s];
+      st.torque1[l + s] = Vec3{};
+      st.share[l + s] = PairShare{};
+      st.touching_flag[l + s] = 0;
+    }
+  }
+  lubricated_count = lubricated;
+  touching_count = touching;
 }
 
 // What the lubrication law reads and writes for a batch's lubricated pairs k (in the
@@ -396,16 +512,15 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       int* const owner = batch.owner.data();
       int* const image_code = batch.image.data();
       Vec3* const r = batch.r.data();
-      Vec3* const normal = batch.normal.data();
       Vec3* const torque1 = batch.torque1.data();
       double* const d2 = batch.d2.data();
-      double* const gap = batch.gap.data();
       int* const within_list = batch.within.data();
       int* const lubricated_list = batch.lubricated.data();
       int* const touching_list = batch.touching.data();
       double* const nx = batch.nx.data();
       double* const ny = batch.ny.data();
       double* const nz = batch.nz.data();
+      double* const lub_gap = batch.lub_gap.data();
       double* const contact_nx = batch.contact_nx.data();
       double* const contact_ny = batch.contact_ny.data();
       double* const contact_nz = batch.contact_nz.data();
@@ -415,59 +530,77 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const xi = batch.xi.data();
       double* const log_inv_xi = batch.log_inv_xi.data();
 
-      // 1. Separation of every pair; those within reach are listed in `within_list`.
-      int within = 0;
-      for (int i = i0; i < i1; ++i) {
-        const Vec3 x_i = pv.x[i];
-        const double a_i = pv.a[i];
-        for (int q = first[i]; q < first[i + 1]; ++q) {
-          // Ask for the data of a pair a few pairs ahead: partners owned by the other thread
-          // (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
-          if (q + kPrefetchAhead < pairs_total) {
-            const int jf = partner[q + kPrefetchAhead];
-            __builtin_prefetch(&pv.x[jf]);
-            __builtin_prefetch(&pv.U[jf]);
-            __builtin_prefetch(&pv.W[jf]);
-          }
-          const int l = q - q0;
-          const int j = partner[q];
-          const int code = image[q].code();
-          const Vec3 rl = x_i - (pv.x[j] + shift_of[code]);
-          const double reach = (a_i + pv.a[j]) + reach_beyond_contact;
-          const double d2l = norm2(rl);
-          owner[l] = i;
-          image_code[l] = code;
-          r[l] = rl;
-          d2[l] = d2l;
-          torque1[l] = Vec3{};
-          share[q] = PairShare{};
-          touching_flag[q] = 0;
-          within_list[within] = l;
-          within += d2l <= reach * reach ? 1 : 0;
-        }
-      }
-
-      // 2. Distance, normal and gap of the pairs within reach; lubricated and touching ones
-      // listed.
       int lubricated = 0, touching = 0;
-      for (int k = 0; k < within; ++k) {
-        const int l = within_list[k];
-        const double dist = std::sqrt(d2[l]);
-        const Vec3 nl = r[l] / dist;
-        normal[l] = nl;
-        const double g = dist - (pv.a[owner[l]] + pv.a[partner[q0 + l]]);
-        gap[l] = g;
-        lubricated_list[lubricated] = l;
-        nx[lubricated] = nl.x;
-        ny[lubricated] = nl.y;
-        nz[lubricated] = nl.z;
-        lubricated += lubrication && lubrication_acts(g, lub) ? 1 : 0;
-        touching_list[touching] = l;
-        contact_nx[touching] = nl.x;
-        contact_ny[touching] = nl.y;
-        contact_nz[touching] = nl.z;
-        overlap[touching] = -g;
-        touching += contacts && g < 0.0 ? 1 : 0;
+      if (in_lanes) {
+        // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
+        for (int i = i0; i < i1; ++i)
+          for (int q = first[i]; q < first[i + 1]; ++q) {
+            // Ask for the data of a pair a few pairs ahead: partners owned by the other
+            // thread (or out of cache at large N) cost hundreds of ns if the loads wait.
+            if (q + kPrefetchAhead < pairs_total) {
+              const int jf = partner[q + kPrefetchAhead];
+              __builtin_prefetch(&pv.x[jf]);
+              __builtin_prefetch(&pv.U[jf]);
+              __builtin_prefetch(&pv.W[jf]);
+            }
+            owner[q - q0] = i;
+          }
+        const GeometryStage stage{pv,          owner,       partner + q0, image + q0,   shift_of,
+                                  reach_beyond_contact, lub.h_cut, lubrication, contacts, image_code,
+                                  lubricated_list, nx,     ny,           nz,           lub_gap,
+                                  touching_list, contact_nx, contact_ny, contact_nz,   overlap,
+                                  torque1,     share + q0,  touching_flag + q0};
+        geometry_in_lanes(stage, m, lubricated, touching);
+      } else {
+        // 1. Separation of every pair; those within reach are listed in `within_list`.
+        int within = 0;
+        for (int i = i0; i < i1; ++i) {
+          const Vec3 x_i = pv.x[i];
+          const double a_i = pv.a[i];
+          for (int q = first[i]; q < first[i + 1]; ++q) {
+            if (q + kPrefetchAhead < pairs_total) {  // as above
+              const int jf = partner[q + kPrefetchAhead];
+              __builtin_prefetch(&pv.x[jf]);
+              __builtin_prefetch(&pv.U[jf]);
+              __builtin_prefetch(&pv.W[jf]);
+            }
+            const int l = q - q0;
+            const int j = partner[q];
+            const int code = image[q].code();
+            const Vec3 rl = x_i - (pv.x[j] + shift_of[code]);
+            const double reach = (a_i + pv.a[j]) + reach_beyond_contact;
+            const double d2l = norm2(rl);
+            owner[l] = i;
+            image_code[l] = code;
+            r[l] = rl;
+            d2[l] = d2l;
+            torque1[l] = Vec3{};
+            share[q] = PairShare{};
+            touching_flag[q] = 0;
+            within_list[within] = l;
+            within += d2l <= reach * reach ? 1 : 0;
+          }
+        }
+        // 2. Distance, normal and gap of the pairs within reach; lubricated and touching
+        // ones listed.
+        for (int k = 0; k < within; ++k) {
+          const int l = within_list[k];
+          const double dist = std::sqrt(d2[l]);
+          const Vec3 nl = r[l] / dist;
+          const double g = dist - (pv.a[owner[l]] + pv.a[partner[q0 + l]]);
+          lubricated_list[lubricated] = l;
+          nx[lubricated] = nl.x;
+          ny[lubricated] = nl.y;
+          nz[lubricated] = nl.z;
+          lub_gap[lubricated] = g;
+          lubricated += lubrication && lubrication_acts(g, lub) ? 1 : 0;
+          touching_list[touching] = l;
+          contact_nx[touching] = nl.x;
+          contact_ny[touching] = nl.y;
+          contact_nz[touching] = nl.z;
+          overlap[touching] = -g;
+          touching += contacts && g < 0.0 ? 1 : 0;
+        }
       }
 
       // 3. Lubrication: the logarithms in a row, then the pair law.
@@ -481,7 +614,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
             own_coefficients[k] = lubrication_coefficients(pv.a[i], pv.a[j]);
             coefficients[k] = &own_coefficients[k];
           }
-          xi[k] = lubrication_xi(gap[l], *coefficients[k], lub);
+          xi[k] = lubrication_xi(lub_gap[k], *coefficients[k], lub);
         }
         for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -std::log(xi[k]);
         const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
