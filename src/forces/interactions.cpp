@@ -192,11 +192,11 @@ struct GeometryStage {
   const int* partner;
   const PairImage* image;
   const Vec3* shift_of;
-  double reach_beyond_contact, h_cut;
+  double reach_beyond_contact, h_cut, h_min;
   bool lubrication, contacts;
   int* image_code;
   int* lubricated;
-  double *nx, *ny, *nz, *lub_gap;
+  double *nx, *ny, *nz, *xi;
   int* touching;
   double *contact_nx, *contact_ny, *contact_nz, *overlap;
   Vec3* torque1;
@@ -206,8 +206,9 @@ struct GeometryStage {
 
 // Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
 // within reach; the lubricated and the touching ones listed) for four pairs at a time in
-// AVX lanes, every pair's distance taken (the lanes are cheaper than listing first):
-// bit for bit what the scalar stages give. Lists the lubricated and touching pairs of
+// AVX lanes, every pair's distance taken (the lanes are cheaper than listing first), and
+// each lubricated pair's xi (lubrication_xi: inv_mean_radius is 2 / (a1 + a2)): bit for
+// bit what the scalar stages give. Lists the lubricated and touching pairs of
 // [0, m) and returns their numbers.
 [[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
                                                int& touching_count) {
@@ -236,6 +237,7 @@ struct GeometryStage {
     const Lanes inv = 1.0 / dist;  // as Vec3's operator/
     const Vec3Lanes n{r.x * inv, r.y * inv, r.z * inv};
     const Lanes g = dist - a_sum;
+    const Lanes xi = (g < st.h_min ? Lanes{} + st.h_min : g) * (2.0 / a_sum);
     const int valid_bits = (1 << valid) - 1;
     const int lub_bits = st.lubrication ? lane_bits(within & (g <= st.h_cut)) & valid_bits : 0;
     const int touch_bits = st.contacts ? lane_bits(within & (g < 0.0)) & valid_bits : 0;
@@ -243,11 +245,11 @@ struct GeometryStage {
       const Lanes pack[4] = {permute_halves(n.x, kLeftPack.halves[lub_bits]),
                              permute_halves(n.y, kLeftPack.halves[lub_bits]),
                              permute_halves(n.z, kLeftPack.halves[lub_bits]),
-                             permute_halves(g, kLeftPack.halves[lub_bits])};
+                             permute_halves(xi, kLeftPack.halves[lub_bits])};
       store_lanes(st.nx + lubricated, pack[0]);
       store_lanes(st.ny + lubricated, pack[1]);
       store_lanes(st.nz + lubricated, pack[2]);
-      store_lanes(st.lub_gap + lubricated, pack[3]);
+      store_lanes(st.xi + lubricated, pack[3]);
       store_lane_numbers(st.lubricated + lubricated, l, kLeftPack.lane[lub_bits]);
       lubricated += kLeftPack.count[lub_bits];
     }
@@ -284,21 +286,31 @@ struct LubricationStage {
   const Vec3* velocity_shift_of;
   const int* lubricated;
   const double *nx, *ny, *nz, *xi, *log_inv_xi;
+  // The coefficients of pair k: by the radius classes of its particles from `table`, or
+  // (untabulated radii) coefficients[k].
+  bool by_table;
+  LubricationTable::View table;
+  const int* radius_class;
   const LubricationCoefficients* const* coefficients;
   double eta_f;
   PairShare* share;  // of the batch's pairs: share[l]
   Vec3* torque1;
 };
 
+[[gnu::always_inline]] inline const LubricationCoefficients* coefficients_of(const LubricationStage& st, int k, int i,
+                                                                             int j) {
+  return st.by_table ? &st.table(st.radius_class[i], st.radius_class[j]) : st.coefficients[k];
+}
+
 // The law for lubricated pairs [begin, end), one after another.
 [[gnu::always_inline]] inline void lubricate_pairs(const LubricationStage& st, int begin, int end) {
   for (int k = begin; k < end; ++k) {
     const int l = st.lubricated[k];
-    const PairKinematics kin =
-        kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]], Vec3{});
+    const int i = st.owner[l], j = st.partner[l];
+    const PairKinematics kin = kinematics(st.p, i, j, st.velocity_shift_of[st.image_code[l]], Vec3{});
     const Vec3 n{st.nx[k], st.ny[k], st.nz[k]};
     const PairForce lf = pair_resistance_force(
-        kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *st.coefficients[k]), st.eta_f);
+        kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *coefficients_of(st, k, i, j)), st.eta_f);
     st.share[l].lubrication_force = lf.force1;
     st.torque1[l] = lf.torque1;
     st.share[l].torque2 = lf.torque2;
@@ -332,7 +344,9 @@ static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationC
                                     &st.velocity_shift_of[st.image_code[l[2]]],
                                     &st.velocity_shift_of[st.image_code[l[3]]]);
     const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
-    const LubricationCoefficients* const* const c = st.coefficients + k;
+    const LubricationCoefficients* const c[4] = {coefficients_of(st, k, i[0], j[0]), coefficients_of(st, k + 1, i[1], j[1]),
+                                                 coefficients_of(st, k + 2, i[2], j[2]),
+                                                 coefficients_of(st, k + 3, i[3], j[3])};
     LubricationCoefficientsOf<Lanes> cl;
     Lanes group[4];
     load_lanes_transposed(&c[0]->xa_sq, &c[1]->xa_sq, &c[2]->xa_sq, &c[3]->xa_sq, group);
@@ -546,8 +560,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
             owner[q - q0] = i;
           }
         const GeometryStage stage{pv,          owner,       partner + q0, image + q0,   shift_of,
-                                  reach_beyond_contact, lub.h_cut, lubrication, contacts, image_code,
-                                  lubricated_list, nx,     ny,           nz,           lub_gap,
+                                  reach_beyond_contact, lub.h_cut, lub.h_min, lubrication, contacts,
+                                  image_code, lubricated_list, nx,  ny,           nz,           xi,
                                   touching_list, contact_nx, contact_ny, contact_nz,   overlap,
                                   torque1,     share + q0,  touching_flag + q0};
         geometry_in_lanes(stage, m, lubricated, touching);
@@ -605,21 +619,23 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 
       // 3. Lubrication: the logarithms in a row, then the pair law.
       if (lubricated > 0) {
-        for (int k = 0; k < lubricated; ++k) {
-          const int l = lubricated_list[k];
-          const int i = owner[l], j = partner[q0 + l];
-          if (by_table) {
-            coefficients[k] = &table(radius_class[i], radius_class[j]);
-          } else {
-            own_coefficients[k] = lubrication_coefficients(pv.a[i], pv.a[j]);
+        if (!by_table)
+          for (int k = 0; k < lubricated; ++k) {
+            const int l = lubricated_list[k];
+            own_coefficients[k] = lubrication_coefficients(pv.a[owner[l]], pv.a[partner[q0 + l]]);
             coefficients[k] = &own_coefficients[k];
           }
-          xi[k] = lubrication_xi(lub_gap[k], *coefficients[k], lub);
-        }
+        if (!in_lanes)  // (the lanes' geometry stage has computed xi)
+          for (int k = 0; k < lubricated; ++k) {
+            const int l = lubricated_list[k];
+            const LubricationCoefficients& c =
+                by_table ? table(radius_class[owner[l]], radius_class[partner[q0 + l]]) : *coefficients[k];
+            xi[k] = lubrication_xi(lub_gap[k], c, lub);
+          }
         for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -std::log(xi[k]);
         const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
-                                     lubricated_list, nx, ny, nz, xi, log_inv_xi, coefficients, lub.eta_f,
-                                     share + q0, torque1};
+                                     lubricated_list, nx, ny, nz, xi, log_inv_xi, by_table, table, radius_class,
+                                     coefficients, lub.eta_f, share + q0, torque1};
         if (in_lanes) lubricate_pairs_in_lanes(stage, lubricated);
         else lubricate_pairs(stage, 0, lubricated);
       }
