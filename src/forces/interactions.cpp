@@ -6,6 +6,7 @@
 
 #include <omp.h>
 
+#include "core/natural_log.hpp"
 #include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
 
@@ -66,7 +67,7 @@ constexpr int kPrefetchAhead = 8;  // pairs
 constexpr int kGatherPrefetchAhead = 32;
 
 // The pair loop runs over batches of consecutive particles with at most this many own
-// pairs together, in stages (separations, then distances, logarithms, the lubrication law,
+// pairs together, in stages (separations, then distances, the lubrication law,
 // the contact law), each a loop over the batch's pairs with no dependence between
 // iterations: a pair's law is a long chain of dependent operations (square roots, a log,
 // divisions), and one pair after another left the processor waiting on each chain.
@@ -456,6 +457,11 @@ struct ContactStage {
   return touch_pairs(st, k, count, worst);
 }
 
+// ln(1/xi) of xi[0, count), four at a time (the arrays have room for a last four).
+[[gnu::target("avx2")]] void logarithms_in_lanes(const double* xi, double* log_inv_xi, int count) {
+  for (int k = 0; k < count; k += 4) store_lanes(log_inv_xi + k, -natural_log(load_lanes(xi + k)));
+}
+
 bool cpu_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
   return has;
@@ -617,7 +623,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         }
       }
 
-      // 3. Lubrication: the logarithms in a row, then the pair law.
+      // 3. Lubrication.
       if (lubricated > 0) {
         if (!by_table)
           for (int k = 0; k < lubricated; ++k) {
@@ -632,7 +638,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                 by_table ? table(radius_class[owner[l]], radius_class[partner[q0 + l]]) : *coefficients[k];
             xi[k] = lubrication_xi(lub_gap[k], c, lub);
           }
-        for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -std::log(xi[k]);
+        if (in_lanes) logarithms_in_lanes(xi, log_inv_xi, lubricated);
+        else
+          for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -natural_log(xi[k]);
         const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
                                      lubricated_list, nx, ny, nz, xi, log_inv_xi, by_table, table, radius_class,
                                      coefficients, lub.eta_f, share + q0, torque1};

@@ -9,6 +9,7 @@
 // Acts for gaps h <= h_cut; below h_min the gap is replaced by h_min.
 #pragma once
 
+#include "core/natural_log.hpp"
 #include "forces/pair_kinematics.hpp"
 #include "forces/lubrication_coefficients.hpp"
 #include "forces/resistances.hpp"
@@ -34,9 +35,9 @@ struct LubricationScalarsOf {
 };
 using LubricationScalars = LubricationScalarsOf<double>;
 
-// In two parts, so a batched pair loop can take the logarithms of many pairs in a row:
-// the dimensionless gap xi = max(gap, h_min) / mean radius, and the scalars from xi and
-// L = ln(1/xi).
+// In two parts, so the pair loop can compute xi where it has the gap: the dimensionless
+// gap xi = max(gap, h_min) / mean radius, and the scalars from xi and L = ln(1/xi)
+// (natural_log, core/natural_log.hpp: the same bits for one pair or four in lanes).
 [[gnu::always_inline]] inline double lubrication_xi(double gap, const LubricationCoefficients& c,
                                                     const LubricationParams& p) {
   const double h = gap < p.h_min ? p.h_min : gap;
@@ -52,7 +53,7 @@ template <class S>
 [[gnu::always_inline]] inline LubricationScalars lubrication_scalars(double gap, const LubricationCoefficients& c,
                                                                      const LubricationParams& p) {
   const double xi = lubrication_xi(gap, c, p);
-  return lubrication_scalars_at(xi, -std::log(xi), c);
+  return lubrication_scalars_at(xi, -natural_log(xi), c);
 }
 
 // The linear pair law of a set of resistance scalars, times `factor` (eta_f for
