@@ -83,8 +83,8 @@ struct PairBatch {
   std::vector<int> within, lubricated, touching;  // pairs within reach / lubricated / in contact
   // The lubrication stage's inputs in the order of `lubricated`, and the contact stage's in
   // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
-  // normal's components, the gap, xi and ln(1/xi); the overlap.
-  std::vector<double> nx, ny, nz, lub_gap, contact_nx, contact_ny, contact_nz, overlap;
+  // normal's components, the gap, xi and ln(1/xi); the overlap and (lanes) the radii.
+  std::vector<double> nx, ny, nz, lub_gap, contact_nx, contact_ny, contact_nz, overlap, contact_a1, contact_a2;
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
@@ -95,7 +95,8 @@ struct PairBatch {
     if (int(owner.size()) >= m) return;
     for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
     for (auto* v : {&r, &torque1}) v->resize(m);
-    for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &xi, &log_inv_xi})
+    for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &contact_a1,
+                    &contact_a2, &xi, &log_inv_xi})
       v->resize(m);
     coefficients.resize(m);
     own_coefficients.resize(m);
@@ -199,14 +200,14 @@ struct GeometryStage {
   int* lubricated;
   double *nx, *ny, *nz, *xi;
   int* touching;
-  double *contact_nx, *contact_ny, *contact_nz, *overlap;
+  double *contact_nx, *contact_ny, *contact_nz, *overlap, *contact_a1, *contact_a2;
   Vec3* torque1;
   PairShare* share;
   std::uint8_t* touching_flag;
 };
 
 // Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
-// within reach; the lubricated and the touching ones listed) for four pairs at a time in
+// within reach; the lubricated and the touching ones listed, the touching flagged) for four pairs at a time in
 // AVX lanes, every pair's distance taken (the lanes are cheaper than listing first), and
 // each lubricated pair's xi (lubrication_xi: inv_mean_radius is 2 / (a1 + a2)): bit for
 // bit what the scalar stages give. Lists the lubricated and touching pairs of
@@ -229,8 +230,9 @@ struct GeometryStage {
     const Vec3Lanes shift =
         load_lanes(&st.shift_of[code[0]], &st.shift_of[code[1]], &st.shift_of[code[2]], &st.shift_of[code[3]]);
     const Vec3Lanes r = x_i - (x_j + shift);
-    const Lanes a_sum = Lanes{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]} +
-                        Lanes{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+    const Lanes a_i{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
+    const Lanes a_j{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+    const Lanes a_sum = a_i + a_j;
     const Lanes reach = a_sum + st.reach_beyond_contact;
     const Lanes d2 = norm2(r);
     const LanesMask within = d2 <= reach * reach;
@@ -263,6 +265,8 @@ struct GeometryStage {
       store_lanes(st.contact_ny + touching, pack[1]);
       store_lanes(st.contact_nz + touching, pack[2]);
       store_lanes(st.overlap + touching, pack[3]);
+      store_lanes(st.contact_a1 + touching, permute_halves(a_i, kLeftPack.halves[touch_bits]));
+      store_lanes(st.contact_a2 + touching, permute_halves(a_j, kLeftPack.halves[touch_bits]));
       store_lane_numbers(st.touching + touching, l, kLeftPack.lane[touch_bits]);
       touching += kLeftPack.count[touch_bits];
     }
@@ -270,7 +274,7 @@ struct GeometryStage {
       st.image_code[l + s] = code[s];
       st.torque1[l + s] = Vec3{};
       st.share[l + s] = PairShare{};
-      st.touching_flag[l + s] = 0;
+      st.touching_flag[l + s] = std::uint8_t((touch_bits >> s) & 1);
     }
   }
   lubricated_count = lubricated;
@@ -376,6 +380,7 @@ struct ContactStage {
   const Vec3* velocity_shift_of;
   const int* touching;
   const double *nx, *ny, *nz, *overlap;
+  const double *a1, *a2;  // the lanes' copies of the radii (touch_pairs reads p.a)
   double dt;
   ContactParams contact;
   PairShare* share;
@@ -427,8 +432,7 @@ struct ContactStage {
                                     &st.velocity_shift_of[st.image_code[l[1]]],
                                     &st.velocity_shift_of[st.image_code[l[2]]],
                                     &st.velocity_shift_of[st.image_code[l[3]]]);
-    const Lanes a1{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
-    const Lanes a2{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+    const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
     const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
     const Lanes delta = load_lanes(st.overlap + k);
     Vec3* const spring[4] = {&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]};
@@ -445,13 +449,14 @@ struct ContactStage {
     store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
     store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
     const int slides = lane_bits(sliding);
-    for (int s = 0; s < 4; ++s) {
-      st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
-      st.touching_flag[l[s]] = 1;
-    }
+    for (int s = 0; s < 4; ++s) st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
+    // (the geometry stage has set the touching flags)
     const Lanes a_min = a2 < a1 ? a2 : a1;  // std::min(a1, a2)
-    const Lanes ratio = delta / a_min;
-    worst_lanes = worst_lanes < ratio ? ratio : worst_lanes;  // std::max
+    // As in touch_pairs, the division only where a lane may beat the largest so far.
+    if (lane_bits(delta >= worst_lanes * a_min * (1.0 - 1e-12)) != 0) {
+      const Lanes ratio = delta / a_min;
+      worst_lanes = worst_lanes < ratio ? ratio : worst_lanes;  // std::max
+    }
   }
   for (int s = 0; s < 4; ++s) worst = std::max(worst, worst_lanes[s]);
   return touch_pairs(st, k, count, worst);
@@ -545,6 +550,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const contact_ny = batch.contact_ny.data();
       double* const contact_nz = batch.contact_nz.data();
       double* const overlap = batch.overlap.data();
+      double* const contact_a1 = batch.contact_a1.data();
+      double* const contact_a2 = batch.contact_a2.data();
       const LubricationCoefficients** const coefficients = batch.coefficients.data();
       LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
       double* const xi = batch.xi.data();
@@ -569,7 +576,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   reach_beyond_contact, lub.h_cut, lub.h_min, lubrication, contacts,
                                   image_code, lubricated_list, nx,  ny,           nz,           xi,
                                   touching_list, contact_nx, contact_ny, contact_nz,   overlap,
-                                  torque1,     share + q0,  touching_flag + q0};
+                                  contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0};
         geometry_in_lanes(stage, m, lubricated, touching);
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
@@ -652,6 +659,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       if (touching > 0) {
         const ContactStage stage{pv,         owner,      partner + q0,       image_code,   velocity_shift_of,
                                  touching_list, contact_nx, contact_ny,       contact_nz,   overlap,
+                                 contact_a1, contact_a2,
                                  step,       contact,    share + q0,         torque1,      spring + q0,
                                  touching_flag + q0,     sliding_flag + q0};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
