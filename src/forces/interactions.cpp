@@ -204,14 +204,16 @@ struct GeometryStage {
   Vec3* torque1;
   PairShare* share;
   std::uint8_t* touching_flag;
+  Vec3* spring;
+  std::uint8_t* sliding_flag;
 };
 
 // Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
-// within reach; the lubricated and the touching ones listed, the touching flagged) for four pairs at a time in
-// AVX lanes, every pair's distance taken (the lanes are cheaper than listing first), and
-// each lubricated pair's xi (lubrication_xi: inv_mean_radius is 2 / (a1 + a2)): bit for
-// bit what the scalar stages give. Lists the lubricated and touching pairs of
-// [0, m) and returns their numbers.
+// within reach; the lubricated and the touching ones listed and the touching flagged) for
+// four pairs at a time in AVX lanes, every pair's distance taken (the lanes are cheaper
+// than listing first), and each lubricated pair's xi (lubrication_xi: inv_mean_radius is
+// 2 / (a1 + a2)): bit for bit what the scalar stages give. Lists the lubricated and
+// touching pairs of [0, m) and returns their numbers.
 [[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
                                                int& touching_count) {
   const GeometryStage st = stage;
@@ -274,7 +276,15 @@ struct GeometryStage {
       st.image_code[l + s] = code[s];
       st.torque1[l + s] = Vec3{};
       st.share[l + s] = PairShare{};
-      st.touching_flag[l + s] = std::uint8_t((touch_bits >> s) & 1);
+      // A contact that opens forgets its spring. Only those: a pair that does not touch
+      // has a zero spring from the step it opened on (the history's invariant), and few
+      // open in a step, so the branch is rarely taken and the springs are not all rewritten.
+      const std::uint8_t was = st.touching_flag[l + s], now = std::uint8_t((touch_bits >> s) & 1);
+      st.touching_flag[l + s] = now;
+      if (was > now) {
+        st.spring[l + s] = Vec3{};
+        st.sliding_flag[l + s] = 0;
+      }
     }
   }
   lubricated_count = lubricated;
@@ -576,7 +586,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   reach_beyond_contact, lub.h_cut, lub.h_min, lubrication, contacts,
                                   image_code, lubricated_list, nx,  ny,           nz,           xi,
                                   touching_list, contact_nx, contact_ny, contact_nz,   overlap,
-                                  contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0};
+                                  contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0,
+                                  spring + q0, sliding_flag + q0};
         geometry_in_lanes(stage, m, lubricated, touching);
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
@@ -664,14 +675,16 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  touching_flag + q0,     sliding_flag + q0};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
-      // An open contact forgets its spring. Written for every pair, as a select: whether a
-      // pair touches is a coin toss to the branch predictor.
-      for (int q = q0; q < q0 + m; ++q) {
-        const bool keep = touching_flag[q] != 0;
-        const Vec3 u = spring[q];
-        spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
-        sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
-      }
+      // An open contact forgets its spring (with lanes the geometry stage has done it).
+      // Written for every pair, as a select: whether a pair touches is a coin toss to the
+      // branch predictor.
+      if (!in_lanes)
+        for (int q = q0; q < q0 + m; ++q) {
+          const bool keep = touching_flag[q] != 0;
+          const Vec3 u = spring[q];
+          spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
+          sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
+        }
 
       // 5. Each particle's drag plus its share of its own pairs, in pair order.
       for (int i = i0; i < i1; ++i) {
