@@ -214,15 +214,15 @@ struct GeometryStage {
 // than listing first), and each lubricated pair's xi (lubrication_xi: inv_mean_radius is
 // 2 / (a1 + a2)): bit for bit what the scalar stages give. Lists the lubricated and
 // touching pairs of [0, m) and returns their numbers.
-[[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
-                                               int& touching_count) {
-  const GeometryStage st = stage;
-  int lubricated = 0, touching = 0;
-  for (int l = 0; l < m; l += 4) {
-    const int valid = std::min(4, m - l);  // the last group's lanes past m repeat pair m - 1
+// Pairs l..l+3 (Full) or l..m-1, the lanes past m repeating pair m - 1.
+template <bool Full>
+[[gnu::target("avx2"), gnu::always_inline]] inline void geometry_group(const GeometryStage& st, int l, int m,
+                                                                       int& lubricated, int& touching) {
+  {
+    const int valid = Full ? 4 : m - l;
     int li[4], i[4], j[4], code[4];
     for (int s = 0; s < 4; ++s) {
-      li[s] = std::min(l + s, m - 1);
+      li[s] = Full ? l + s : std::min(l + s, m - 1);
       i[s] = st.owner[li[s]];
       j[s] = st.partner[li[s]];
       code[s] = st.image[li[s]].code();
@@ -287,6 +287,14 @@ struct GeometryStage {
       }
     }
   }
+}
+
+[[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
+                                               int& touching_count) {
+  const GeometryStage st = stage;
+  int lubricated = 0, touching = 0, l = 0;
+  for (; l + 4 <= m; l += 4) geometry_group<true>(st, l, m, lubricated, touching);
+  if (l < m) geometry_group<false>(st, l, m, lubricated, touching);
   lubricated_count = lubricated;
   touching_count = touching;
 }
