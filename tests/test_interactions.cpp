@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <limits>
 #include <random>
+#include <string>
 
 #include <omp.h>
 
@@ -206,7 +207,24 @@ TEST(Interactions, ForcesAreBitIdenticalForAnyThreadCount) {
 }
 
 // Four pairs at a time in AVX lanes (InteractionSettings::simd_lanes) must give the scalar
-// law's results to the last bit: the same operations in the same order on each lane.
+// law's results to the last bit: the same operations in the same order on each lane. A
+// build with fused multiply-adds (RHEODEM_NATIVE on a CPU with FMA) may contract the
+// scalar and the lane code differently: there the results must agree to rounding, and a
+// sliding flag may differ for a contact at the Coulomb limit to rounding.
+#ifdef __FMA__
+constexpr bool kBitForBit = false;
+#else
+constexpr bool kBitForBit = true;
+#endif
+
+void expect_same(const Vec3& lanes, const Vec3& scalar, double scale) {
+  if (kBitForBit) {
+    EXPECT_EQ(lanes, scalar);
+  } else {
+    EXPECT_LE(norm(lanes - scalar), 1e-10 * scale);
+  }
+}
+
 void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, InteractionSettings s, const Particles& start,
                                int steps) {
   if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: the pair loop never uses lanes here";
@@ -221,18 +239,30 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
       s.simd_lanes = k == 0;
       r[k] = compute_forces(box, flow, nl.pairs(), s, 1e-3, p[k], h[k], b[k]);
     }
-    ASSERT_EQ(r[0].max_overlap, r[1].max_overlap);
+    if (kBitForBit) {
+      ASSERT_EQ(r[0].max_overlap, r[1].max_overlap);
+    } else {
+      ASSERT_NEAR(r[0].max_overlap, r[1].max_overlap, 1e-12);
+    }
+    double scale = 0.0;  // the largest force or torque of the pairs or particles
+    for (int q = 0; q < nl.pairs().size(); ++q)
+      scale = std::max({scale, norm(b[1].pair[q].lubrication_force), norm(b[1].pair[q].contact_force),
+                        norm(b[1].pair[q].torque2)});
+    for (std::size_t i = 0; i < start.size(); ++i) scale = std::max({scale, norm(p[1].force[i]), norm(p[1].torque[i])});
     int lubricated = 0, touching = 0, sliding = 0;
     for (int q = 0; q < nl.pairs().size(); ++q) {
+      SCOPED_TRACE("pair " + std::to_string(q) + " step " + std::to_string(step));
       lubricated += b[1].pair[q].lubrication_force == Vec3{} ? 0 : 1;
       touching += h[1].touching[q];
       sliding += h[1].sliding[q];
-      ASSERT_EQ(b[0].pair[q].lubrication_force, b[1].pair[q].lubrication_force) << "pair " << q << " step " << step;
-      ASSERT_EQ(b[0].pair[q].contact_force, b[1].pair[q].contact_force) << "pair " << q << " step " << step;
-      ASSERT_EQ(b[0].pair[q].torque2, b[1].pair[q].torque2) << "pair " << q << " step " << step;
-      ASSERT_EQ(h[0].spring[q], h[1].spring[q]) << "pair " << q << " step " << step;
-      ASSERT_EQ(h[0].touching[q], h[1].touching[q]) << "pair " << q << " step " << step;
-      ASSERT_EQ(h[0].sliding[q], h[1].sliding[q]) << "pair " << q << " step " << step;
+      expect_same(b[0].pair[q].lubrication_force, b[1].pair[q].lubrication_force, scale);
+      expect_same(b[0].pair[q].contact_force, b[1].pair[q].contact_force, scale);
+      expect_same(b[0].pair[q].torque2, b[1].pair[q].torque2, scale);
+      expect_same(h[0].spring[q], h[1].spring[q], 0.01 * kA);
+      ASSERT_EQ(h[0].touching[q], h[1].touching[q]);
+      if (kBitForBit) {
+        ASSERT_EQ(h[0].sliding[q], h[1].sliding[q]);
+      }
     }
     ASSERT_GT(lubricated, 40) << "the test needs many lubricated pairs";
     ASSERT_GT(touching, 20) << "the test needs contacts";
@@ -240,8 +270,9 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
       ASSERT_GT(sliding, 0) << "the test needs sliding contacts";
     }
     for (std::size_t i = 0; i < start.size(); ++i) {
-      ASSERT_EQ(p[0].force[i], p[1].force[i]) << "particle " << i << " step " << step;
-      ASSERT_EQ(p[0].torque[i], p[1].torque[i]) << "particle " << i << " step " << step;
+      SCOPED_TRACE("particle " + std::to_string(i) + " step " + std::to_string(step));
+      expect_same(p[0].force[i], p[1].force[i], scale);
+      expect_same(p[0].torque[i], p[1].torque[i], scale);
     }
     for (Particles& pk : p)
       for (std::size_t i = 0; i < pk.size(); ++i) pk.position[i] += 1e-3 * pk.velocity[i];

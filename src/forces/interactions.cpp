@@ -348,44 +348,61 @@ static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationC
               offsetof(LubricationCoefficients, yc12) == offsetof(LubricationCoefficients, yb21) + 24,
               "the lanes load the law's coefficients four by four");
 
-// The same law, four pairs at a time in AVX lanes (core/vec3_lanes.hpp): bit for bit
-// the results of lubricate_pairs, whose loop takes the last count % 4 pairs.
+// Lubricated pairs k..k+3 in AVX lanes (core/vec3_lanes.hpp); the last group of a batch
+// (not Full) has lanes past `count`, which repeat pair count - 1 and write to a sink.
+template <bool Full>
+[[gnu::target("avx2"), gnu::always_inline]] inline void lubricate_group(const LubricationStage& st, int k, int count,
+                                                                        const Lanes& eta_f) {
+  int kk[4], l[4], i[4], j[4];
+  for (int s = 0; s < 4; ++s) {
+    kk[s] = Full ? k + s : std::min(k + s, count - 1);
+    l[s] = st.lubricated[kk[s]];
+    i[s] = st.owner[l[s]];
+    j[s] = st.partner[l[s]];
+  }
+  const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
+  const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
+  const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
+  const Vec3Lanes U2 =
+      load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
+      load_lanes(&st.velocity_shift_of[st.image_code[l[0]]], &st.velocity_shift_of[st.image_code[l[1]]],
+                 &st.velocity_shift_of[st.image_code[l[2]]], &st.velocity_shift_of[st.image_code[l[3]]]);
+  const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
+  const LubricationCoefficients* c[4];
+  for (int s = 0; s < 4; ++s) c[s] = coefficients_of(st, kk[s], i[s], j[s]);
+  LubricationCoefficientsOf<Lanes> cl;
+  Lanes group[4];
+  load_lanes_transposed(&c[0]->xa_sq, &c[1]->xa_sq, &c[2]->xa_sq, &c[3]->xa_sq, group);
+  cl.xa_sq = group[0], cl.xa_log = group[1], cl.ya = group[2], cl.yb11 = group[3];
+  load_lanes_transposed(&c[0]->yb21, &c[1]->yb21, &c[2]->yb21, &c[3]->yb21, group);
+  cl.yb21 = group[0], cl.yc11 = group[1], cl.yc22 = group[2], cl.yc12 = group[3];
+  const LubricationScalarsOf<Lanes> r =
+      lubrication_scalars_at(load_lanes(st.xi + k), load_lanes(st.log_inv_xi + k), cl);
+  Vec3Lanes force1, torque1, torque2;
+  resistance_law(U1, U2, W1, W2, n, r, eta_f, force1, torque1, torque2);
+  Vec3 sink;
+  Vec3 *f[4], *t1[4], *t2[4];
+  for (int s = 0; s < 4; ++s) {
+    const bool real = Full || k + s < count;
+    f[s] = real ? &st.share[l[s]].lubrication_force : &sink;
+    t1[s] = real ? &st.torque1[l[s]] : &sink;
+    t2[s] = real ? &st.share[l[s]].torque2 : &sink;
+  }
+  store_lanes(force1, f[0], f[1], f[2], f[3]);
+  store_lanes(torque1, t1[0], t1[1], t1[2], t1[3]);
+  store_lanes(torque2, t2[0], t2[1], t2[2], t2[3]);
+}
+
+// The law of lubricate_pairs for all `count` pairs in lanes, with bit for bit its
+// results (without FMA; a native build may contract the two differently, so every pair
+// goes through the lanes whatever its place in the batch: the results must not depend on
+// how the pairs fall into batches, i.e. on the thread count).
 [[gnu::target("avx2")]] void lubricate_pairs_in_lanes(const LubricationStage& stage, int count) {
   const LubricationStage st = stage;
   const Lanes eta_f = broadcast_lanes(st.eta_f);
   int k = 0;
-  for (; k + 4 <= count; k += 4) {
-    const int* const l = st.lubricated + k;
-    const int i[4] = {st.owner[l[0]], st.owner[l[1]], st.owner[l[2]], st.owner[l[3]]};
-    const int j[4] = {st.partner[l[0]], st.partner[l[1]], st.partner[l[2]], st.partner[l[3]]};
-    const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
-    const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
-    const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
-    const Vec3Lanes U2 = load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
-                         load_lanes(&st.velocity_shift_of[st.image_code[l[0]]],
-                                    &st.velocity_shift_of[st.image_code[l[1]]],
-                                    &st.velocity_shift_of[st.image_code[l[2]]],
-                                    &st.velocity_shift_of[st.image_code[l[3]]]);
-    const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
-    const LubricationCoefficients* const c[4] = {coefficients_of(st, k, i[0], j[0]), coefficients_of(st, k + 1, i[1], j[1]),
-                                                 coefficients_of(st, k + 2, i[2], j[2]),
-                                                 coefficients_of(st, k + 3, i[3], j[3])};
-    LubricationCoefficientsOf<Lanes> cl;
-    Lanes group[4];
-    load_lanes_transposed(&c[0]->xa_sq, &c[1]->xa_sq, &c[2]->xa_sq, &c[3]->xa_sq, group);
-    cl.xa_sq = group[0], cl.xa_log = group[1], cl.ya = group[2], cl.yb11 = group[3];
-    load_lanes_transposed(&c[0]->yb21, &c[1]->yb21, &c[2]->yb21, &c[3]->yb21, group);
-    cl.yb21 = group[0], cl.yc11 = group[1], cl.yc22 = group[2], cl.yc12 = group[3];
-    const LubricationScalarsOf<Lanes> r = lubrication_scalars_at(load_lanes(st.xi + k), load_lanes(st.log_inv_xi + k), cl);
-    Vec3Lanes force1, torque1, torque2;
-    resistance_law(U1, U2, W1, W2, n, r, eta_f, force1, torque1, torque2);
-    store_lanes(force1, &st.share[l[0]].lubrication_force, &st.share[l[1]].lubrication_force,
-                &st.share[l[2]].lubrication_force, &st.share[l[3]].lubrication_force);
-    store_lanes(torque1, &st.torque1[l[0]], &st.torque1[l[1]], &st.torque1[l[2]], &st.torque1[l[3]]);
-    store_lanes(torque2, &st.share[l[0]].torque2, &st.share[l[1]].torque2, &st.share[l[2]].torque2,
-                &st.share[l[3]].torque2);
-  }
-  lubricate_pairs(st, k, count);
+  for (; k + 4 <= count; k += 4) lubricate_group<true>(st, k, count, eta_f);
+  if (k < count) lubricate_group<false>(st, k, count, eta_f);
 }
 
 // What the contact law reads and writes for a batch's touching pairs k (in the order of
@@ -432,52 +449,70 @@ struct ContactStage {
   return worst;
 }
 
-// The same law, four pairs at a time in AVX lanes: bit for bit the results of
-// touch_pairs, whose loop takes the last count % 4 pairs.
+// Touching pairs k..k+3 in AVX lanes; the last group of a batch (not Full) has lanes past
+// `count`, which repeat pair count - 1, write to a sink and do not count for the overlap.
+template <bool Full>
+[[gnu::target("avx2"), gnu::always_inline]] inline void touch_group(const ContactStage& st, int k, int count,
+                                                                    Lanes& worst_lanes) {
+  int l[4], i[4], j[4];
+  for (int s = 0; s < 4; ++s) {
+    l[s] = st.touching[Full ? k + s : std::min(k + s, count - 1)];
+    i[s] = st.owner[l[s]];
+    j[s] = st.partner[l[s]];
+  }
+  const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
+  const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
+  const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
+  const Vec3Lanes U2 =
+      load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
+      load_lanes(&st.velocity_shift_of[st.image_code[l[0]]], &st.velocity_shift_of[st.image_code[l[1]]],
+                 &st.velocity_shift_of[st.image_code[l[2]]], &st.velocity_shift_of[st.image_code[l[3]]]);
+  const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
+  const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
+  const Lanes delta = load_lanes(st.overlap + k);
+  Vec3Lanes u, force1, torque1, torque2;
+  LanesMask sliding;
+  contact_law(U1, U2, W1, W2, a1, a2, n, delta,
+              load_lanes(&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]), st.dt, st.contact, u,
+              force1, torque1, torque2, sliding);
+  Vec3 sink[2];
+  Vec3 *f[4], *t1[4], *t2[4], *spring[4];
+  for (int s = 0; s < 4; ++s) {
+    const bool real = Full || k + s < count;
+    f[s] = real ? &st.share[l[s]].contact_force : &sink[0];
+    t1[s] = real ? &st.torque1[l[s]] : &sink[1];
+    t2[s] = real ? &st.share[l[s]].torque2 : &sink[1];
+    spring[s] = real ? &st.spring[l[s]] : &sink[0];
+  }
+  store_lanes(force1, f[0], f[1], f[2], f[3]);
+  store_lanes(load_lanes(t1[0], t1[1], t1[2], t1[3]) + torque1, t1[0], t1[1], t1[2], t1[3]);
+  store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
+  store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
+  const int slides = lane_bits(sliding);
+  const int real_lanes = Full ? 4 : count - k;
+  for (int s = 0; s < real_lanes; ++s) st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
+  // (the geometry stage has set the touching flags)
+  const Lanes a_min = a2 < a1 ? a2 : a1;  // std::min(a1, a2)
+  // As in touch_pairs, the division only where a lane may beat the largest so far.
+  const int may = lane_bits(delta >= worst_lanes * a_min * (1.0 - 1e-12)) & ((1 << real_lanes) - 1);
+  if (may != 0) {
+    const Lanes ratio = delta / a_min;
+    const LanesMask real = Full ? LanesMask{} == LanesMask{} : Lanes{0.0, 1.0, 2.0, 3.0} < double(count - k);
+    worst_lanes = real & (worst_lanes < ratio) ? ratio : worst_lanes;  // std::max
+  }
+}
+
+// The law of touch_pairs for all `count` pairs in lanes, with bit for bit its results
+// (see lubricate_pairs_in_lanes); returns the largest of `worst` and their overlaps over
+// the smaller radius.
 [[gnu::target("avx2")]] double touch_pairs_in_lanes(const ContactStage& stage, int count, double worst) {
   const ContactStage st = stage;
   Lanes worst_lanes = broadcast_lanes(worst);
   int k = 0;
-  for (; k + 4 <= count; k += 4) {
-    const int* const l = st.touching + k;
-    const int i[4] = {st.owner[l[0]], st.owner[l[1]], st.owner[l[2]], st.owner[l[3]]};
-    const int j[4] = {st.partner[l[0]], st.partner[l[1]], st.partner[l[2]], st.partner[l[3]]};
-    const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
-    const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
-    const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
-    const Vec3Lanes U2 = load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
-                         load_lanes(&st.velocity_shift_of[st.image_code[l[0]]],
-                                    &st.velocity_shift_of[st.image_code[l[1]]],
-                                    &st.velocity_shift_of[st.image_code[l[2]]],
-                                    &st.velocity_shift_of[st.image_code[l[3]]]);
-    const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
-    const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
-    const Lanes delta = load_lanes(st.overlap + k);
-    Vec3* const spring[4] = {&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]};
-    Vec3Lanes u, force1, torque1, torque2;
-    LanesMask sliding;
-    contact_law(U1, U2, W1, W2, a1, a2, n, delta, load_lanes(spring[0], spring[1], spring[2], spring[3]), st.dt,
-                st.contact, u, force1, torque1, torque2, sliding);
-    store_lanes(force1, &st.share[l[0]].contact_force, &st.share[l[1]].contact_force,
-                &st.share[l[2]].contact_force, &st.share[l[3]].contact_force);
-    Vec3* const t1[4] = {&st.torque1[l[0]], &st.torque1[l[1]], &st.torque1[l[2]], &st.torque1[l[3]]};
-    store_lanes(load_lanes(t1[0], t1[1], t1[2], t1[3]) + torque1, t1[0], t1[1], t1[2], t1[3]);
-    Vec3* const t2[4] = {&st.share[l[0]].torque2, &st.share[l[1]].torque2, &st.share[l[2]].torque2,
-                         &st.share[l[3]].torque2};
-    store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
-    store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
-    const int slides = lane_bits(sliding);
-    for (int s = 0; s < 4; ++s) st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
-    // (the geometry stage has set the touching flags)
-    const Lanes a_min = a2 < a1 ? a2 : a1;  // std::min(a1, a2)
-    // As in touch_pairs, the division only where a lane may beat the largest so far.
-    if (lane_bits(delta >= worst_lanes * a_min * (1.0 - 1e-12)) != 0) {
-      const Lanes ratio = delta / a_min;
-      worst_lanes = worst_lanes < ratio ? ratio : worst_lanes;  // std::max
-    }
-  }
+  for (; k + 4 <= count; k += 4) touch_group<true>(st, k, count, worst_lanes);
+  if (k < count) touch_group<false>(st, k, count, worst_lanes);
   for (int s = 0; s < 4; ++s) worst = std::max(worst, worst_lanes[s]);
-  return touch_pairs(st, k, count, worst);
+  return worst;
 }
 
 // ln(1/xi) of xi[0, count), four at a time (the arrays have room for a last four).
