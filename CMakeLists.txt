@@ -62,6 +62,7 @@ add_library(rheodem_core
   src/neighbours/pair_list.cpp
   src/neighbours/spatial_order.cpp
   src/forces/interactions.cpp
+  src/integrate/velocity_verlet.cpp
   src/overdamped/block_incomplete_cholesky.cpp
   src/overdamped/block_matrix.cpp
   src/overdamped/force_balance.cpp

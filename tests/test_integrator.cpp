@@ -70,16 +70,21 @@ TEST(VelocityVerlet, KickAndDriftInTheSparseShapeEqualTheFullProductsBitForBit) 
   for (const Mat3& g : {ImposedFlow::simple_shear(0.5).gradient, ImposedFlow::uniaxial(0.5).gradient,
                         ImposedFlow::planar(-0.5).gradient, general}) {
     const Mat3 step = matrix_exponential(dt * g);
-    Particles shaped = random_particles(64, 7), full = shaped;
-    kick(shaped, 0.5 * dt, g, x0);
-    drift(shaped, dt, g, step, x0);
-    kick(shaped, 0.5 * dt, g, x0);
-    detail::kick(full, 0.5 * dt, g, x0);
-    detail::drift(full, dt, g, g, step, x0);
-    detail::kick(full, 0.5 * dt, g, x0);
-    expect_same(shaped, full);
-    // And the passes did move the particles (the comparison is not of untouched copies).
-    EXPECT_NE(shaped.position[0], random_particles(64, 7).position[0]);
+    // (67: where the CPU has AVX2 the sparse passes take four particles at a time in
+    // lanes, and the last three one at a time.)
+    for (int n : {64, 67}) {
+      Particles shaped = random_particles(n, 7), full = shaped;
+      kick(shaped, 0.5 * dt, g, x0);
+      drift(shaped, dt, g, step, x0);
+      kick(shaped, 0.5 * dt, g, x0);
+      detail::kick(full, 0.5 * dt, g, x0);
+      detail::drift(full, dt, g, g, step, x0);
+      detail::kick(full, 0.5 * dt, g, x0);
+      expect_same(shaped, full);
+      // And the passes did move the particles (the comparison is not of untouched copies).
+      EXPECT_NE(shaped.position[0], random_particles(n, 7).position[0]);
+      EXPECT_NE(shaped.position[n - 1], random_particles(n, 7).position[n - 1]);
+    }
   }
 }
 

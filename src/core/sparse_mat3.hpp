@@ -14,7 +14,11 @@ namespace rheodem {
 struct DiagonalPlusXY {
   double xx, yy, zz, xy;
   explicit DiagonalPlusXY(const Mat3& m) : xx(m(0, 0)), yy(m(1, 1)), zz(m(2, 2)), xy(m(0, 1)) {}
-  Vec3 operator*(const Vec3& v) const { return {xx * v.x + xy * v.y, yy * v.y, zz * v.z}; }
+  // For a Vec3, or four in SIMD lanes (core/vec3_lanes.hpp).
+  template <class V>
+  V operator*(const V& v) const {
+    return {xx * v.x + xy * v.y, yy * v.y, zz * v.z};
+  }
 };
 
 // True when every entry of m off the diagonal but (0, 1) is zero.

@@ -25,6 +25,12 @@ namespace rheodem {
 // arguments drop).
 using Lanes = double __attribute__((vector_size(32)));
 
+// Whether this CPU runs the lanes' code (AVX2; checked once).
+inline bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+
 // What comparing lanes gives: all bits set in the lanes where the comparison holds.
 using LanesMask = decltype(Lanes{} < Lanes{});
 
@@ -66,6 +72,9 @@ struct Vec3Lanes {
 // Four doubles from p[0..3] (any alignment).
 [[gnu::target("avx2"), gnu::always_inline]] inline Lanes load_lanes(const double* p) { return _mm256_loadu_pd(p); }
 [[gnu::target("avx2"), gnu::always_inline]] inline Lanes broadcast_lanes(double v) { return _mm256_set1_pd(v); }
+[[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes broadcast_lanes(const Vec3& v) {
+  return {broadcast_lanes(v.x), broadcast_lanes(v.y), broadcast_lanes(v.z)};
+}
 
 // *a, *b, *c, *d into lanes 0..3 (a transposing load: x and y of two vectors per
 // 128-bit load, z two by two).

@@ -520,11 +520,6 @@ template <bool Full>
   for (int k = 0; k < count; k += 4) store_lanes(log_inv_xi + k, -natural_log(load_lanes(xi + k)));
 }
 
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
-
 }  // namespace
 
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,

@@ -22,37 +22,68 @@
 namespace rheodem {
 
 namespace detail {
+// One particle's kick and drift, written once for a vector type V with number type S:
+// Vec3 and double, or four particles in SIMD lanes (core/vec3_lanes.hpp; the sparse
+// shape's passes, velocity_verlet.cpp), which then give the same bits.
+template <class V, class S, class M>
+[[gnu::always_inline]] inline void kick_one(const V& x, V& U, const V& F, V& W, const V& T, const S& m, const S& I,
+                                            double dt, const M& gamma, const V& x0) {
+  const V affine = gamma * (x - x0);
+  V u = U - affine;
+  u = u + ((dt / m) * F - dt * (gamma * u));
+  U = u + affine;
+  W = W + (dt / I) * T;
+}
+
+template <class V, class M>
+[[gnu::always_inline]] inline void drift_one(V& x, V& U, double dt, const M& gamma_from, const M& gamma_to,
+                                             const M& step, const V& x0) {
+  const V y = x - x0;
+  const V u = U - gamma_from * y;
+  const V y1 = step * y + dt * u;
+  x = y1 + x0;
+  U = u + gamma_to * y1;
+}
+
+// Particles [begin, end) one at a time.
+template <class M>
+void kick_range(Particles& p, int begin, int end, double dt, const M& gamma, const Vec3& x0) {
+#pragma omp parallel for schedule(static)
+  for (int i = begin; i < end; ++i)
+    kick_one(p.position[i], p.velocity[i], p.force[i], p.angular_velocity[i], p.torque[i], p.mass[i], p.inertia[i],
+             dt, gamma, x0);
+}
+
+template <class M>
+void drift_range(Particles& p, int begin, int end, double dt, const M& gamma_from, const M& gamma_to, const M& step,
+                 const Vec3& x0) {
+#pragma omp parallel for schedule(static)
+  for (int i = begin; i < end; ++i) drift_one(p.position[i], p.velocity[i], dt, gamma_from, gamma_to, step, x0);
+}
+
 template <class M>
 void kick(Particles& p, double dt, const M& gamma, const Vec3& x0) {
-  const int n = int(p.size());
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const Vec3 affine = gamma * (p.position[i] - x0);
-    Vec3 u = p.velocity[i] - affine;
-    u += (dt / p.mass[i]) * p.force[i] - dt * (gamma * u);
-    p.velocity[i] = u + affine;
-    p.angular_velocity[i] += (dt / p.inertia[i]) * p.torque[i];
-  }
+  kick_range(p, 0, int(p.size()), dt, gamma, x0);
 }
 
 template <class M>
 void drift(Particles& p, double dt, const M& gamma_from, const M& gamma_to, const M& step, const Vec3& x0) {
-  const int n = int(p.size());
-#pragma omp parallel for schedule(static)
-  for (int i = 0; i < n; ++i) {
-    const Vec3 y = p.position[i] - x0;
-    const Vec3 u = p.velocity[i] - gamma_from * y;
-    const Vec3 y1 = step * y + dt * u;
-    p.position[i] = y1 + x0;
-    p.velocity[i] = u + gamma_to * y1;
-  }
+  drift_range(p, 0, int(p.size()), dt, gamma_from, gamma_to, step, x0);
 }
+
+// The sparse shape's passes, the particles four at a time in AVX lanes where the CPU has
+// AVX2 (velocity_verlet.cpp) and the last n % 4 one at a time; false (nothing done) where
+// it has not.
+bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0);
+bool drift_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma_from, const DiagonalPlusXY& gamma_to,
+                    const DiagonalPlusXY& step, const Vec3& x0);
 }  // namespace detail
 
 // u += dt (F/m - Gamma u), with u = U - Gamma (x - x0);  W += dt T/I.
 inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
-  if (is_diagonal_plus_xy(gamma)) detail::kick(p, dt, DiagonalPlusXY(gamma), x0);
-  else detail::kick(p, dt, gamma, x0);
+  if (!is_diagonal_plus_xy(gamma)) return detail::kick(p, dt, gamma, x0);
+  const DiagonalPlusXY g(gamma);
+  if (!detail::kick_in_lanes(p, dt, g, x0)) detail::kick(p, dt, g, x0);
 }
 
 // y -> step y + dt u (step = exp(integral of Gamma over the step)), u kept:
@@ -60,10 +91,10 @@ inline void kick(Particles& p, double dt, const Mat3& gamma, const Vec3& x0) {
 // gamma_from y) and end (U = u + gamma_to y1); the two differ in an oscillatory flow.
 inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& gamma_to, const Mat3& step,
                   const Vec3& x0) {
-  if (is_diagonal_plus_xy(gamma_from) && is_diagonal_plus_xy(gamma_to) && is_diagonal_plus_xy(step))
-    detail::drift(p, dt, DiagonalPlusXY(gamma_from), DiagonalPlusXY(gamma_to), DiagonalPlusXY(step), x0);
-  else
-    detail::drift(p, dt, gamma_from, gamma_to, step, x0);
+  if (!(is_diagonal_plus_xy(gamma_from) && is_diagonal_plus_xy(gamma_to) && is_diagonal_plus_xy(step)))
+    return detail::drift(p, dt, gamma_from, gamma_to, step, x0);
+  const DiagonalPlusXY from(gamma_from), to(gamma_to), by(step);
+  if (!detail::drift_in_lanes(p, dt, from, to, by, x0)) detail::drift(p, dt, from, to, by, x0);
 }
 
 // A steady flow: step = exp(Gamma dt).

@@ -1,0 +1,62 @@
+#include "integrate/velocity_verlet.hpp"
+
+#include "core/vec3_lanes.hpp"
+
+namespace rheodem::detail {
+namespace {
+
+// Particles i..i+3 of an array into lanes, and back.
+[[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes load4(const std::vector<Vec3>& v, int i) {
+  return load_lanes(&v[i], &v[i + 1], &v[i + 2], &v[i + 3]);
+}
+[[gnu::target("avx2"), gnu::always_inline]] inline void store4(const Vec3Lanes& l, std::vector<Vec3>& v, int i) {
+  store_lanes(l, &v[i], &v[i + 1], &v[i + 2], &v[i + 3]);
+}
+
+[[gnu::target("avx2")]] void kick_groups(Particles& p, int groups, double dt, const DiagonalPlusXY& gamma,
+                                         const Vec3& x0) {
+  const Vec3Lanes x0l = broadcast_lanes(x0);
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < groups; ++b) {
+    const int i = 4 * b;
+    Vec3Lanes U = load4(p.velocity, i), W = load4(p.angular_velocity, i);
+    kick_one(load4(p.position, i), U, load4(p.force, i), W, load4(p.torque, i), load_lanes(&p.mass[i]),
+             load_lanes(&p.inertia[i]), dt, gamma, x0l);
+    store4(U, p.velocity, i);
+    store4(W, p.angular_velocity, i);
+  }
+}
+
+[[gnu::target("avx2")]] void drift_groups(Particles& p, int groups, double dt, const DiagonalPlusXY& gamma_from,
+                                          const DiagonalPlusXY& gamma_to, const DiagonalPlusXY& step, const Vec3& x0) {
+  const Vec3Lanes x0l = broadcast_lanes(x0);
+#pragma omp parallel for schedule(static)
+  for (int b = 0; b < groups; ++b) {
+    const int i = 4 * b;
+    Vec3Lanes x = load4(p.position, i), U = load4(p.velocity, i);
+    drift_one(x, U, dt, gamma_from, gamma_to, step, x0l);
+    store4(x, p.position, i);
+    store4(U, p.velocity, i);
+  }
+}
+
+}  // namespace
+
+bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0) {
+  if (!cpu_has_avx2()) return false;
+  const int n = int(p.size()), groups = n / 4;
+  kick_groups(p, groups, dt, gamma, x0);
+  kick_range(p, 4 * groups, n, dt, gamma, x0);
+  return true;
+}
+
+bool drift_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma_from, const DiagonalPlusXY& gamma_to,
+                    const DiagonalPlusXY& step, const Vec3& x0) {
+  if (!cpu_has_avx2()) return false;
+  const int n = int(p.size()), groups = n / 4;
+  drift_groups(p, groups, dt, gamma_from, gamma_to, step, x0);
+  drift_range(p, 4 * groups, n, dt, gamma_from, gamma_to, step, x0);
+  return true;
+}
+
+}  // namespace rheodem::detail
