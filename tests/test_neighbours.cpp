@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 #include <set>
 #include <tuple>
@@ -160,4 +162,27 @@ TEST(SpatialOrder, IsAPermutationThatPutsNeighboursNextToEachOther) {
   unsorted /= double(order.size() - 1);
   EXPECT_GT(unsorted, 0.4 * 20);
   EXPECT_LT(sorted, 0.15 * 20);
+}
+
+// The rebuild test's largest displacement is the largest over every particle, whichever
+// particle it is (with AVX2 the particles are taken four at a time and the last n % 4 one
+// at a time), and a NaN position makes it NaN (a blown-up run is reported, not hidden).
+TEST(NeighbourList, LargestDisplacementIsOverEveryParticleAndANaNWins) {
+  const Box b = Box::triclinic(8.0, 8.0, 8.0);
+  const int n = 203;  // 50 groups of four and three more
+  const Cloud c = random_cloud(b, n, 17);
+  NeighbourList nl(0.1, 0.4);
+  nl.build(b, c.x, c.r);
+  for (int moved : {0, 1, 101, 199, 200, 202}) {
+    std::vector<Vec3> x = nl.reference_positions();
+    for (int i = 0; i < n; ++i) x[i] += Vec3{1e-3, 0.0, 0.0} * (1.0 + 1e-3 * i);  // all move a little
+    x[moved] += Vec3{0.0, 0.03, 0.04};                                          // one moves 0.05 more
+    const Vec3 u = x[moved] - nl.reference_positions()[moved];
+    double umax = 0.0;
+    EXPECT_FALSE(nl.needs_rebuild(b, x, &umax));
+    EXPECT_EQ(umax, norm(u)) << "particle " << moved;
+    x[moved].y = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_TRUE(nl.needs_rebuild(b, x, &umax));
+    EXPECT_TRUE(std::isnan(umax)) << "particle " << moved;
+  }
 }

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "core/sparse_mat3.hpp"
+#include "core/vec3_lanes.hpp"
 #include "neighbours/cell_list.hpp"
 
 namespace rheodem {
@@ -106,6 +108,46 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
   ++builds_;
 }
 
+namespace {
+// The largest |x_i - D x_ref_i|^2 (NaN if any is NaN), four particles at a time in AVX lanes;
+// false (nothing done) on a CPU without AVX2. The same value as one at a time: a maximum
+// does not depend on the order it is taken in.
+[[gnu::target("avx2")]] void largest_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
+                                              const DiagonalPlusXY& d, double& result) {
+  const int n = int(x.size()), groups = n / 4;
+  double max2 = 0.0;
+  bool nan = false;
+#pragma omp parallel reduction(max : max2) reduction(|| : nan)
+  {
+    Lanes m{};
+    LanesMask bad{};
+#pragma omp for schedule(static)
+    for (int b = 0; b < groups; ++b) {
+      const int i = 4 * b;
+      const Lanes u2 = norm2(load_lanes(&x[i], &x[i + 1], &x[i + 2], &x[i + 3]) -
+                             d * load_lanes(&x_ref[i], &x_ref[i + 1], &x_ref[i + 2], &x_ref[i + 3]));
+      m = u2 > m ? u2 : m;
+      bad |= u2 != u2;
+    }
+    for (int s = 0; s < 4; ++s) max2 = m[s] > max2 ? m[s] : max2;
+    nan = lane_bits(bad) != 0;
+  }
+  for (int i = 4 * groups; i < n; ++i) {
+    const double u2 = norm2(x[i] - d * x_ref[i]);
+    max2 = u2 > max2 ? u2 : max2;
+    nan = nan || std::isnan(u2);
+  }
+  result = nan ? std::numeric_limits<double>::quiet_NaN() : max2;
+}
+
+bool largest_displacement2_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
+                                    const DiagonalPlusXY& d, double& max2) {
+  if (!cpu_has_avx2()) return false;
+  largest_in_lanes(x, x_ref, d, max2);
+  return true;
+}
+}  // namespace
+
 bool NeighbourList::needs_rebuild(const Box& box, const std::vector<Vec3>& x,
                                   double* max_displacement) const {
   const Mat3 d = box.lattice() * box_ref_.inverse_lattice();
@@ -117,16 +159,21 @@ bool NeighbourList::needs_rebuild(const Box& box, const std::vector<Vec3>& x,
     }
   auto largest = [&](const auto& deformation) {
     double max2 = 0.0;
+    bool nan = false;
     const int n = int(x.size());
-#pragma omp parallel for reduction(max : max2) schedule(static)
+    // A NaN compares false, and OpenMP's max may drop it when it combines the threads'
+    // maxima: it is counted apart, so that a blown-up run is reported.
+#pragma omp parallel for reduction(max : max2) reduction(|| : nan) schedule(static)
     for (int i = 0; i < n; ++i) {
       const double u2 = norm2(x[i] - deformation * x_ref_[i]);
-      // NaN compares false: make it win the reduction so it is reported.
-      max2 = (u2 > max2 || std::isnan(u2)) ? u2 : max2;
+      max2 = u2 > max2 ? u2 : max2;
+      nan = nan || std::isnan(u2);
     }
-    return max2;
+    return nan ? std::numeric_limits<double>::quiet_NaN() : max2;
   };
-  const double max2 = is_diagonal_plus_xy(d) ? largest(DiagonalPlusXY(d)) : largest(d);
+  double max2 = 0.0;
+  if (!is_diagonal_plus_xy(d)) max2 = largest(d);
+  else if (!largest_displacement2_in_lanes(x, x_ref_, DiagonalPlusXY(d), max2)) max2 = largest(DiagonalPlusXY(d));
   const double umax = std::sqrt(max2);
   if (max_displacement) *max_displacement = umax;
   return !(2.0 * umax + std::sqrt(strain2) * max_list_range_ <= skin_);
