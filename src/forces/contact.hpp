@@ -57,21 +57,35 @@ template <class V>
 
 // The law given the pair's unit normal n (from 2 to 1) and its overlap delta > 0, for
 // velocities U1, U2, W1, W2 and radii a1, a2: the new spring, the force on 1, the torques,
-// and whether the Coulomb cap was applied (a bool, or a mask per lane).
+// and whether the Coulomb cap was applied (a bool, or a mask per lane). In three parts,
+// which the pair loop's lanes take in two passes (the spring's update is a long chain of
+// divisions and square roots: shorter loops let the processor overlap more of them).
+
+// Slip velocity of the contact point of 1 relative to that of 2.
+template <class V, class S>
+[[gnu::always_inline]] inline V contact_slip(const V& U1, const V& U2, const V& W1, const V& W2, const S& a1,
+                                             const S& a2, const V& n) {
+  return U1 - U2 - cross(a1 * W1 + a2 * W2, n);
+}
+
+// The spring rotated into the tangent plane, grown by dt times the tangential slip and
+// capped at the Coulomb limit.
 template <class V, class S, class Mask>
-[[gnu::always_inline]] inline void contact_law(const V& U1, const V& U2, const V& W1, const V& W2, const S& a1,
-                                               const S& a2, const V& n, const S& delta, const V& spring, double dt,
-                                               const ContactParams& p, V& spring_out, V& force1, V& torque1,
-                                               V& torque2, Mask& sliding) {
-  // Slip velocity of the contact point of 1 relative to that of 2.
-  const V slip = U1 - U2 - cross(a1 * W1 + a2 * W2, n);
-  V u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
+[[gnu::always_inline]] inline V contact_spring(const V& slip, const V& n, const S& delta, const V& spring, double dt,
+                                               const ContactParams& p, Mask& sliding) {
+  const V u = project_spring(spring, n) + dt * (slip - dot(slip, n) * n);
   const S limit = p.mu * p.k_n * delta;
   const S u2 = norm2(u);
   // Compared squared: the square root only for a contact that slides (then u2 > 0).
   sliding = p.k_t * p.k_t * u2 > limit * limit;
-  u = select(sliding, (limit / (p.k_t * square_root(u2))) * u, u);
-  spring_out = u;
+  return select(sliding, (limit / (p.k_t * square_root(u2))) * u, u);
+}
+
+// The force and torques of the updated spring u (slip is read only with dashpots).
+template <class V, class S>
+[[gnu::always_inline]] inline void contact_forces(const V& slip, const V& n, const S& delta, const V& u, const S& a1,
+                                                  const S& a2, const ContactParams& p, V& force1, V& torque1,
+                                                  V& torque2) {
   force1 = p.k_n * delta * n - p.k_t * u;
   const V nxu = cross(n, u);
   torque1 = a1 * p.k_t * nxu;
@@ -92,8 +106,9 @@ template <class V, class S, class Mask>
                                                           double delta, const Vec3& spring,
                                                           double dt, const ContactParams& p) {
   ContactResult out;
-  contact_law(k.U1, k.U2, k.W1, k.W2, k.a1, k.a2, n, delta, spring, dt, p, out.spring, out.force.force1,
-              out.force.torque1, out.force.torque2, out.sliding);
+  const Vec3 slip = contact_slip(k.U1, k.U2, k.W1, k.W2, k.a1, k.a2, n);
+  out.spring = contact_spring(slip, n, delta, spring, dt, p, out.sliding);
+  contact_forces(slip, n, delta, out.spring, k.a1, k.a2, p, out.force.force1, out.force.torque1, out.force.torque2);
   return out;
 }
 

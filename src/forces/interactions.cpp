@@ -451,15 +451,19 @@ struct ContactStage {
 
 // Touching pairs k..k+3 in AVX lanes; the last group of a batch (not Full) has lanes past
 // `count`, which repeat pair count - 1, write to a sink and do not count for the overlap.
+// The spring's update (pass 1) and the forces (pass 2) in two passes over the batch.
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void touch_group(const ContactStage& st, int k, int count,
-                                                                    Lanes& worst_lanes) {
-  int l[4], i[4], j[4];
+[[gnu::target("avx2"), gnu::always_inline]] inline void touching_lanes(const ContactStage& st, int k, int count,
+                                                                       int l[4], int i[4], int j[4]) {
   for (int s = 0; s < 4; ++s) {
     l[s] = st.touching[Full ? k + s : std::min(k + s, count - 1)];
     i[s] = st.owner[l[s]];
     j[s] = st.partner[l[s]];
   }
+}
+
+[[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes slip_of_group(const ContactStage& st, int k, const int l[4],
+                                                                           const int i[4], const int j[4]) {
   const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
   const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
   const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
@@ -467,31 +471,55 @@ template <bool Full>
       load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
       load_lanes(&st.velocity_shift_of[st.image_code[l[0]]], &st.velocity_shift_of[st.image_code[l[1]]],
                  &st.velocity_shift_of[st.image_code[l[2]]], &st.velocity_shift_of[st.image_code[l[3]]]);
-  const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
-  const Lanes delta = load_lanes(st.overlap + k);
-  Vec3Lanes u, force1, torque1, torque2;
+  return contact_slip(U1, U2, W1, W2, load_lanes(st.a1 + k), load_lanes(st.a2 + k), n);
+}
+
+template <bool Full>
+[[gnu::target("avx2"), gnu::always_inline]] inline void spring_group(const ContactStage& st, int k, int count) {
+  int l[4], i[4], j[4];
+  touching_lanes<Full>(st, k, count, l, i, j);
+  const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
   LanesMask sliding;
-  contact_law(U1, U2, W1, W2, a1, a2, n, delta,
-              load_lanes(&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]), st.dt, st.contact, u,
-              force1, torque1, torque2, sliding);
+  const Vec3Lanes u =
+      contact_spring(slip_of_group(st, k, l, i, j), n, load_lanes(st.overlap + k),
+                     load_lanes(&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]), st.dt,
+                     st.contact, sliding);
+  Vec3 sink;
+  Vec3* spring[4];
+  for (int s = 0; s < 4; ++s) spring[s] = Full || k + s < count ? &st.spring[l[s]] : &sink;
+  store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
+  const int slides = lane_bits(sliding);
+  const int real_lanes = Full ? 4 : count - k;
+  for (int s = 0; s < real_lanes; ++s) st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
+}
+
+template <bool Full>
+[[gnu::target("avx2"), gnu::always_inline]] inline void force_group(const ContactStage& st, int k, int count,
+                                                                    Lanes& worst_lanes) {
+  int l[4], i[4], j[4];
+  touching_lanes<Full>(st, k, count, l, i, j);
+  const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
+  const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
+  const Lanes delta = load_lanes(st.overlap + k);
+  const bool dashpots = st.contact.gamma_n > 0.0 || st.contact.gamma_t > 0.0;
+  const Vec3Lanes slip = dashpots ? slip_of_group(st, k, l, i, j) : Vec3Lanes{};
+  Vec3Lanes force1, torque1, torque2;
+  contact_forces(slip, n, delta, load_lanes(&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]),
+                 a1, a2, st.contact, force1, torque1, torque2);
   Vec3 sink[2];
-  Vec3 *f[4], *t1[4], *t2[4], *spring[4];
+  Vec3 *f[4], *t1[4], *t2[4];
   for (int s = 0; s < 4; ++s) {
     const bool real = Full || k + s < count;
     f[s] = real ? &st.share[l[s]].contact_force : &sink[0];
     t1[s] = real ? &st.torque1[l[s]] : &sink[1];
     t2[s] = real ? &st.share[l[s]].torque2 : &sink[1];
-    spring[s] = real ? &st.spring[l[s]] : &sink[0];
   }
   store_lanes(force1, f[0], f[1], f[2], f[3]);
   store_lanes(load_lanes(t1[0], t1[1], t1[2], t1[3]) + torque1, t1[0], t1[1], t1[2], t1[3]);
   store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
-  store_lanes(u, spring[0], spring[1], spring[2], spring[3]);
-  const int slides = lane_bits(sliding);
-  const int real_lanes = Full ? 4 : count - k;
-  for (int s = 0; s < real_lanes; ++s) st.sliding_flag[l[s]] = std::uint8_t((slides >> s) & 1);
   // (the geometry stage has set the touching flags)
+  const int real_lanes = Full ? 4 : count - k;
   const Lanes a_min = a2 < a1 ? a2 : a1;  // std::min(a1, a2)
   // As in touch_pairs, the division only where a lane may beat the largest so far.
   const int may = lane_bits(delta >= worst_lanes * a_min * (1.0 - 1e-12)) & ((1 << real_lanes) - 1);
@@ -509,8 +537,10 @@ template <bool Full>
   const ContactStage st = stage;
   Lanes worst_lanes = broadcast_lanes(worst);
   int k = 0;
-  for (; k + 4 <= count; k += 4) touch_group<true>(st, k, count, worst_lanes);
-  if (k < count) touch_group<false>(st, k, count, worst_lanes);
+  for (; k + 4 <= count; k += 4) spring_group<true>(st, k, count);
+  if (k < count) spring_group<false>(st, k, count);
+  for (k = 0; k + 4 <= count; k += 4) force_group<true>(st, k, count, worst_lanes);
+  if (k < count) force_group<false>(st, k, count, worst_lanes);
   for (int s = 0; s < 4; ++s) worst = std::max(worst, worst_lanes[s]);
   return worst;
 }
