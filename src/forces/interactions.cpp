@@ -348,6 +348,27 @@ static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationC
               offsetof(LubricationCoefficients, yc12) == offsetof(LubricationCoefficients, yb21) + 24,
               "the lanes load the law's coefficients four by four");
 
+// The velocities of four pairs' particles in lanes: U1, W1 of the first particles i,
+// U2 (with the imposed flow's difference across the cell for pair l's image) and W2 of
+// the second particles j.
+struct VelocitiesLanes {
+  Vec3Lanes U1, U2, W1, W2;
+};
+[[gnu::target("avx2"), gnu::always_inline]] inline VelocitiesLanes velocities_in_lanes(const ParticleView& p,
+                                                                                       const Vec3* velocity_shift_of,
+                                                                                       const int* image_code,
+                                                                                       const int l[4], const int i[4],
+                                                                                       const int j[4]) {
+  VelocitiesLanes v;
+  v.U1 = load_lanes(&p.U[i[0]], &p.U[i[1]], &p.U[i[2]], &p.U[i[3]]);
+  v.W1 = load_lanes(&p.W[i[0]], &p.W[i[1]], &p.W[i[2]], &p.W[i[3]]);
+  v.W2 = load_lanes(&p.W[j[0]], &p.W[j[1]], &p.W[j[2]], &p.W[j[3]]);
+  v.U2 = load_lanes(&p.U[j[0]], &p.U[j[1]], &p.U[j[2]], &p.U[j[3]]) +
+         load_lanes(&velocity_shift_of[image_code[l[0]]], &velocity_shift_of[image_code[l[1]]],
+                    &velocity_shift_of[image_code[l[2]]], &velocity_shift_of[image_code[l[3]]]);
+  return v;
+}
+
 // Lubricated pairs k..k+3 in AVX lanes (core/vec3_lanes.hpp); the last group of a batch
 // (not Full) has lanes past `count`, which repeat pair count - 1 and write to a sink.
 template <bool Full>
@@ -360,13 +381,7 @@ template <bool Full>
     i[s] = st.owner[l[s]];
     j[s] = st.partner[l[s]];
   }
-  const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
-  const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
-  const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
-  const Vec3Lanes U2 =
-      load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
-      load_lanes(&st.velocity_shift_of[st.image_code[l[0]]], &st.velocity_shift_of[st.image_code[l[1]]],
-                 &st.velocity_shift_of[st.image_code[l[2]]], &st.velocity_shift_of[st.image_code[l[3]]]);
+  const VelocitiesLanes v = velocities_in_lanes(st.p, st.velocity_shift_of, st.image_code, l, i, j);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
   const LubricationCoefficients* c[4];
   for (int s = 0; s < 4; ++s) c[s] = coefficients_of(st, kk[s], i[s], j[s]);
@@ -379,7 +394,7 @@ template <bool Full>
   const LubricationScalarsOf<Lanes> r =
       lubrication_scalars_at(load_lanes(st.xi + k), load_lanes(st.log_inv_xi + k), cl);
   Vec3Lanes force1, torque1, torque2;
-  resistance_law(U1, U2, W1, W2, n, r, eta_f, force1, torque1, torque2);
+  resistance_law(v.U1, v.U2, v.W1, v.W2, n, r, eta_f, force1, torque1, torque2);
   Vec3 sink;
   Vec3 *f[4], *t1[4], *t2[4];
   for (int s = 0; s < 4; ++s) {
@@ -464,15 +479,9 @@ template <bool Full>
 
 [[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes slip_of_group(const ContactStage& st, int k, const int l[4],
                                                                            const int i[4], const int j[4]) {
-  const Vec3Lanes U1 = load_lanes(&st.p.U[i[0]], &st.p.U[i[1]], &st.p.U[i[2]], &st.p.U[i[3]]);
-  const Vec3Lanes W1 = load_lanes(&st.p.W[i[0]], &st.p.W[i[1]], &st.p.W[i[2]], &st.p.W[i[3]]);
-  const Vec3Lanes W2 = load_lanes(&st.p.W[j[0]], &st.p.W[j[1]], &st.p.W[j[2]], &st.p.W[j[3]]);
-  const Vec3Lanes U2 =
-      load_lanes(&st.p.U[j[0]], &st.p.U[j[1]], &st.p.U[j[2]], &st.p.U[j[3]]) +
-      load_lanes(&st.velocity_shift_of[st.image_code[l[0]]], &st.velocity_shift_of[st.image_code[l[1]]],
-                 &st.velocity_shift_of[st.image_code[l[2]]], &st.velocity_shift_of[st.image_code[l[3]]]);
+  const VelocitiesLanes v = velocities_in_lanes(st.p, st.velocity_shift_of, st.image_code, l, i, j);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
-  return contact_slip(U1, U2, W1, W2, load_lanes(st.a1 + k), load_lanes(st.a2 + k), n);
+  return contact_slip(v.U1, v.U2, v.W1, v.W2, load_lanes(st.a1 + k), load_lanes(st.a2 + k), n);
 }
 
 template <bool Full>
