@@ -85,6 +85,10 @@ struct PairBatch {
   // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
   // normal's components, the gap, xi and ln(1/xi); the overlap and (lanes) the radii.
   std::vector<double> nx, ny, nz, lub_gap, contact_nx, contact_ny, contact_nz, overlap, contact_a1, contact_a2;
+  // The lanes' geometry of every pair in batch order (between its two passes), and for
+  // each group of four the lanes lubricated and touching.
+  std::vector<double> pair_nx, pair_ny, pair_nz, pair_gap, pair_xi, pair_a1, pair_a2;
+  std::vector<int> group_bits;
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
@@ -96,8 +100,10 @@ struct PairBatch {
     for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
     for (auto* v : {&r, &torque1}) v->resize(m);
     for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &contact_a1,
-                    &contact_a2, &xi, &log_inv_xi})
+                    &contact_a2, &xi, &log_inv_xi, &pair_nx, &pair_ny, &pair_nz, &pair_gap, &pair_xi, &pair_a1,
+                    &pair_a2})
       v->resize(m);
+    group_bits.resize(m / 2 + 2);
     coefficients.resize(m);
     own_coefficients.resize(m);
   }
@@ -206,6 +212,8 @@ struct GeometryStage {
   std::uint8_t* touching_flag;
   Vec3* spring;
   std::uint8_t* sliding_flag;
+  double *pair_nx, *pair_ny, *pair_nz, *pair_gap, *pair_xi, *pair_a1, *pair_a2;
+  int* group_bits;
 };
 
 // Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
@@ -216,8 +224,7 @@ struct GeometryStage {
 // touching pairs of [0, m) and returns their numbers.
 // Pairs l..l+3 (Full) or l..m-1, the lanes past m repeating pair m - 1.
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void geometry_group(const GeometryStage& st, int l, int m,
-                                                                       int& lubricated, int& touching) {
+[[gnu::target("avx2"), gnu::always_inline]] inline void geometry_group(const GeometryStage& st, int l, int m) {
   {
     const int valid = Full ? 4 : m - l;
     int li[4], i[4], j[4], code[4];
@@ -246,32 +253,15 @@ template <bool Full>
     const int valid_bits = (1 << valid) - 1;
     const int lub_bits = st.lubrication ? lane_bits(within & (g <= st.h_cut)) & valid_bits : 0;
     const int touch_bits = st.contacts ? lane_bits(within & (g < 0.0)) & valid_bits : 0;
-    {
-      const Lanes pack[4] = {permute_halves(n.x, kLeftPack.halves[lub_bits]),
-                             permute_halves(n.y, kLeftPack.halves[lub_bits]),
-                             permute_halves(n.z, kLeftPack.halves[lub_bits]),
-                             permute_halves(xi, kLeftPack.halves[lub_bits])};
-      store_lanes(st.nx + lubricated, pack[0]);
-      store_lanes(st.ny + lubricated, pack[1]);
-      store_lanes(st.nz + lubricated, pack[2]);
-      store_lanes(st.xi + lubricated, pack[3]);
-      store_lane_numbers(st.lubricated + lubricated, l, kLeftPack.lane[lub_bits]);
-      lubricated += kLeftPack.count[lub_bits];
-    }
-    {
-      const Lanes pack[4] = {permute_halves(n.x, kLeftPack.halves[touch_bits]),
-                             permute_halves(n.y, kLeftPack.halves[touch_bits]),
-                             permute_halves(n.z, kLeftPack.halves[touch_bits]),
-                             permute_halves(-g, kLeftPack.halves[touch_bits])};
-      store_lanes(st.contact_nx + touching, pack[0]);
-      store_lanes(st.contact_ny + touching, pack[1]);
-      store_lanes(st.contact_nz + touching, pack[2]);
-      store_lanes(st.overlap + touching, pack[3]);
-      store_lanes(st.contact_a1 + touching, permute_halves(a_i, kLeftPack.halves[touch_bits]));
-      store_lanes(st.contact_a2 + touching, permute_halves(a_j, kLeftPack.halves[touch_bits]));
-      store_lane_numbers(st.touching + touching, l, kLeftPack.lane[touch_bits]);
-      touching += kLeftPack.count[touch_bits];
-    }
+    store_lanes(st.pair_nx + l, n.x);
+    store_lanes(st.pair_ny + l, n.y);
+    store_lanes(st.pair_nz + l, n.z);
+    store_lanes(st.pair_gap + l, g);
+    store_lanes(st.pair_xi + l, xi);
+    store_lanes(st.pair_a1 + l, a_i);
+    store_lanes(st.pair_a2 + l, a_j);
+    st.group_bits[l / 2] = lub_bits;
+    st.group_bits[l / 2 + 1] = touch_bits;
     for (int s = 0; s < valid; ++s) {
       st.image_code[l + s] = code[s];
       st.torque1[l + s] = Vec3{};
@@ -289,12 +279,37 @@ template <bool Full>
   }
 }
 
+// The lists of lubricated and touching pairs from the groups' geometry (the second pass:
+// the lists' lengths carry from group to group, so this short chain is kept apart from the
+// square roots and divisions of the first).
+[[gnu::target("avx2"), gnu::always_inline]] inline void list_group(const GeometryStage& st, int l, int& lubricated,
+                                                                   int& touching) {
+  const int lub_bits = st.group_bits[l / 2], touch_bits = st.group_bits[l / 2 + 1];
+  const std::int32_t* const lub = kLeftPack.halves[lub_bits];
+  store_lanes(st.nx + lubricated, permute_halves(load_lanes(st.pair_nx + l), lub));
+  store_lanes(st.ny + lubricated, permute_halves(load_lanes(st.pair_ny + l), lub));
+  store_lanes(st.nz + lubricated, permute_halves(load_lanes(st.pair_nz + l), lub));
+  store_lanes(st.xi + lubricated, permute_halves(load_lanes(st.pair_xi + l), lub));
+  store_lane_numbers(st.lubricated + lubricated, l, kLeftPack.lane[lub_bits]);
+  lubricated += kLeftPack.count[lub_bits];
+  const std::int32_t* const touch = kLeftPack.halves[touch_bits];
+  store_lanes(st.contact_nx + touching, permute_halves(load_lanes(st.pair_nx + l), touch));
+  store_lanes(st.contact_ny + touching, permute_halves(load_lanes(st.pair_ny + l), touch));
+  store_lanes(st.contact_nz + touching, permute_halves(load_lanes(st.pair_nz + l), touch));
+  store_lanes(st.overlap + touching, permute_halves(-load_lanes(st.pair_gap + l), touch));
+  store_lanes(st.contact_a1 + touching, permute_halves(load_lanes(st.pair_a1 + l), touch));
+  store_lanes(st.contact_a2 + touching, permute_halves(load_lanes(st.pair_a2 + l), touch));
+  store_lane_numbers(st.touching + touching, l, kLeftPack.lane[touch_bits]);
+  touching += kLeftPack.count[touch_bits];
+}
+
 [[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
                                                int& touching_count) {
   const GeometryStage st = stage;
   int lubricated = 0, touching = 0, l = 0;
-  for (; l + 4 <= m; l += 4) geometry_group<true>(st, l, m, lubricated, touching);
-  if (l < m) geometry_group<false>(st, l, m, lubricated, touching);
+  for (; l + 4 <= m; l += 4) geometry_group<true>(st, l, m);
+  if (l < m) geometry_group<false>(st, l, m);
+  for (l = 0; l < m; l += 4) list_group(st, l, lubricated, touching);
   lubricated_count = lubricated;
   touching_count = touching;
 }
@@ -664,7 +679,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   image_code, lubricated_list, nx,  ny,           nz,           xi,
                                   touching_list, contact_nx, contact_ny, contact_nz,   overlap,
                                   contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0,
-                                  spring + q0, sliding_flag + q0};
+                                  spring + q0, sliding_flag + q0, batch.pair_nx.data(), batch.pair_ny.data(),
+                                  batch.pair_nz.data(), batch.pair_gap.data(), batch.pair_xi.data(),
+                                  batch.pair_a1.data(), batch.pair_a2.data(), batch.group_bits.data()};
         geometry_in_lanes(stage, m, lubricated, touching);
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
