@@ -2,7 +2,9 @@
 // pair once (Newton's third law: particle j gets -F). It runs over batches of
 // consecutive particles, in stages across each batch's pairs (separations, then
 // distances of the pairs within reach, the lubrication law, the contact law), so that
-// consecutive pairs' long chains of dependent operations overlap. Each first particle
+// consecutive pairs' long chains of dependent operations overlap; where the CPU has AVX2
+// the stages take four pairs at a time in SIMD lanes, with the same results to the last
+// bit (InteractionSettings::simd_lanes). Each first particle
 // of a pair then adds its pairs' forces and torques to its Stokes drag; what the second
 // particle receives goes to per-pair buffers, which a second pass sums per particle.
 // Both sums run in a fixed order (drag, own pairs, then pairs where the particle is
