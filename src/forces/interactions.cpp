@@ -156,9 +156,9 @@ struct ParticleView {
   const Vec3* W;
 };
 
-inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3& velocity_shift, const Vec3& r) {
+// The radii and velocities of pair (i, j) (the laws take the geometry apart: k.r is not set).
+inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3& velocity_shift) {
   PairKinematics k;
-  k.r = r;
   k.a1 = p.a[i];
   k.a2 = p.a[j];
   k.U1 = p.U[i];
@@ -166,6 +166,16 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
   k.W1 = p.W[i];
   k.W2 = p.W[j];
   return k;
+}
+
+// Asks for the data of the partner of pair q + kPrefetchAhead: partners owned by the other
+// thread (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
+inline void prefetch_partner_ahead(const ParticleView& p, const int* partner, int q, int pairs_total) {
+  if (q + kPrefetchAhead >= pairs_total) return;
+  const int j = partner[q + kPrefetchAhead];
+  __builtin_prefetch(&p.x[j]);
+  __builtin_prefetch(&p.U[j]);
+  __builtin_prefetch(&p.W[j]);
 }
 
 // For each set of four lanes (bit s: lane s), which lanes to move to the front, in order,
@@ -216,65 +226,58 @@ struct GeometryStage {
   int* group_bits;
 };
 
-// Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
-// within reach; the lubricated and the touching ones listed and the touching flagged) for
-// four pairs at a time in AVX lanes, every pair's distance taken (the lanes are cheaper
-// than listing first), and each lubricated pair's xi (lubrication_xi: inv_mean_radius is
-// 2 / (a1 + a2)): bit for bit what the scalar stages give. Lists the lubricated and
-// touching pairs of [0, m) and returns their numbers.
-// Pairs l..l+3 (Full) or l..m-1, the lanes past m repeating pair m - 1.
+// The geometry pass of geometry_in_lanes for pairs l..l+3 (Full) or l..m-1, the lanes
+// past m repeating pair m - 1.
 template <bool Full>
 [[gnu::target("avx2"), gnu::always_inline]] inline void geometry_group(const GeometryStage& st, int l, int m) {
-  {
-    const int valid = Full ? 4 : m - l;
-    int li[4], i[4], j[4], code[4];
-    for (int s = 0; s < 4; ++s) {
-      li[s] = Full ? l + s : std::min(l + s, m - 1);
-      i[s] = st.owner[li[s]];
-      j[s] = st.partner[li[s]];
-      code[s] = st.image[li[s]].code();
-    }
-    const Vec3Lanes x_i = load_lanes(&st.p.x[i[0]], &st.p.x[i[1]], &st.p.x[i[2]], &st.p.x[i[3]]);
-    const Vec3Lanes x_j = load_lanes(&st.p.x[j[0]], &st.p.x[j[1]], &st.p.x[j[2]], &st.p.x[j[3]]);
-    const Vec3Lanes shift =
-        load_lanes(&st.shift_of[code[0]], &st.shift_of[code[1]], &st.shift_of[code[2]], &st.shift_of[code[3]]);
-    const Vec3Lanes r = x_i - (x_j + shift);
-    const Lanes a_i{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
-    const Lanes a_j{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
-    const Lanes a_sum = a_i + a_j;
-    const Lanes reach = a_sum + st.reach_beyond_contact;
-    const Lanes d2 = norm2(r);
-    const LanesMask within = d2 <= reach * reach;
-    const Lanes dist = square_root(d2);
-    const Lanes inv = 1.0 / dist;  // as Vec3's operator/
-    const Vec3Lanes n{r.x * inv, r.y * inv, r.z * inv};
-    const Lanes g = dist - a_sum;
-    const Lanes xi = (g < st.h_min ? Lanes{} + st.h_min : g) * (2.0 / a_sum);
-    const int valid_bits = (1 << valid) - 1;
-    const int lub_bits = st.lubrication ? lane_bits(within & (g <= st.h_cut)) & valid_bits : 0;
-    const int touch_bits = st.contacts ? lane_bits(within & (g < 0.0)) & valid_bits : 0;
-    store_lanes(st.pair_nx + l, n.x);
-    store_lanes(st.pair_ny + l, n.y);
-    store_lanes(st.pair_nz + l, n.z);
-    store_lanes(st.pair_gap + l, g);
-    store_lanes(st.pair_xi + l, xi);
-    store_lanes(st.pair_a1 + l, a_i);
-    store_lanes(st.pair_a2 + l, a_j);
-    st.group_bits[l / 2] = lub_bits;
-    st.group_bits[l / 2 + 1] = touch_bits;
-    for (int s = 0; s < valid; ++s) {
-      st.image_code[l + s] = code[s];
-      st.torque1[l + s] = Vec3{};
-      st.share[l + s] = PairShare{};
-      // A contact that opens forgets its spring. Only those: a pair that does not touch
-      // has a zero spring from the step it opened on (the history's invariant), and few
-      // open in a step, so the branch is rarely taken and the springs are not all rewritten.
-      const std::uint8_t was = st.touching_flag[l + s], now = std::uint8_t((touch_bits >> s) & 1);
-      st.touching_flag[l + s] = now;
-      if (was > now) {
-        st.spring[l + s] = Vec3{};
-        st.sliding_flag[l + s] = 0;
-      }
+  const int valid = Full ? 4 : m - l;
+  int li[4], i[4], j[4], code[4];
+  for (int s = 0; s < 4; ++s) {
+    li[s] = Full ? l + s : std::min(l + s, m - 1);
+    i[s] = st.owner[li[s]];
+    j[s] = st.partner[li[s]];
+    code[s] = st.image[li[s]].code();
+  }
+  const Vec3Lanes x_i = load_lanes(&st.p.x[i[0]], &st.p.x[i[1]], &st.p.x[i[2]], &st.p.x[i[3]]);
+  const Vec3Lanes x_j = load_lanes(&st.p.x[j[0]], &st.p.x[j[1]], &st.p.x[j[2]], &st.p.x[j[3]]);
+  const Vec3Lanes shift =
+      load_lanes(&st.shift_of[code[0]], &st.shift_of[code[1]], &st.shift_of[code[2]], &st.shift_of[code[3]]);
+  const Vec3Lanes r = x_i - (x_j + shift);
+  const Lanes a_i{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
+  const Lanes a_j{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+  const Lanes a_sum = a_i + a_j;
+  const Lanes reach = a_sum + st.reach_beyond_contact;
+  const Lanes d2 = norm2(r);
+  const LanesMask within = d2 <= reach * reach;
+  const Lanes dist = square_root(d2);
+  const Lanes inv = 1.0 / dist;  // as Vec3's operator/
+  const Vec3Lanes n{r.x * inv, r.y * inv, r.z * inv};
+  const Lanes g = dist - a_sum;
+  const Lanes xi = (g < st.h_min ? Lanes{} + st.h_min : g) * (2.0 / a_sum);
+  const int valid_bits = (1 << valid) - 1;
+  const int lub_bits = st.lubrication ? lane_bits(within & (g <= st.h_cut)) & valid_bits : 0;
+  const int touch_bits = st.contacts ? lane_bits(within & (g < 0.0)) & valid_bits : 0;
+  store_lanes(st.pair_nx + l, n.x);
+  store_lanes(st.pair_ny + l, n.y);
+  store_lanes(st.pair_nz + l, n.z);
+  store_lanes(st.pair_gap + l, g);
+  store_lanes(st.pair_xi + l, xi);
+  store_lanes(st.pair_a1 + l, a_i);
+  store_lanes(st.pair_a2 + l, a_j);
+  st.group_bits[l / 2] = lub_bits;
+  st.group_bits[l / 2 + 1] = touch_bits;
+  for (int s = 0; s < valid; ++s) {
+    st.image_code[l + s] = code[s];
+    st.torque1[l + s] = Vec3{};
+    st.share[l + s] = PairShare{};
+    // A contact that opens forgets its spring. Only those: a pair that does not touch
+    // has a zero spring from the step it opened on (the history's invariant), and few
+    // open in a step, so the branch is rarely taken and the springs are not all rewritten.
+    const std::uint8_t was = st.touching_flag[l + s], now = std::uint8_t((touch_bits >> s) & 1);
+    st.touching_flag[l + s] = now;
+    if (was > now) {
+      st.spring[l + s] = Vec3{};
+      st.sliding_flag[l + s] = 0;
     }
   }
 }
@@ -303,6 +306,12 @@ template <bool Full>
   touching += kLeftPack.count[touch_bits];
 }
 
+// Stages 1 and 2 of the pair loop (separation, then distance, normal and gap of the pairs
+// within reach; the lubricated and the touching ones listed and the touching flagged) for
+// four pairs at a time in AVX lanes, every pair's distance taken (the lanes are cheaper
+// than listing first), and each lubricated pair's xi (lubrication_xi: inv_mean_radius is
+// 2 / (a1 + a2)): bit for bit what the scalar stages give. Lists the lubricated and
+// touching pairs of [0, m) and returns their numbers.
 [[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
                                                int& touching_count) {
   const GeometryStage st = stage;
@@ -345,7 +354,7 @@ struct LubricationStage {
   for (int k = begin; k < end; ++k) {
     const int l = st.lubricated[k];
     const int i = st.owner[l], j = st.partner[l];
-    const PairKinematics kin = kinematics(st.p, i, j, st.velocity_shift_of[st.image_code[l]], Vec3{});
+    const PairKinematics kin = kinematics(st.p, i, j, st.velocity_shift_of[st.image_code[l]]);
     const Vec3 n{st.nx[k], st.ny[k], st.nz[k]};
     const PairForce lf = pair_resistance_force(
         kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *coefficients_of(st, k, i, j)), st.eta_f);
@@ -461,7 +470,7 @@ struct ContactStage {
   for (int k = begin; k < end; ++k) {
     const int l = st.touching[k];
     const PairKinematics kin =
-        kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]], Vec3{});
+        kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]]);
     const double delta = st.overlap[k];
     const ContactResult cr =
         contact_force(kin, Vec3{st.nx[k], st.ny[k], st.nz[k]}, delta, st.spring[l], st.dt, st.contact);
@@ -664,14 +673,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
         for (int i = i0; i < i1; ++i)
           for (int q = first[i]; q < first[i + 1]; ++q) {
-            // Ask for the data of a pair a few pairs ahead: partners owned by the other
-            // thread (or out of cache at large N) cost hundreds of ns if the loads wait.
-            if (q + kPrefetchAhead < pairs_total) {
-              const int jf = partner[q + kPrefetchAhead];
-              __builtin_prefetch(&pv.x[jf]);
-              __builtin_prefetch(&pv.U[jf]);
-              __builtin_prefetch(&pv.W[jf]);
-            }
+            prefetch_partner_ahead(pv, partner, q, pairs_total);
             owner[q - q0] = i;
           }
         const GeometryStage stage{pv,          owner,       partner + q0, image + q0,   shift_of,
@@ -690,12 +692,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const Vec3 x_i = pv.x[i];
           const double a_i = pv.a[i];
           for (int q = first[i]; q < first[i + 1]; ++q) {
-            if (q + kPrefetchAhead < pairs_total) {  // as above
-              const int jf = partner[q + kPrefetchAhead];
-              __builtin_prefetch(&pv.x[jf]);
-              __builtin_prefetch(&pv.U[jf]);
-              __builtin_prefetch(&pv.W[jf]);
-            }
+            prefetch_partner_ahead(pv, partner, q, pairs_total);
             const int l = q - q0;
             const int j = partner[q];
             const int code = image[q].code();

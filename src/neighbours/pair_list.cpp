@@ -109,12 +109,34 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
 }
 
 namespace {
-// The largest |x_i - D x_ref_i|^2 (NaN if any is NaN), four particles at a time in AVX lanes;
-// false (nothing done) on a CPU without AVX2. The same value as one at a time: a maximum
-// does not depend on the order it is taken in.
+// The largest |x_i - D x_ref_i|^2 over some particles, and whether one of them is NaN (a
+// NaN compares false, and OpenMP's max may drop it when it combines the threads' maxima:
+// it is counted apart, so that a blown-up run is reported).
+struct LargestDisplacement {
+  double max2 = 0.0;
+  bool nan = false;
+  double value() const { return nan ? std::numeric_limits<double>::quiet_NaN() : max2; }
+};
+
+// Particles [begin, end) one at a time (on one thread for a few: the lanes' last three).
+template <class M>
+void largest_one_at_a_time(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref, const M& d, int begin,
+                           int end, LargestDisplacement& out) {
+  double max2 = out.max2;
+  bool nan = out.nan;
+#pragma omp parallel for reduction(max : max2) reduction(|| : nan) schedule(static) if (end - begin > 64)
+  for (int i = begin; i < end; ++i) {
+    const double u2 = norm2(x[i] - d * x_ref[i]);
+    max2 = u2 > max2 ? u2 : max2;
+    nan = nan || std::isnan(u2);
+  }
+  out = {max2, nan};
+}
+
+// The same for the first 4 * groups particles, four at a time in AVX lanes (a maximum
+// does not depend on the order it is taken in).
 [[gnu::target("avx2")]] void largest_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
-                                              const DiagonalPlusXY& d, double& result) {
-  const int n = int(x.size()), groups = n / 4;
+                                              const DiagonalPlusXY& d, int groups, LargestDisplacement& out) {
   double max2 = 0.0;
   bool nan = false;
 #pragma omp parallel reduction(max : max2) reduction(|| : nan)
@@ -132,19 +154,21 @@ namespace {
     for (int s = 0; s < 4; ++s) max2 = m[s] > max2 ? m[s] : max2;
     nan = lane_bits(bad) != 0;
   }
-  for (int i = 4 * groups; i < n; ++i) {
-    const double u2 = norm2(x[i] - d * x_ref[i]);
-    max2 = u2 > max2 ? u2 : max2;
-    nan = nan || std::isnan(u2);
-  }
-  result = nan ? std::numeric_limits<double>::quiet_NaN() : max2;
+  out = {max2, nan};
 }
 
-bool largest_displacement2_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
-                                    const DiagonalPlusXY& d, double& max2) {
-  if (!cpu_has_avx2()) return false;
-  largest_in_lanes(x, x_ref, d, max2);
-  return true;
+double largest_displacement2(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref, const Mat3& d) {
+  const int n = int(x.size());
+  LargestDisplacement out;
+  if (!is_diagonal_plus_xy(d)) {
+    largest_one_at_a_time(x, x_ref, d, 0, n, out);
+  } else if (!cpu_has_avx2()) {
+    largest_one_at_a_time(x, x_ref, DiagonalPlusXY(d), 0, n, out);
+  } else {
+    largest_in_lanes(x, x_ref, DiagonalPlusXY(d), n / 4, out);
+    largest_one_at_a_time(x, x_ref, DiagonalPlusXY(d), 4 * (n / 4), n, out);
+  }
+  return out.value();
 }
 }  // namespace
 
@@ -157,23 +181,7 @@ bool NeighbourList::needs_rebuild(const Box& box, const std::vector<Vec3>& x,
       const double e = d(a, b) - (a == b ? 1.0 : 0.0);
       strain2 += e * e;
     }
-  auto largest = [&](const auto& deformation) {
-    double max2 = 0.0;
-    bool nan = false;
-    const int n = int(x.size());
-    // A NaN compares false, and OpenMP's max may drop it when it combines the threads'
-    // maxima: it is counted apart, so that a blown-up run is reported.
-#pragma omp parallel for reduction(max : max2) reduction(|| : nan) schedule(static)
-    for (int i = 0; i < n; ++i) {
-      const double u2 = norm2(x[i] - deformation * x_ref_[i]);
-      max2 = u2 > max2 ? u2 : max2;
-      nan = nan || std::isnan(u2);
-    }
-    return nan ? std::numeric_limits<double>::quiet_NaN() : max2;
-  };
-  double max2 = 0.0;
-  if (!is_diagonal_plus_xy(d)) max2 = largest(d);
-  else if (!largest_displacement2_in_lanes(x, x_ref_, DiagonalPlusXY(d), max2)) max2 = largest(DiagonalPlusXY(d));
+  const double max2 = largest_displacement2(x, x_ref_, d);
   const double umax = std::sqrt(max2);
   if (max_displacement) *max_displacement = umax;
   return !(2.0 * umax + std::sqrt(strain2) * max_list_range_ <= skin_);
