@@ -170,7 +170,9 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
 
 // Asks for the data of the partner of pair q + kPrefetchAhead: partners owned by the other
 // thread (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
-inline void prefetch_partner_ahead(const ParticleView& p, const int* partner, int q, int pairs_total) {
+// Always inlined: GCC 12 finds a function whose only effects are prefetches "const" and
+// deletes calls to it before inlining (a plain inline helper left no prefetch in the loop).
+[[gnu::always_inline]] inline void prefetch_partner_ahead(const ParticleView& p, const int* partner, int q, int pairs_total) {
   if (q + kPrefetchAhead >= pairs_total) return;
   const int j = partner[q + kPrefetchAhead];
   __builtin_prefetch(&p.x[j]);
