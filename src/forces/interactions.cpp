@@ -180,6 +180,23 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
   __builtin_prefetch(&p.W[j]);
 }
 
+// owner[l] = i for the pairs l = q - first[i0] of particles i0..i1-1, without a loop per
+// particle: its exit depends on how many pairs the particle owns (0 to ~8, a coin toss to
+// the branch predictor, which cost a misprediction per particle). Each particle after
+// the first marks where its pairs begin (several marks at one place for particles without
+// pairs), and a running sum of the marks counts the particles passed. owner has room for
+// first[i1] - first[i0] + 1 entries.
+inline void note_owners(const int* first, int i0, int i1, int* owner) {
+  const int q0 = first[i0], m = first[i1] - q0;
+  for (int l = 0; l <= m; ++l) owner[l] = 0;
+  for (int i = i0 + 1; i < i1; ++i) ++owner[first[i] - q0];
+  int i = i0;
+  for (int l = 0; l < m; ++l) {
+    i += owner[l];
+    owner[l] = i;
+  }
+}
+
 // For each set of four lanes (bit s: lane s), which lanes to move to the front, in order,
 // to list only those: as 32-bit halves of doubles (for a permute of four doubles) and as
 // lane numbers; and how many.
@@ -673,11 +690,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       int lubricated = 0, touching = 0;
       if (in_lanes) {
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
-        for (int i = i0; i < i1; ++i)
-          for (int q = first[i]; q < first[i + 1]; ++q) {
-            prefetch_partner_ahead(pv, partner, q, pairs_total);
-            owner[q - q0] = i;
-          }
+        for (int q = q0; q < q0 + m; ++q) prefetch_partner_ahead(pv, partner, q, pairs_total);
+        note_owners(first, i0, i1, owner);
         const GeometryStage stage{pv,          owner,       partner + q0, image + q0,   shift_of,
                                   reach_beyond_contact, lub.h_cut, lub.h_min, lubrication, contacts,
                                   image_code, lubricated_list, nx,  ny,           nz,           xi,
