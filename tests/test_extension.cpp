@@ -169,7 +169,9 @@ TEST(Extension, MixedGradientGivesTheEinsteinStressComponentByComponent) {
   nl.build(box, p.position, p.radius);
   PairBuffers b;
   b.resize(nl.pairs().size());
-  const Mat3 sigma = measure_stress(box, f, p, nl.pairs(), b, eta).total();
+  ContactHistory h;
+  h.resize(nl.pairs().size());
+  const Mat3 sigma = measure_stress(box, f, p, nl.pairs(), b, h, ContactParams{}, eta).total();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       EXPECT_NEAR(sigma(i, j), 2 * eta * (1 + 2.5 * phi) * f.strain_rate(i, j), 1e-15) << i << j;

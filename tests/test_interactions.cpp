@@ -246,17 +246,17 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
     }
     double scale = 0.0;  // the largest force or torque of the pairs or particles
     for (int q = 0; q < nl.pairs().size(); ++q)
-      scale = std::max({scale, norm(b[1].pair[q].lubrication_force), norm(b[1].pair[q].contact_force),
-                        norm(b[1].pair[q].torque2)});
+      scale = std::max({scale, norm(b[1].pair[q].force), norm(b[1].pair[q].torque2)});
     for (std::size_t i = 0; i < start.size(); ++i) scale = std::max({scale, norm(p[1].force[i]), norm(p[1].torque[i])});
     int lubricated = 0, touching = 0, sliding = 0;
     for (int q = 0; q < nl.pairs().size(); ++q) {
       SCOPED_TRACE("pair " + std::to_string(q) + " step " + std::to_string(step));
-      lubricated += b[1].pair[q].lubrication_force == Vec3{} ? 0 : 1;
+      lubricated += b[1].pair[q].force == Vec3{} ? 0 : 1;
       touching += h[1].touching[q];
       sliding += h[1].sliding[q];
-      expect_same(b[0].pair[q].lubrication_force, b[1].pair[q].lubrication_force, scale);
-      expect_same(b[0].pair[q].contact_force, b[1].pair[q].contact_force, scale);
+      expect_same(b[0].pair[q].force, b[1].pair[q].force, scale);
+      ASSERT_EQ(h[0].force.size(), h[1].force.size());
+      if (!h[1].force.empty()) expect_same(h[0].force[q], h[1].force[q], scale);
       expect_same(b[0].pair[q].torque2, b[1].pair[q].torque2, scale);
       expect_same(h[0].spring[q], h[1].spring[q], 0.01 * kA);
       ASSERT_EQ(h[0].touching[q], h[1].touching[q]);
@@ -416,16 +416,34 @@ TEST(Stress, PairsApproachingAlongTheCompressionalAxisGivePositiveShearStressAnd
   ContactHistory h;
   PairBuffers b;
   compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
-  const StressParts s = measure_stress(box, flow, p, nl.pairs(), b, kEta);
+  const StressParts s = measure_stress(box, flow, p, nl.pairs(), b, h, settings().contact, kEta);
   EXPECT_GT(s.lubrication(0, 1), 0.0);
   EXPECT_GT(-trace(s.lubrication) / 3.0, 0.0);
   // Overlapping pair: contact stress is compressive.
   p.position[0] = {0.45, 0, 0};
   p.position[1] = {-0.45, 0, 0};
   for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
+  p.velocity[0] += Vec3{-0.01, 0.002, 0.0};  // approaching, and sliding (in y: no trace)
   compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
-  const StressParts c = measure_stress(box, flow, p, nl.pairs(), b, kEta);
+  const StressParts c = measure_stress(box, flow, p, nl.pairs(), b, h, settings().contact, kEta);
   EXPECT_NEAR(-trace(c.contact) / 3.0, 5000.0 * 0.1 * 0.9 / 3.0 / box.volume(), 1e-12);
+  // The pair loop keeps a pair's force (lubrication + contact) and its contact part: the
+  // lubrication stress of a touching pair is what the lubrication law alone gives.
+  ASSERT_EQ(nl.pairs().size(), 1);
+  PairKinematics k;
+  k.r = pair_vector(box, p.position, nl.pairs(), 0, 0);
+  k.a1 = k.a2 = kA;
+  k.U1 = p.velocity[0];
+  k.U2 = p.velocity[1] + flow.gradient * box.shift(nl.pairs().image[0]);
+  k.W1 = p.angular_velocity[0];
+  k.W2 = p.angular_velocity[1];
+  LubricationParams lub = settings().lub;
+  const Vec3 fh = lubrication_force(k, lub).force1;
+  const Mat3 expected = (-0.5 / box.volume()) * (outer(fh, k.r) + outer(k.r, fh));
+  ASSERT_GT(norm(fh), 0.0);
+  for (int a = 0; a < 3; ++a)
+    for (int b2 = 0; b2 < 3; ++b2)
+      EXPECT_NEAR(c.lubrication(a, b2), expected(a, b2), 1e-12 * norm(fh) / box.volume()) << a << b2;
 }
 
 TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
@@ -440,9 +458,11 @@ TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
   nl.build(box, p.position, p.radius);
   PairBuffers b;
   b.resize(nl.pairs().size());
+  ContactHistory h;
+  h.resize(nl.pairs().size());
   auto viscosity = [&](FlowKind kind, const Mat3& grad) {
     const ImposedFlow f = ImposedFlow::from_gradient(grad, g);
-    const StressParts s = measure_stress(box, f, p, nl.pairs(), b, kEta);
+    const StressParts s = measure_stress(box, f, p, nl.pairs(), b, h, settings().contact, kEta);
     return flow_observables(kind, s.total(), f.strain_rate, g, kEta).viscosity;
   };
   Mat3 shear, planar, uni, bi;

@@ -139,7 +139,7 @@ TEST(ResistanceMatrix, AssembledSystemReproducesTheExplicitPairLoopAtAnyVelociti
                         std::abs(predicted(6 * i + 3 + x) - p.torque[i][x])});
       scale = std::max(scale, std::abs(p.force[i][x]));
     }
-  for (int q = 0; q < nl.pairs().size(); ++q) lubricated += buffers.pair[q].lubrication_force != Vec3{};
+  for (int q = 0; q < nl.pairs().size(); ++q) lubricated += buffers.pair[q].force != Vec3{};
   EXPECT_GT(lubricated, 50);
   EXPECT_LT(worst, 1e-10 * scale);
 }

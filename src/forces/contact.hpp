@@ -27,6 +27,8 @@ struct ContactParams {
   double mu = 0.0;
   double gamma_n = 0.0;  // normal dashpot (force per unit normal relative velocity)
   double gamma_t = 0.0;  // tangential dashpot (force per unit slip velocity)
+
+  bool has_dashpots() const { return gamma_n > 0.0 || gamma_t > 0.0; }
 };
 
 struct ContactResult {
@@ -110,6 +112,18 @@ template <class V, class S>
   out.spring = contact_spring(slip, n, delta, spring, dt, p, out.sliding);
   contact_forces(slip, n, delta, out.spring, k.a1, k.a2, p, out.force.force1, out.force.torque1, out.force.torque2);
   return out;
+}
+
+// The force on the first particle of a touching pair without dashpots, from its separation
+// r (from 2 to 1) and its updated spring u: what contact_forces gave the pair loop, by the
+// same operations on the same numbers (the pair loop's normal and overlap), so the same
+// bits. For the stress by origin, which need not keep every contact's force.
+inline Vec3 spring_contact_force(const Vec3& r, double a1, double a2, const Vec3& u, const ContactParams& p) {
+  const double dist = std::sqrt(norm2(r));
+  Vec3 force1, torque1, torque2;
+  contact_forces(Vec3{}, r / dist, -(dist - (a1 + a2)), u, a1, a2, ContactParams{p.k_n, p.k_t, p.mu}, force1,
+                 torque1, torque2);
+  return force1;
 }
 
 // The same law from the kinematics alone. Precondition: contact_overlap(k) > 0.

@@ -172,7 +172,8 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
 // thread (or out of cache at large N) cost hundreds of ns if the loads wait until needed.
 // Always inlined: GCC 12 finds a function whose only effects are prefetches "const" and
 // deletes calls to it before inlining (a plain inline helper left no prefetch in the loop).
-[[gnu::always_inline]] inline void prefetch_partner_ahead(const ParticleView& p, const int* partner, int q, int pairs_total) {
+[[gnu::always_inline]] inline void prefetch_partner_ahead(const ParticleView& p, const int* partner, int q,
+                                                          int pairs_total) {
   if (q + kPrefetchAhead >= pairs_total) return;
   const int j = partner[q + kPrefetchAhead];
   __builtin_prefetch(&p.x[j]);
@@ -241,6 +242,7 @@ struct GeometryStage {
   std::uint8_t* touching_flag;
   Vec3* spring;
   std::uint8_t* sliding_flag;
+  Vec3* contact_force;  // the history's (null: not kept)
   double *pair_nx, *pair_ny, *pair_nz, *pair_gap, *pair_xi, *pair_a1, *pair_a2;
   int* group_bits;
 };
@@ -289,7 +291,7 @@ template <bool Full>
     st.image_code[l + s] = code[s];
     st.torque1[l + s] = Vec3{};
     st.share[l + s] = PairShare{};
-    // A contact that opens forgets its spring. Only those: a pair that does not touch
+    // A contact that opens forgets its spring (and its force). Only those: a pair that does not touch
     // has a zero spring from the step it opened on (the history's invariant), and few
     // open in a step, so the branch is rarely taken and the springs are not all rewritten.
     const std::uint8_t was = st.touching_flag[l + s], now = std::uint8_t((touch_bits >> s) & 1);
@@ -297,6 +299,7 @@ template <bool Full>
     if (was > now) {
       st.spring[l + s] = Vec3{};
       st.sliding_flag[l + s] = 0;
+      if (st.contact_force != nullptr) st.contact_force[l + s] = Vec3{};
     }
   }
 }
@@ -377,7 +380,7 @@ struct LubricationStage {
     const Vec3 n{st.nx[k], st.ny[k], st.nz[k]};
     const PairForce lf = pair_resistance_force(
         kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *coefficients_of(st, k, i, j)), st.eta_f);
-    st.share[l].lubrication_force = lf.force1;
+    st.share[l].force = lf.force1;
     st.torque1[l] = lf.torque1;
     st.share[l].torque2 = lf.torque2;
   }
@@ -442,7 +445,7 @@ template <bool Full>
   Vec3 *f[4], *t1[4], *t2[4];
   for (int s = 0; s < 4; ++s) {
     const bool real = Full || k + s < count;
-    f[s] = real ? &st.share[l[s]].lubrication_force : &sink;
+    f[s] = real ? &st.share[l[s]].force : &sink;
     t1[s] = real ? &st.torque1[l[s]] : &sink;
     t2[s] = real ? &st.share[l[s]].torque2 : &sink;
   }
@@ -481,6 +484,7 @@ struct ContactStage {
   Vec3* spring;
   std::uint8_t* touching_flag;
   std::uint8_t* sliding_flag;
+  Vec3* contact_force;  // the history's (null: not kept)
 };
 
 // The law for touching pairs [begin, end), one after another; returns the largest of
@@ -493,7 +497,8 @@ struct ContactStage {
     const double delta = st.overlap[k];
     const ContactResult cr =
         contact_force(kin, Vec3{st.nx[k], st.ny[k], st.nz[k]}, delta, st.spring[l], st.dt, st.contact);
-    st.share[l].contact_force = cr.force.force1;
+    st.share[l].force += cr.force.force1;
+    if (st.contact_force != nullptr) st.contact_force[l] = cr.force.force1;
     st.torque1[l] += cr.force.torque1;
     st.share[l].torque2 += cr.force.torque2;
     st.spring[l] = cr.spring;
@@ -563,11 +568,16 @@ template <bool Full>
   Vec3 *f[4], *t1[4], *t2[4];
   for (int s = 0; s < 4; ++s) {
     const bool real = Full || k + s < count;
-    f[s] = real ? &st.share[l[s]].contact_force : &sink[0];
+    f[s] = real ? &st.share[l[s]].force : &sink[0];
     t1[s] = real ? &st.torque1[l[s]] : &sink[1];
     t2[s] = real ? &st.share[l[s]].torque2 : &sink[1];
   }
-  store_lanes(force1, f[0], f[1], f[2], f[3]);
+  if (st.contact_force != nullptr) {
+    Vec3* fc[4];
+    for (int s = 0; s < 4; ++s) fc[s] = Full || k + s < count ? &st.contact_force[l[s]] : &sink[0];
+    store_lanes(force1, fc[0], fc[1], fc[2], fc[3]);
+  }
+  store_lanes(load_lanes(f[0], f[1], f[2], f[3]) + force1, f[0], f[1], f[2], f[3]);
   store_lanes(load_lanes(t1[0], t1[1], t1[2], t1[3]) + torque1, t1[0], t1[1], t1[2], t1[3]);
   store_lanes(load_lanes(t2[0], t2[1], t2[2], t2[3]) + torque2, t2[0], t2[1], t2[2], t2[3]);
   // (the geometry stage has set the touching flags)
@@ -611,6 +621,10 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   const int npairs = list.size();
   if (int(buf.pair.size()) != npairs) buf.resize(npairs);
   if (int(history.spring.size()) != npairs) history.resize(npairs);
+  // Contact forces are kept per pair only where the stress cannot recompute them from the
+  // springs (dashpots: they depend on the velocities of the evaluation).
+  const bool keep_contact_forces = s.contacts && s.contact.has_dashpots();
+  if (keep_contact_forces && int(history.force.size()) != npairs) history.force.assign(npairs, Vec3{});
   const bool tabulated = classify_radii(p, buf);
   // Position and imposed-velocity offsets of the 27 neighbouring images.
   std::array<Vec3, 27> shift, velocity_shift;
@@ -641,6 +655,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     Vec3* const spring = history.spring.data();
     std::uint8_t* const touching_flag = history.touching.data();
     std::uint8_t* const sliding_flag = history.sliding.data();
+    Vec3* const contact_force = keep_contact_forces ? history.force.data() : nullptr;
     const int* const radius_class = buf.radius_class.data();
     const LubricationTable::View table = buf.table.view();
     const Vec3* const shift_of = shift.data();
@@ -687,6 +702,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const xi = batch.xi.data();
       double* const log_inv_xi = batch.log_inv_xi.data();
 
+      Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
       int lubricated = 0, touching = 0;
       if (in_lanes) {
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
@@ -697,7 +713,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   image_code, lubricated_list, nx,  ny,           nz,           xi,
                                   touching_list, contact_nx, contact_ny, contact_nz,   overlap,
                                   contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0,
-                                  spring + q0, sliding_flag + q0, batch.pair_nx.data(), batch.pair_ny.data(),
+                                  spring + q0, sliding_flag + q0, contact_force_of_batch, batch.pair_nx.data(),
+                                  batch.pair_ny.data(),
                                   batch.pair_nz.data(), batch.pair_gap.data(), batch.pair_xi.data(),
                                   batch.pair_a1.data(), batch.pair_a2.data(), batch.group_bits.data()};
         geometry_in_lanes(stage, m, lubricated, touching);
@@ -779,10 +796,11 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  touching_list, contact_nx, contact_ny,       contact_nz,   overlap,
                                  contact_a1, contact_a2,
                                  step,       contact,    share + q0,         torque1,      spring + q0,
-                                 touching_flag + q0,     sliding_flag + q0};
+                                 touching_flag + q0,     sliding_flag + q0,      contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
-      // An open contact forgets its spring (with lanes the geometry stage has done it).
+      // An open contact forgets its spring and force (with lanes the geometry stage has
+      // done it).
       // Written for every pair, as a select: whether a pair touches is a coin toss to the
       // branch predictor.
       if (!in_lanes)
@@ -790,6 +808,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const bool keep = touching_flag[q] != 0;
           const Vec3 u = spring[q];
           spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
+          if (contact_force != nullptr && !keep) contact_force[q] = Vec3{};
           sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
         }
 
@@ -799,7 +818,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
             stokes_drag(pv.a[i], eta_f, pv.U[i], pv.W[i], gradient * (pv.x[i] - x0), flow_rotation);
         Vec3 force_i = drag.force, torque_i = drag.torque;
         for (int q = first[i]; q < first[i + 1]; ++q) {
-          force_i += share[q].lubrication_force + share[q].contact_force;
+          force_i += share[q].force;
           torque_i += torque1[q - q0];
         }
         force[i] = force_i;
@@ -831,7 +850,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           __builtin_prefetch(reinterpret_cast<const char*>(&share[qf]) + sizeof(PairShare) - 1);
         }
         const PairShare& sh = share[rev_pair[m]];
-        f -= sh.lubrication_force + sh.contact_force;
+        f -= sh.force;
         t += sh.torque2;
       }
       force[i] = f;

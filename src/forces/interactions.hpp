@@ -36,13 +36,15 @@ struct InteractionSettings {
   bool simd_lanes = true;
 };
 
-// What the last evaluation left for one listed pair: the force on the first particle by
-// origin, and the torque on the second (the first particle's own sums are made in the
-// pair loop itself). Kept together, so the pass that sums the second particles' shares
-// reads one pair's share at once (one or two cache lines, not three).
+// What the last evaluation left for one listed pair: the force on the first particle
+// (lubrication + contact, added in this order; the stress by origin takes the contact
+// part from the spring, observables/stress.hpp), and the torque on the second (the first
+// particle's own sums are made in the pair loop itself). Kept together and small, so the
+// pass that sums the second particles' shares reads one pair's share at once (48 bytes:
+// the 72 of a share with the force by origin made that pass and the loop that clears the
+// shares 9 % slower at N = 50,000, out of cache, and 3 % at 12,000).
 struct PairShare {
-  Vec3 lubrication_force;
-  Vec3 contact_force;
+  Vec3 force;
   Vec3 torque2;
 };
 
@@ -68,8 +70,8 @@ struct ForceReport {
   int first_bad = -1;        // a particle with a non-finite force, if any
 };
 
-// Updates p.force and p.torque (and, for contacts, the springs in `history`,
-// advanced over `dt`).
+// Updates p.force and p.torque (and, for contacts, the springs and forces in `history`,
+// the springs advanced over `dt`).
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,
                            const InteractionSettings& s, double dt, Particles& p,
                            ContactHistory& history, PairBuffers& buffers);

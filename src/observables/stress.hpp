@@ -12,6 +12,7 @@
 #include "flow/imposed_flow.hpp"
 #include "forces/interactions.hpp"
 #include "neighbours/pair_list.hpp"
+#include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
 namespace rheodem {
@@ -28,8 +29,12 @@ struct StressParts {
 Mat3 fluid_stress(const ImposedFlow& flow, double eta_f);
 Mat3 einstein_stress(const Box& box, const ImposedFlow& flow, const Particles& p, double eta_f);
 
-// Sums run serially in pair order: the result is independent of the thread count.
+// From the last evaluation of compute_forces with `buffers` and `history` (its pair forces,
+// touching flags and springs; its contact forces where there are dashpots) and the same
+// contact parameters. Sums run serially in pair order: the result is independent of the
+// thread count.
 StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Particles& p,
-                           const PairList& list, const PairBuffers& buffers, double eta_f);
+                           const PairList& list, const PairBuffers& buffers, const ContactHistory& history,
+                           const ContactParams& contact, double eta_f);
 
 }  // namespace rheodem

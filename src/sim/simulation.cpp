@@ -373,7 +373,9 @@ void Simulation::settle(double implicit_dt) {
   check_force_report(compute_forces(box_, flow_, nl_.pairs(), contact, 0.0, p_, history_, scratch_));
   if (controlled())
     solve_controlled(box_, flow_, p_, history_, implicit_dt,
-                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, s_.interactions.eta_f).contact);
+                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, history_, contact.contact,
+                                    s_.interactions.eta_f)
+                         .contact);
   else
     solve_velocities(box_, flow_, p_, history_, implicit_dt);
   evaluate_forces(0.0);
@@ -436,7 +438,9 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedF
   // predictor's growth when springs are implicit.
   Mat3 contact_stress;
   if (controlled()) {
-    contact_stress = measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, s_.interactions.eta_f).contact;
+    contact_stress =
+        measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, springs, contact.contact, s_.interactions.eta_f)
+            .contact;
     if (implicit)
       contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub,
                                            implicit_contacts(half_h, &springs).springs_only());
@@ -573,7 +577,8 @@ Sample Simulation::measure() const {
   m.segment = seg_;
   m.segment_strain = cell_strain_now();
   m.rate = controlled() ? rate_ : seg.rate_at(segment_time(step_));
-  m.stress = measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, s_.interactions.eta_f);
+  m.stress =
+      measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, history_, s_.interactions.contact, s_.interactions.eta_f);
   // Viscosity and scalar fabric with the segment's nominal rate (the peak rate of an
   // oscillation: there eta_rel is the stress over eta_f gamma0 omega; stress control: the
   // rate solved at this state).

@@ -20,11 +20,18 @@ struct ContactHistory {
   std::vector<Vec3> spring;            // tangential spring u of each listed pair
   std::vector<std::uint8_t> touching;  // in contact at the last force evaluation
   std::vector<std::uint8_t> sliding;   // at the Coulomb limit at the last evaluation
+  // With contact dashpots only (ContactParams::has_dashpots), the contact force on the
+  // pair's first particle at the last evaluation, for the stress by origin
+  // (observables/stress.hpp), zero where the pair did not touch; empty otherwise (the
+  // stress recomputes a spring's force). Not carried over rebuilds or stored in
+  // checkpoints: the next evaluation writes it again.
+  std::vector<Vec3> force;
 
   void resize(int pairs) {
     spring.assign(pairs, Vec3{});
     touching.assign(pairs, 0);
     sliding.assign(pairs, 0);
+    force.clear();
   }
 };
 
