@@ -446,6 +446,59 @@ TEST(Stress, PairsApproachingAlongTheCompressionalAxisGivePositiveShearStressAnd
       EXPECT_NEAR(c.lubrication(a, b2), expected(a, b2), 1e-12 * norm(fh) / box.volume()) << a << b2;
 }
 
+// The stress by origin of one touching, sliding, approaching pair: its contact part is
+// -F_c r / V with the contact law's force (recomputed from the spring without dashpots,
+// kept by the pair loop with them), and its lubrication part the lubrication law's.
+TEST(Stress, ContactAndLubricationPartsOfATouchingPairWithAndWithoutDashpots) {
+  for (const bool dashpots : {false, true}) {
+    SCOPED_TRACE(dashpots ? "dashpots" : "springs only");
+    const ImposedFlow flow = ImposedFlow::simple_shear(0.1);
+    Particles p;
+    p.add({0.47, 0.03, -0.01}, kA, 1, 1.0);
+    p.add({-0.45, 0.0, 0.02}, 1.4 * kA, 2, 1.0);
+    for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
+    p.velocity[0] += Vec3{-0.01, 0.002, 0.001};
+    p.angular_velocity[1] = {0.0, 0.0, 0.3};
+    const Box box = Box::triclinic(8, 8, 8);
+    NeighbourList nl(0.05 * kA, 0.2 * kA);
+    nl.build(box, p.position, p.radius);
+    ASSERT_EQ(nl.pairs().size(), 1);
+    InteractionSettings s = settings();
+    if (dashpots) s.contact.gamma_n = 30.0, s.contact.gamma_t = 10.0;
+    ContactHistory h;
+    PairBuffers b;
+    const double dt = 1e-3;
+    for (int step = 0; step < 3; ++step) compute_forces(box, flow, nl.pairs(), s, dt, p, h, b);
+    const StressParts st = measure_stress(box, flow, p, nl.pairs(), b, h, s.contact, kEta);
+    // The laws applied directly to the pair, its spring grown over the same three steps.
+    PairKinematics k;
+    k.r = pair_vector(box, p.position, nl.pairs(), 0, 0);
+    k.a1 = kA;
+    k.a2 = 1.4 * kA;
+    k.U1 = p.velocity[0];
+    k.U2 = p.velocity[1];
+    k.W1 = p.angular_velocity[0];
+    k.W2 = p.angular_velocity[1];
+    ContactResult c;
+    for (int step = 0; step < 3; ++step) c = contact_force(k, c.spring, dt, s.contact);
+    ASSERT_GT(norm(c.spring), 0.0);
+    const Vec3 fc = c.force.force1, fh = lubrication_force(k, s.lub).force1;
+    const Mat3 contact = (-1.0 / box.volume()) * outer(fc, k.r);
+    const Mat3 lubrication = (-0.5 / box.volume()) * (outer(fh, k.r) + outer(k.r, fh));
+    for (int a = 0; a < 3; ++a)
+      for (int e = 0; e < 3; ++e) {
+        EXPECT_NEAR(st.contact(a, e), contact(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
+        EXPECT_NEAR(st.lubrication(a, e), lubrication(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
+      }
+    // Parameters that are not the evaluation's (dashpots without their kept forces) are refused.
+    if (!dashpots) {
+      ContactParams with = s.contact;
+      with.gamma_n = 1.0;
+      EXPECT_THROW(measure_stress(box, flow, p, nl.pairs(), b, h, with, kEta), std::logic_error);
+    }
+  }
+}
+
 TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
   // No pairs: sigma = 2 eta_f E (1 + 5/2 phi); Trouton's ratio is 4, 3, 6.
   Particles p;
