@@ -31,11 +31,14 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
-execute_process(COMMAND git rev-parse --short HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE RHEODEM_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RHEODEM_GIT)
-  set(RHEODEM_GIT "unknown")
-endif()
+# The commit a binary was built from, for its summaries: found at every build (not only
+# when CMake configures), so an incremental build never reports an older commit.
+set(RHEODEM_REVISION_HEADER ${CMAKE_BINARY_DIR}/generated/rheodem_revision.hpp)
+add_custom_target(rheodem_revision
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${RHEODEM_REVISION_HEADER}
+                          -P ${CMAKE_SOURCE_DIR}/cmake/revision.cmake
+                  BYPRODUCTS ${RHEODEM_REVISION_HEADER}
+                  COMMENT "Source revision")
 
 add_library(rheodem_warnings INTERFACE)
 target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -92,7 +95,8 @@ add_library(rheodem_core
 )
 target_include_directories(rheodem_core PUBLIC src)
 target_include_directories(rheodem_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
-target_compile_definitions(rheodem_core PRIVATE RHEODEM_GIT_REVISION="${RHEODEM_GIT}")
+target_include_directories(rheodem_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(rheodem_core rheodem_revision)
 target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE rheodem_warnings
                       tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY})
 

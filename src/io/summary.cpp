@@ -11,9 +11,7 @@
 #include "io/timeseries.hpp"
 #include "observables/window_average.hpp"
 
-#ifndef RHEODEM_GIT_REVISION
-#define RHEODEM_GIT_REVISION "unknown"
-#endif
+#include "rheodem_revision.hpp"  // RHEODEM_GIT_REVISION (generated in the build tree, cmake/revision.cmake)
 
 namespace rheodem {
 
