@@ -207,15 +207,12 @@ TEST(Interactions, ForcesAreBitIdenticalForAnyThreadCount) {
 }
 
 // Four pairs at a time in AVX lanes (InteractionSettings::simd_lanes) must give the scalar
-// law's results to the last bit: the same operations in the same order on each lane. A
-// build with fused multiply-adds (RHEODEM_NATIVE on a CPU with FMA) may contract the
-// scalar and the lane code differently: there the results must agree to rounding, and a
-// sliding flag may differ for a contact at the Coulomb limit to rounding.
-#ifdef __FMA__
+// laws' results: the same operations in the same order on each lane, the lanes fusing
+// multiply-adds (the pair loop's stages are compiled for AVX2 and FMA) where the scalar
+// code does not (the generic build; a native build contracts both, differently). So the
+// results must agree to rounding, and a sliding flag may differ for a contact at the
+// Coulomb limit to rounding. (Without the fused multiply-adds they agreed to the last bit.)
 constexpr bool kBitForBit = false;
-#else
-constexpr bool kBitForBit = true;
-#endif
 
 void expect_same(const Vec3& lanes, const Vec3& scalar, double scale) {
   if (kBitForBit) {
@@ -227,7 +224,8 @@ void expect_same(const Vec3& lanes, const Vec3& scalar, double scale) {
 
 void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, InteractionSettings s, const Particles& start,
                                int steps) {
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2: the pair loop never uses lanes here";
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
+    GTEST_SKIP() << "this CPU has no AVX2 and FMA: the pair loop never uses lanes here";
   NeighbourList nl(0.05 * kA, 0.2 * kA);
   nl.build(box, start.position, start.radius);
   Particles p[2] = {start, start};
@@ -279,7 +277,7 @@ void expect_lanes_equal_scalar(const Box& box, const ImposedFlow& flow, Interact
   }
 }
 
-TEST(Interactions, PairLawsInSimdLanesEqualTheScalarLawsBitForBit) {
+TEST(Interactions, PairLawsInSimdLanesEqualTheScalarLawsToRounding) {
   Dense d = dense(400, 0.55, 13);  // two radii (tabulated), pairs across the periodic cell
   const Mat3 gradient{{{{0.01, 0.003, 0.0}, {0.0, -0.005, 0.0}, {0.0, 0.002, -0.005}}}};
   for (auto& w : d.p.angular_velocity) w *= 100.0;  // slip enough for some contacts to slide

@@ -38,7 +38,8 @@ std::vector<double> samples() {
   return x;
 }
 
-[[gnu::target("avx2")]] void log_in_lanes(const std::vector<double>& x, std::vector<double>& y) {
+// As the pair loop evaluates it (compiled for AVX2 and FMA: multiply-adds fused).
+[[gnu::target("avx2,fma")]] void log_in_lanes(const std::vector<double>& x, std::vector<double>& y) {
   for (std::size_t k = 0; k + 4 <= x.size(); k += 4) store_lanes(&y[k], natural_log(load_lanes(&x[k])));
 }
 
@@ -60,10 +61,19 @@ TEST(NaturalLog, ExactWhereTheLogarithmIs) {
     EXPECT_EQ(natural_log(std::ldexp(1.0, k)), static_cast<double>(k * std::log(2.0L))) << "2^" << k;
 }
 
-TEST(NaturalLog, LanesGiveTheScalarBits) {
-  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this CPU has no AVX2";
+TEST(NaturalLog, LanesWithFusedMultiplyAddsWithinOneUlpOfTheLogarithm) {
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) GTEST_SKIP() << "this CPU has no AVX2 and FMA";
   const std::vector<double> x = samples();
   std::vector<double> y(x.size());
   log_in_lanes(x, y);
-  for (std::size_t k = 0; k + 4 <= x.size(); ++k) ASSERT_EQ(y[k], natural_log(x[k])) << "x = " << x[k];
+  double worst = 0.0, worst_x = 0.0;
+  int differ = 0;
+  for (std::size_t k = 0; k + 4 <= x.size(); ++k) {
+    const double e = ulps(y[k], x[k]);
+    if (e > worst) worst = e, worst_x = x[k];
+    differ += y[k] != natural_log(x[k]);
+  }
+  EXPECT_LT(worst, 1.0) << "at x = " << worst_x;
+  // The fused multiply-adds do change some last bits (else this test compares nothing new).
+  EXPECT_GT(differ, 0);
 }

@@ -1,7 +1,7 @@
 // The natural logarithm as a template over the number type S: a double, or four doubles
 // in SIMD lanes (core/vec3_lanes.hpp), with the same operations on every lane, so the
-// pair loop gets the same bits from both (and from any CPU: libm's log picks its
-// code by the CPU it runs on). The algorithm of fdlibm's e_log.c (Sun Microsystems,
+// pair loop gets the same bits from any CPU (libm's log picks its code by the CPU it runs
+// on); where the lanes fuse multiply-adds (the pair loop's), to rounding the scalar's. The algorithm of fdlibm's e_log.c (Sun Microsystems,
 // 1993: "Permission to use, copy, modify, and distribute this software is freely
 // granted, provided that this notice is preserved"), error below 1 ulp, with its branches
 // taken as selects and without the special cases: x must be positive, finite and normal

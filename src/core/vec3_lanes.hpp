@@ -1,10 +1,12 @@
 // Four Vec3 in SIMD lanes (AVX, four doubles per register): lane s of x, y, z is the
 // s-th vector. The pair loop evaluates four pairs' laws at once with it, through the
 // same templates as the scalar law (forces/lubrication.hpp), so each lane does the
-// scalar code's operations in its order and gives its results bit for bit: AVX's
-// additions, multiplications, divisions and square roots round per lane exactly as the
-// scalar instructions do, and the code using these lanes is compiled without fused
-// multiply-adds (target "avx2", not "fma").
+// scalar code's operations in its order. AVX's additions, multiplications, divisions and
+// square roots round per lane exactly as the scalar instructions do: code compiled for
+// "avx2" alone (the integrator's passes, the rebuild test, the pair loop's geometry) gives
+// the scalar code's results bit for bit. The pair loop's law stages are compiled for
+// "avx2,fma": their multiply-adds are fused (3-6 % of a step), so they agree with the
+// scalar laws of the generic build to rounding, not to the bit (forces/interactions.hpp).
 //
 // The arithmetic below is written with GCC's vector operators, which compile to AVX in
 // the functions that include AVX in their target (the pair loop's lane stage) and into
@@ -25,9 +27,14 @@ namespace rheodem {
 // arguments drop).
 using Lanes = double __attribute__((vector_size(32)));
 
-// Whether this CPU runs the lanes' code (AVX2; checked once).
+// Whether this CPU runs the lanes' code (AVX2; checked once), and the fused multiply-adds
+// of the pair loop's lanes (every CPU with AVX2 so far also has FMA).
 inline bool cpu_has_avx2() {
   static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+inline bool cpu_has_fma() {
+  static const bool has = __builtin_cpu_supports("fma");
   return has;
 }
 

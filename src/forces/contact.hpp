@@ -42,7 +42,8 @@ inline double contact_overlap(const PairKinematics& k) { return (k.a1 + k.a2) - 
 // The spring is at the Coulomb limit of a contact of overlap delta (to rounding: the
 // contact law caps it there exactly). The laws below are templates over the vector type
 // V and number type S (Vec3 and double, or four contacts in SIMD lanes: the pair loop
-// evaluates four at once with the very same operations, so with the same results).
+// evaluates four at once with the very same operations, so with the same results, to
+// rounding where the lanes fuse multiply-adds).
 template <class V, class S>
 [[gnu::always_inline]] inline auto contact_at_coulomb_limit(const V& spring, const S& delta, const ContactParams& p) {
   return p.k_t * square_root(norm2(spring)) >= (1.0 - 1e-9) * p.mu * p.k_n * delta;
@@ -116,8 +117,9 @@ template <class V, class S>
 
 // The force on the first particle of a touching pair without dashpots, from its separation
 // r (from 2 to 1) and its updated spring u: what contact_forces gave the pair loop, by the
-// same operations on the same numbers (the pair loop's normal and overlap), so the same
-// bits. For the stress by origin, which need not keep every contact's force.
+// same operations on the same numbers (the pair loop's normal and overlap; the same bits
+// as its scalar stages, to rounding its lanes, which fuse multiply-adds). For the stress
+// by origin, which need not keep every contact's force.
 inline Vec3 spring_contact_force(const Vec3& r, double a1, double a2, const Vec3& u, const ContactParams& p) {
   const double dist = std::sqrt(norm2(r));
   Vec3 force1, torque1, torque2;

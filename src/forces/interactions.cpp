@@ -332,8 +332,12 @@ template <bool Full>
 // within reach; the lubricated and the touching ones listed and the touching flagged) for
 // four pairs at a time in AVX lanes, every pair's distance taken (the lanes are cheaper
 // than listing first), and each lubricated pair's xi (lubrication_xi: inv_mean_radius is
-// 2 / (a1 + a2)): bit for bit what the scalar stages give. Lists the lubricated and
-// touching pairs of [0, m) and returns their numbers.
+// 2 / (a1 + a2)): bit for bit what the scalar stages give. (Compiled without FMA: which
+// pairs touch, and their overlaps, must be what the scalar code elsewhere computes from the
+// same positions; with fused multiply-adds here, stress control with dashpots missed its
+// target by 2e-4 in StressControl.MeasuredStressEqualsTheTargetEveryStepWithExplicitSprings,
+// its linear response and the pair loop no longer seeing the same contacts.) Lists the
+// lubricated and touching pairs of [0, m) and returns their numbers.
 [[gnu::target("avx2")]] void geometry_in_lanes(const GeometryStage& stage, int m, int& lubricated_count,
                                                int& touching_count) {
   const GeometryStage st = stage;
@@ -400,11 +404,9 @@ static_assert(offsetof(LubricationCoefficients, xa_log) == offsetof(LubricationC
 struct VelocitiesLanes {
   Vec3Lanes U1, U2, W1, W2;
 };
-[[gnu::target("avx2"), gnu::always_inline]] inline VelocitiesLanes velocities_in_lanes(const ParticleView& p,
-                                                                                       const Vec3* velocity_shift_of,
-                                                                                       const int* image_code,
-                                                                                       const int l[4], const int i[4],
-                                                                                       const int j[4]) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline VelocitiesLanes velocities_in_lanes(
+    const ParticleView& p, const Vec3* velocity_shift_of, const int* image_code, const int l[4], const int i[4],
+    const int j[4]) {
   VelocitiesLanes v;
   v.U1 = load_lanes(&p.U[i[0]], &p.U[i[1]], &p.U[i[2]], &p.U[i[3]]);
   v.W1 = load_lanes(&p.W[i[0]], &p.W[i[1]], &p.W[i[2]], &p.W[i[3]]);
@@ -418,8 +420,8 @@ struct VelocitiesLanes {
 // Lubricated pairs k..k+3 in AVX lanes (core/vec3_lanes.hpp); the last group of a batch
 // (not Full) has lanes past `count`, which repeat pair count - 1 and write to a sink.
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void lubricate_group(const LubricationStage& st, int k, int count,
-                                                                        const Lanes& eta_f) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void lubricate_group(const LubricationStage& st, int k,
+                                                                             int count, const Lanes& eta_f) {
   int kk[4], l[4], i[4], j[4];
   for (int s = 0; s < 4; ++s) {
     kk[s] = Full ? k + s : std::min(k + s, count - 1);
@@ -454,11 +456,11 @@ template <bool Full>
   store_lanes(torque2, t2[0], t2[1], t2[2], t2[3]);
 }
 
-// The law of lubricate_pairs for all `count` pairs in lanes, with bit for bit its
-// results (without FMA; a native build may contract the two differently, so every pair
-// goes through the lanes whatever its place in the batch: the results must not depend on
-// how the pairs fall into batches, i.e. on the thread count).
-[[gnu::target("avx2")]] void lubricate_pairs_in_lanes(const LubricationStage& stage, int count) {
+// The law of lubricate_pairs for all `count` pairs in lanes, with its results to rounding
+// (the lanes fuse multiply-adds, the generic build's scalar code does not: every pair goes
+// through the lanes whatever its place in the batch, so the results do not depend on how
+// the pairs fall into batches, i.e. on the thread count).
+[[gnu::target("avx2,fma")]] void lubricate_pairs_in_lanes(const LubricationStage& stage, int count) {
   const LubricationStage st = stage;
   const Lanes eta_f = broadcast_lanes(st.eta_f);
   int k = 0;
@@ -516,8 +518,8 @@ struct ContactStage {
 // `count`, which repeat pair count - 1, write to a sink and do not count for the overlap.
 // The spring's update (pass 1) and the forces (pass 2) in two passes over the batch.
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void touching_lanes(const ContactStage& st, int k, int count,
-                                                                       int l[4], int i[4], int j[4]) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void touching_lanes(const ContactStage& st, int k, int count,
+                                                                           int l[4], int i[4], int j[4]) {
   for (int s = 0; s < 4; ++s) {
     l[s] = st.touching[Full ? k + s : std::min(k + s, count - 1)];
     i[s] = st.owner[l[s]];
@@ -525,15 +527,16 @@ template <bool Full>
   }
 }
 
-[[gnu::target("avx2"), gnu::always_inline]] inline Vec3Lanes slip_of_group(const ContactStage& st, int k, const int l[4],
-                                                                           const int i[4], const int j[4]) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline Vec3Lanes slip_of_group(const ContactStage& st, int k,
+                                                                               const int l[4], const int i[4],
+                                                                               const int j[4]) {
   const VelocitiesLanes v = velocities_in_lanes(st.p, st.velocity_shift_of, st.image_code, l, i, j);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
   return contact_slip(v.U1, v.U2, v.W1, v.W2, load_lanes(st.a1 + k), load_lanes(st.a2 + k), n);
 }
 
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void spring_group(const ContactStage& st, int k, int count) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void spring_group(const ContactStage& st, int k, int count) {
   int l[4], i[4], j[4];
   touching_lanes<Full>(st, k, count, l, i, j);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
@@ -552,8 +555,8 @@ template <bool Full>
 }
 
 template <bool Full>
-[[gnu::target("avx2"), gnu::always_inline]] inline void force_group(const ContactStage& st, int k, int count,
-                                                                    Lanes& worst_lanes) {
+[[gnu::target("avx2,fma"), gnu::always_inline]] inline void force_group(const ContactStage& st, int k, int count,
+                                                                        Lanes& worst_lanes) {
   int l[4], i[4], j[4];
   touching_lanes<Full>(st, k, count, l, i, j);
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
@@ -592,10 +595,10 @@ template <bool Full>
   }
 }
 
-// The law of touch_pairs for all `count` pairs in lanes, with bit for bit its results
+// The law of touch_pairs for all `count` pairs in lanes, with its results to rounding
 // (see lubricate_pairs_in_lanes); returns the largest of `worst` and their overlaps over
 // the smaller radius.
-[[gnu::target("avx2")]] double touch_pairs_in_lanes(const ContactStage& stage, int count, double worst) {
+[[gnu::target("avx2,fma")]] double touch_pairs_in_lanes(const ContactStage& stage, int count, double worst) {
   const ContactStage st = stage;
   Lanes worst_lanes = broadcast_lanes(worst);
   int k = 0;
@@ -608,7 +611,7 @@ template <bool Full>
 }
 
 // ln(1/xi) of xi[0, count), four at a time (the arrays have room for a last four).
-[[gnu::target("avx2")]] void logarithms_in_lanes(const double* xi, double* log_inv_xi, int count) {
+[[gnu::target("avx2,fma")]] void logarithms_in_lanes(const double* xi, double* log_inv_xi, int count) {
   for (int k = 0; k < count; k += 4) store_lanes(log_inv_xi + k, -natural_log(load_lanes(xi + k)));
 }
 
@@ -665,7 +668,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
     const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
     const int pairs_total = npairs;
-    const bool in_lanes = s.simd_lanes && cpu_has_avx2();
+    const bool in_lanes = s.simd_lanes && cpu_has_avx2() && cpu_has_fma();
     const Mat3 gradient = flow.gradient;
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
     double worst = 0.0;  // largest overlap ratio of this thread's contacts

@@ -3,8 +3,12 @@
 // consecutive particles, in stages across each batch's pairs (separations, then
 // distances of the pairs within reach, the lubrication law, the contact law), so that
 // consecutive pairs' long chains of dependent operations overlap; where the CPU has AVX2
-// the stages take four pairs at a time in SIMD lanes, with the same results to the last
-// bit (InteractionSettings::simd_lanes). Each first particle
+// and FMA the stages take four pairs at a time in SIMD lanes. The geometry (distances,
+// gaps: which pairs touch) is bit for bit the scalar stages', so every part of the code
+// that decides contacts from the positions decides alike; the laws' lanes fuse
+// multiply-adds, so their results agree with the scalar laws' to rounding
+// (InteractionSettings::simd_lanes; the same on every such CPU, and for any thread
+// count). Each first particle
 // of a pair then adds its pairs' forces and torques to its Stokes drag; what the second
 // particle receives goes to per-pair buffers, which a second pass sums per particle.
 // Both sums run in a fixed order (drag, own pairs, then pairs where the particle is
@@ -30,9 +34,9 @@ struct InteractionSettings {
   double eta_f = 0.0;
   LubricationParams lub;
   ContactParams contact;
-  // Evaluate the lubrication law four pairs at a time in AVX lanes where the CPU has AVX2
-  // (checked at run time). The results are bit for bit those of the scalar law; tests
-  // switch it off to compare the two.
+  // Evaluate the pair laws four pairs at a time in AVX lanes where the CPU has AVX2 and
+  // FMA (checked at run time). The results agree with the scalar laws' to rounding (fused
+  // multiply-adds); tests switch it off to compare the two.
   bool simd_lanes = true;
 };
 

@@ -37,7 +37,7 @@ using LubricationScalars = LubricationScalarsOf<double>;
 
 // In two parts, so the pair loop can compute xi where it has the gap: the dimensionless
 // gap xi = max(gap, h_min) / mean radius, and the scalars from xi and L = ln(1/xi)
-// (natural_log, core/natural_log.hpp: the same bits for one pair or four in lanes).
+// (natural_log, core/natural_log.hpp: the same operations for one pair or four in lanes).
 [[gnu::always_inline]] inline double lubrication_xi(double gap, const LubricationCoefficients& c,
                                                     const LubricationParams& p) {
   const double h = gap < p.h_min ? p.h_min : gap;
@@ -60,7 +60,8 @@ template <class S>
 // lubrication): the form every pair resistance here shares (contact springs and
 // dashpots taken implicitly use it too, overdamped/contact_resistance.hpp). Written once
 // for a vector type V of number type S: Vec3 and double, or four pairs in SIMD lanes
-// (core/vec3_lanes.hpp), which then give bit for bit the scalar law's results.
+// (core/vec3_lanes.hpp), which then give the scalar law's results (to rounding where the
+// lanes fuse multiply-adds).
 template <class V, class S>
 [[gnu::always_inline]] inline void resistance_law(const V& U1, const V& U2, const V& W1, const V& W2, const V& n,
                                                   const LubricationScalarsOf<S>& r, const S& factor, V& force1,

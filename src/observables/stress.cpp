@@ -34,7 +34,7 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
       const Vec3 r = pair_vector(box, p.position, list, i, q);
       // The pair loop keeps the pair's force, lubrication + contact: the contact part is
       // the spring's (with dashpots, kept by the pair loop), the rest lubrication (for a
-      // touching pair to rounding).
+      // touching pair to rounding, as is the recomputed spring force).
       const int j = list.partner[q];
       const Vec3 fc = !touching                ? Vec3{}
                       : contact.has_dashpots() ? history.force[q]
