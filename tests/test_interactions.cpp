@@ -189,18 +189,40 @@ TEST(Interactions, ForcesAreBitIdenticalForAnyThreadCount) {
     Particles p = d.p;
     std::fill(p.force.begin(), p.force.end(), Vec3{kNaN, kNaN, kNaN});  // a particle left out stays NaN
     std::fill(p.torque.begin(), p.torque.end(), Vec3{kNaN, kNaN, kNaN});
-    ContactHistory h;
-    PairBuffers b;
-    const ForceReport r = compute_forces(d.box, flow, nl.pairs(), settings(), 1e-3, p, h, b);
-    ASSERT_TRUE(r.finite) << threads << " threads: particle " << r.first_bad;
-    if (threads == 1) {
-      force1 = p.force;
-      torque1 = p.torque;
-      continue;
-    }
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      ASSERT_EQ(p.force[i], force1[i]) << threads << " threads, particle " << i;
-      ASSERT_EQ(p.torque[i], torque1[i]) << threads << " threads, particle " << i;
+    // Also with the threads' shares far from equal (the split adapts to measured times).
+    for (const bool skewed : {false, true}) {
+      if (skewed && threads == 1) continue;
+      Particles q = p;
+      ContactHistory h;
+      PairBuffers b;
+      if (skewed) {
+        b.thread_weight.assign(threads, 1.0);
+        b.thread_seconds.assign(threads, 0.0);
+        b.thread_weight[0] = 0.15;
+        b.thread_weight[threads - 1] = 2.5;
+      }
+      const ForceReport r = compute_forces(d.box, flow, nl.pairs(), settings(), 1e-3, q, h, b);
+      ASSERT_TRUE(r.finite) << threads << " threads: particle " << r.first_bad;
+      if (threads == 1) {
+        force1 = q.force;
+        torque1 = q.torque;
+        continue;
+      }
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        ASSERT_EQ(q.force[i], force1[i]) << threads << " threads, skewed " << skewed << ", particle " << i;
+        ASSERT_EQ(q.torque[i], torque1[i]) << threads << " threads, skewed " << skewed << ", particle " << i;
+      }
+      // The shares then move (towards equal times, which a test cannot time reliably), by at
+      // most a factor 1.2 each and still summing to the number of threads.
+      if (skewed) {
+        double sum = 0.0;
+        for (double w : b.thread_weight) sum += w;
+        EXPECT_NEAR(sum, threads, 1e-12);
+        const double total_before = 0.15 + 2.5 + (threads - 2);
+        const double w0 = b.thread_weight[0] * total_before / threads;  // in the old units
+        EXPECT_GE(w0, 0.15 / 1.2 / 1.2 - 1e-12);
+        EXPECT_LE(w0, 0.15 * 1.2 * 1.2 + 1e-12);
+      }
     }
   }
   omp_set_num_threads(saved);

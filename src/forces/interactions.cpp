@@ -130,13 +130,17 @@ struct ParticleRange {  // [begin, end)
 // OpenMP's static split; the few particles between the two splits cost less moving
 // between cores than the imbalance did (measured).
 constexpr double kParticleWork = 0.5;
-ParticleRange balanced_share(int n, const int* first) {
+ParticleRange balanced_share(int n, const int* first, const double* weight) {
   const int threads = omp_get_num_threads(), t = omp_get_thread_num();
   auto work_before = [&](int i) { return first[i] + kParticleWork * i; };  // of particles [0, i)
+  double total_weight = 0.0;
+  for (int k = 0; k < threads; ++k) total_weight += weight[k];
   auto split = [&](int k) {
     if (k == 0) return 0;
     if (k == threads) return n;
-    const double target = work_before(n) * k / threads;
+    double before = 0.0;
+    for (int m = 0; m < k; ++m) before += weight[m];
+    const double target = work_before(n) * (before / total_weight);
     int lo = 0, hi = n;  // the first i with work_before(i) >= target
     while (lo < hi) {
       const int mid = (lo + hi) / 2;
@@ -146,6 +150,24 @@ ParticleRange balanced_share(int n, const int* first) {
     return lo;
   };
   return {split(t), split(t + 1)};
+}
+
+// Moves work from the threads that took longest in the pair loop to the others: each
+// weight is scaled by the square root of (mean time / its time), a damped step towards
+// equal times, at most by a factor 1.2 per evaluation.
+void rebalance(PairBuffers& buf) {
+  const int threads = int(buf.thread_weight.size());
+  if (threads < 2) return;
+  double mean = 0.0;
+  for (double s : buf.thread_seconds) mean += s / threads;
+  if (!(mean > 0.0)) return;
+  double total = 0.0;
+  for (int t = 0; t < threads; ++t) {
+    const double ratio = buf.thread_seconds[t] > 0.0 ? mean / buf.thread_seconds[t] : 1.2;
+    buf.thread_weight[t] *= std::clamp(std::sqrt(ratio), 1.0 / 1.2, 1.2);
+    total += buf.thread_weight[t];
+  }
+  for (double& w : buf.thread_weight) w *= threads / total;
 }
 
 // The particle arrays the pair loop reads.
@@ -639,6 +661,11 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         shift[code] = box.shift(m);
         velocity_shift[code] = flow.gradient * shift[code];
       }
+  const int threads = omp_get_max_threads();
+  if (int(buf.thread_weight.size()) != threads) {
+    buf.thread_weight.assign(threads, 1.0);
+    buf.thread_seconds.assign(threads, 0.0);
+  }
   const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
   double max_overlap = 0.0;
 
@@ -673,7 +700,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
     double worst = 0.0;  // largest overlap ratio of this thread's contacts
 
-    const ParticleRange range = balanced_share(n, first);
+    const ParticleRange range = balanced_share(n, first, buf.thread_weight.data());
+    const double started = omp_get_wtime();
     PairBatch& batch = thread_batch();
     for (int i0 = range.begin; i0 < range.end;) {
       // A batch: the next particles whose own pairs together fit kBatchPairs (at least one).
@@ -830,7 +858,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       i0 = i1;
     }
     max_overlap = std::max(max_overlap, worst);
+    buf.thread_seconds[omp_get_thread_num()] = omp_get_wtime() - started;
   }
+  rebalance(buf);
 
   int first_bad = n;
 #pragma omp parallel reduction(min : first_bad)
