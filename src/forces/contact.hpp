@@ -93,7 +93,7 @@ template <class V, class S>
   const V nxu = cross(n, u);
   torque1 = a1 * p.k_t * nxu;
   torque2 = a2 * p.k_t * nxu;
-  if (p.gamma_n > 0.0 || p.gamma_t > 0.0) {
+  if (p.has_dashpots()) {
     const S vn = dot(slip, n);  // (U1 - U2) . n: rotation adds no normal slip
     const V st = slip - vn * n;
     const S none{};

@@ -313,9 +313,10 @@ template <bool Full>
     st.image_code[l + s] = code[s];
     st.torque1[l + s] = Vec3{};
     st.share[l + s] = PairShare{};
-    // A contact that opens forgets its spring (and its force). Only those: a pair that does not touch
-    // has a zero spring from the step it opened on (the history's invariant), and few
-    // open in a step, so the branch is rarely taken and the springs are not all rewritten.
+    // A contact that opens forgets its spring (and its kept force). Only those: a pair that
+    // does not touch has a zero spring from the step it opened on (the history's invariant),
+    // and few open in a step, so the branch is rarely taken and the springs are not all
+    // rewritten.
     const std::uint8_t was = st.touching_flag[l + s], now = std::uint8_t((touch_bits >> s) & 1);
     st.touching_flag[l + s] = now;
     if (was > now) {
@@ -584,8 +585,7 @@ template <bool Full>
   const Vec3Lanes n{load_lanes(st.nx + k), load_lanes(st.ny + k), load_lanes(st.nz + k)};
   const Lanes a1 = load_lanes(st.a1 + k), a2 = load_lanes(st.a2 + k);
   const Lanes delta = load_lanes(st.overlap + k);
-  const bool dashpots = st.contact.gamma_n > 0.0 || st.contact.gamma_t > 0.0;
-  const Vec3Lanes slip = dashpots ? slip_of_group(st, k, l, i, j) : Vec3Lanes{};
+  const Vec3Lanes slip = st.contact.has_dashpots() ? slip_of_group(st, k, l, i, j) : Vec3Lanes{};
   Vec3Lanes force1, torque1, torque2;
   contact_forces(slip, n, delta, load_lanes(&st.spring[l[0]], &st.spring[l[1]], &st.spring[l[2]], &st.spring[l[3]]),
                  a1, a2, st.contact, force1, torque1, torque2);
@@ -739,15 +739,14 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
         for (int q = q0; q < q0 + m; ++q) prefetch_partner_ahead(pv, partner, q, pairs_total);
         note_owners(first, i0, i1, owner);
-        const GeometryStage stage{pv,          owner,       partner + q0, image + q0,   shift_of,
-                                  reach_beyond_contact, lub.h_cut, lub.h_min, lubrication, contacts,
-                                  image_code, lubricated_list, nx,  ny,           nz,           xi,
-                                  touching_list, contact_nx, contact_ny, contact_nz,   overlap,
-                                  contact_a1,  contact_a2,  torque1,     share + q0,  touching_flag + q0,
-                                  spring + q0, sliding_flag + q0, contact_force_of_batch, batch.pair_nx.data(),
-                                  batch.pair_ny.data(),
-                                  batch.pair_nz.data(), batch.pair_gap.data(), batch.pair_xi.data(),
-                                  batch.pair_a1.data(), batch.pair_a2.data(), batch.group_bits.data()};
+        const GeometryStage stage{pv, owner, partner + q0, image + q0, shift_of, reach_beyond_contact, lub.h_cut,
+                                  lub.h_min, lubrication, contacts, image_code, lubricated_list, nx, ny, nz, xi,
+                                  touching_list, contact_nx, contact_ny, contact_nz, overlap, contact_a1,
+                                  contact_a2, torque1, share + q0, touching_flag + q0, spring + q0,
+                                  sliding_flag + q0, contact_force_of_batch, batch.pair_nx.data(),
+                                  batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
+                                  batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
+                                  batch.group_bits.data()};
         geometry_in_lanes(stage, m, lubricated, touching);
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
@@ -823,17 +822,16 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 
       // 4. Contacts.
       if (touching > 0) {
-        const ContactStage stage{pv,         owner,      partner + q0,       image_code,   velocity_shift_of,
-                                 touching_list, contact_nx, contact_ny,       contact_nz,   overlap,
-                                 contact_a1, contact_a2,
-                                 step,       contact,    share + q0,         torque1,      spring + q0,
-                                 touching_flag + q0,     sliding_flag + q0,      contact_force_of_batch};
+        const ContactStage stage{pv,         owner,      partner + q0, image_code,         velocity_shift_of,
+                                 touching_list, contact_nx, contact_ny, contact_nz,      overlap,
+                                 contact_a1, contact_a2, step,       contact,            share + q0,
+                                 torque1,    spring + q0, touching_flag + q0, sliding_flag + q0,
+                                 contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
-      // An open contact forgets its spring and force (with lanes the geometry stage has
-      // done it).
-      // Written for every pair, as a select: whether a pair touches is a coin toss to the
-      // branch predictor.
+      // An open contact forgets its spring and kept force (with lanes the geometry stage has
+      // done it). The spring is written for every pair, as a select: whether a pair touches
+      // is a coin toss to the branch predictor.
       if (!in_lanes)
         for (int q = q0; q < q0 + m; ++q) {
           const bool keep = touching_flag[q] != 0;

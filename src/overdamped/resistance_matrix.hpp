@@ -51,7 +51,7 @@ struct ImplicitContacts {
   ContactParams params;
   const ContactHistory* history = nullptr;
 
-  bool acts() const { return dt > 0.0 || params.gamma_n > 0.0 || params.gamma_t > 0.0; }
+  bool acts() const { return dt > 0.0 || params.has_dashpots(); }
   // The springs alone (the dashpots left out).
   ImplicitContacts springs_only() const {
     ImplicitContacts c = *this;
