@@ -10,6 +10,16 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.environ.get("RHEODEM_BIN", os.path.join(ROOT, "build", "rheodem"))  # RHEODEM_BIN: another build
 
 
+# The overrides of a timed continuation: no checkpoints, and every thread pinned to its
+# own CPU (also one thread: alone on the machine, a wandering thread loses its cache).
+TIMING_SETS = ("output.checkpoint_interval=0", 'run.pin_threads="yes"')
+
+
+def state_name(n, phi, mu):
+    """The directory name bench/suite.py gives the state of one point."""
+    return f"N{n}_phi{phi:.2f}_mu{mu:g}"
+
+
 def read_summary(d):
     with open(os.path.join(d, "summary.json")) as f:
         return json.load(f)

@@ -25,7 +25,7 @@ PARTICLE_STEPS = 2.0e7
 
 
 def state_dir(work, n, phi, mu):
-    d = os.path.join(work, f"N{n}_phi{phi:.2f}_mu{mu:g}")
+    d = os.path.join(work, cr.state_name(n, phi, mu))
     for f in ("config.toml", "checkpoint.bin", "timeseries.csv", "summary.json"):
         if not os.path.isfile(os.path.join(d, f)):
             sys.exit(f"cost_ratio: {d} has no {f}; make the states with "
@@ -48,13 +48,12 @@ def main():
         sys.exit("cost_ratio: --cycles, --threads, --small and --large must be positive")
     states = {n: state_dir(a.work, n, a.phi, a.mu) for n in (a.small, a.large)}
     copy = os.path.join(a.work, "cost_ratio_copy")
-    sets = ['run.pin_threads="yes"', "output.checkpoint_interval=0"]
     rates = {a.small: [], a.large: []}
     ratios = []
     for c in range(a.cycles):
         for n in ((a.small, a.large) if c % 2 == 0 else (a.large, a.small)):
             steps = max(100, int(PARTICLE_STEPS / n))
-            s = cr.continue_run(states[n], copy, steps, a.threads, sets)
+            s = cr.continue_run(states[n], copy, steps, a.threads, cr.TIMING_SETS)
             rates[n].append(s["run"]["particle_steps_per_second"])
         ratios.append(rates[a.small][-1] / rates[a.large][-1])
         print(f"cycle {c + 1}: N = {a.small} {rates[a.small][-1]:.3e}, N = {a.large} "

@@ -31,7 +31,7 @@ import subprocess
 import sys
 import time
 
-from continue_run import BIN, ROOT, continue_run  # noqa: E402
+from continue_run import BIN, ROOT, TIMING_SETS, continue_run, state_name  # noqa: E402
 
 
 def machine():
@@ -132,8 +132,7 @@ def last_row(d):
 def timed(state, threads, steps):
     """One timing of `steps` more steps from the state's checkpoint (its run summary)."""
     tmp = state + f".t{threads}"
-    # Pinned, also on one thread: alone on the machine, a wandering thread loses its cache.
-    r = continue_run(state, tmp, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
+    r = continue_run(state, tmp, steps, threads, TIMING_SETS)["run"]
     shutil.rmtree(tmp, ignore_errors=True)
     return r
 
@@ -169,7 +168,7 @@ def main():
     t_begin = time.time()
     grid = [(n, phi, mu) for n in a.n for phi in a.phi for mu in a.mu]
     for k, (n, phi, mu) in enumerate(grid):
-        name = f"N{n}_phi{phi:.2f}_mu{mu:g}"
+        name = state_name(n, phi, mu)
         state = os.path.join(a.work, name)
         if not (a.keep_states and os.path.exists(os.path.join(state, "checkpoint.bin"))):
             shutil.rmtree(state, ignore_errors=True)

@@ -31,7 +31,7 @@ import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from continue_run import BIN, ROOT, continue_run, read_summary  # noqa: E402
+from continue_run import BIN, ROOT, TIMING_SETS, continue_run, read_summary  # noqa: E402
 
 
 def dump_state(run_dir, work):
@@ -125,7 +125,7 @@ def run_lammps(lmp, work, text, n):
 
 def run_rheodem(run_dir, work, steps, threads=1):
     d = os.path.join(work, "rheodem")
-    r = continue_run(run_dir, d, steps, threads, ["output.checkpoint_interval=0", 'run.pin_threads="yes"'])["run"]
+    r = continue_run(run_dir, d, steps, threads, TIMING_SETS)["run"]
     shutil.rmtree(d)
     return {"seconds": r["wall_seconds"], "steps": r["steps_this_session"],
             "particle_steps_per_second": r["particle_steps_per_second"]}
@@ -143,8 +143,6 @@ def main():
     p = s["parameters"]
     n = p["N"]
     steps = a.steps or max(100, int(1e7 / n))
-    with open(os.path.join(a.run_dir, "config.toml")) as f:
-        cfg = f.read()
     work = tempfile.mkdtemp(prefix="rheodem-peer-")
     try:
         dumped, frame = dump_state(a.run_dir, work)
