@@ -37,10 +37,10 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
   if (all_known) {
     const double* const table = buf.radii.data();
     const double* const radius = p.radius.data();
-    int* const cls = buf.radius_class.data();
+    std::uint8_t* const cls = buf.radius_class.data();
 #pragma omp parallel for schedule(static) reduction(&& : all_known)
     for (int i = 0; i < n; ++i) {
-      cls[i] = radius_class_of(table, known, radius[i]);
+      cls[i] = std::uint8_t(radius_class_of(table, known, radius[i]));
       all_known = all_known && cls[i] < known;
     }
     if (all_known) return true;
@@ -55,7 +55,7 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
       buf.radii.push_back(a);
       grown = true;
     }
-    buf.radius_class[i] = c;
+    buf.radius_class[i] = std::uint8_t(c);
   }
   if (grown) buf.table = LubricationTable(buf.radii);
   return true;
@@ -267,11 +267,16 @@ struct GeometryStage {
   Vec3* contact_force;  // the history's (null: not kept)
   double *pair_nx, *pair_ny, *pair_nz, *pair_gap, *pair_xi, *pair_a1, *pair_a2;
   int* group_bits;
+  // Each particle's radius class and the classes' radii (null: radii untabulated): the
+  // radii are read through the classes, one byte per particle (an array that stays in
+  // cache, where the radii's own is 8 bytes per particle and its lines miss at large N).
+  const std::uint8_t* radius_class;
+  const double* class_radius;
 };
 
 // The geometry pass of geometry_in_lanes for pairs l..l+3 (Full) or l..m-1, the lanes
 // past m repeating pair m - 1.
-template <bool Full>
+template <bool Full, bool ByClass>
 [[gnu::target("avx2"), gnu::always_inline]] inline void geometry_group(const GeometryStage& st, int l, int m) {
   const int valid = Full ? 4 : m - l;
   int li[4], i[4], j[4], code[4];
@@ -286,8 +291,9 @@ template <bool Full>
   const Vec3Lanes shift =
       load_lanes(&st.shift_of[code[0]], &st.shift_of[code[1]], &st.shift_of[code[2]], &st.shift_of[code[3]]);
   const Vec3Lanes r = x_i - (x_j + shift);
-  const Lanes a_i{st.p.a[i[0]], st.p.a[i[1]], st.p.a[i[2]], st.p.a[i[3]]};
-  const Lanes a_j{st.p.a[j[0]], st.p.a[j[1]], st.p.a[j[2]], st.p.a[j[3]]};
+  const auto radius = [&](int k) { return ByClass ? st.class_radius[st.radius_class[k]] : st.p.a[k]; };
+  const Lanes a_i{radius(i[0]), radius(i[1]), radius(i[2]), radius(i[3])};
+  const Lanes a_j{radius(j[0]), radius(j[1]), radius(j[2]), radius(j[3])};
   const Lanes a_sum = a_i + a_j;
   const Lanes reach = a_sum + st.reach_beyond_contact;
   const Lanes d2 = norm2(r);
@@ -365,8 +371,13 @@ template <bool Full>
                                                int& touching_count) {
   const GeometryStage st = stage;
   int lubricated = 0, touching = 0, l = 0;
-  for (; l + 4 <= m; l += 4) geometry_group<true>(st, l, m);
-  if (l < m) geometry_group<false>(st, l, m);
+  if (st.radius_class != nullptr) {
+    for (; l + 4 <= m; l += 4) geometry_group<true, true>(st, l, m);
+    if (l < m) geometry_group<false, true>(st, l, m);
+  } else {
+    for (; l + 4 <= m; l += 4) geometry_group<true, false>(st, l, m);
+    if (l < m) geometry_group<false, false>(st, l, m);
+  }
   for (l = 0; l < m; l += 4) list_group(st, l, lubricated, touching);
   lubricated_count = lubricated;
   touching_count = touching;
@@ -386,7 +397,7 @@ struct LubricationStage {
   // (untabulated radii) coefficients[k].
   bool by_table;
   LubricationTable::View table;
-  const int* radius_class;
+  const std::uint8_t* radius_class;
   const LubricationCoefficients* const* coefficients;
   double eta_f;
   PairShare* share;  // of the batch's pairs: share[l]
@@ -637,6 +648,31 @@ template <bool Full>
   for (int k = 0; k < count; k += 4) store_lanes(log_inv_xi + k, -natural_log(load_lanes(xi + k)));
 }
 
+// Adds to f and t what particle i receives as the second particle of its pairs, in pair
+// order, asking kGatherPrefetchAhead entries ahead for the shares (scattered, and out of
+// cache at large N).
+[[gnu::always_inline]] inline void add_second_shares(const PairShare* share, const int* rev_first, const int* rev_pair,
+                                                     int i, Vec3& f, Vec3& t, int pairs_total) {
+  const int end = rev_first[i + 1];
+  for (int m = rev_first[i]; m < end; ++m) {
+    if (m + kGatherPrefetchAhead < pairs_total) {
+      const int qf = rev_pair[m + kGatherPrefetchAhead];
+      __builtin_prefetch(&share[qf]);
+      __builtin_prefetch(reinterpret_cast<const char*>(&share[qf]) + sizeof(PairShare) - 1);
+    }
+    const PairShare& sh = share[rev_pair[m]];
+    f -= sh.force;
+    t += sh.torque2;
+  }
+}
+
+// bad, or i if it is smaller and f or t is not finite.
+[[gnu::always_inline]] inline int finite_or(int bad, int i, const Vec3& f, const Vec3& t) {
+  const bool finite = std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) && std::isfinite(t.x) &&
+                      std::isfinite(t.y) && std::isfinite(t.z);
+  return finite ? bad : std::min(bad, i);
+}
+
 }  // namespace
 
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,
@@ -668,8 +704,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   }
   const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
   double max_overlap = 0.0;
+  int first_bad = n;
 
-#pragma omp parallel reduction(max : max_overlap)
+#pragma omp parallel reduction(max : max_overlap) reduction(min : first_bad)
   {
     // Everything the loops read is copied into locals of this (outlined) region: they
     // store bytes (the contact flags), which may alias any object, so data pointers held in
@@ -686,7 +723,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     std::uint8_t* const touching_flag = history.touching.data();
     std::uint8_t* const sliding_flag = history.sliding.data();
     Vec3* const contact_force = keep_contact_forces ? history.force.data() : nullptr;
-    const int* const radius_class = buf.radius_class.data();
+    const std::uint8_t* const radius_class = buf.radius_class.data();
+    const double* const class_radius = buf.radii.data();
     const LubricationTable::View table = buf.table.view();
     const Vec3* const shift_of = shift.data();
     const Vec3* const velocity_shift_of = velocity_shift.data();
@@ -699,6 +737,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const Mat3 gradient = flow.gradient;
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
     double worst = 0.0;  // largest overlap ratio of this thread's contacts
+    const int* const rev_first = list.rev_first.data();
+    const int* const rev_pair = list.rev_pair.data();
+    int bad = n;  // first particle of this thread's with a non-finite force or torque
 
     const ParticleRange range = balanced_share(n, first, buf.thread_weight.data());
     const double started = omp_get_wtime();
@@ -746,7 +787,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   sliding_flag + q0, contact_force_of_batch, batch.pair_nx.data(),
                                   batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
                                   batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
-                                  batch.group_bits.data()};
+                                  batch.group_bits.data(), by_table ? radius_class : nullptr,
+                                  by_table ? class_radius : nullptr};
         geometry_in_lanes(stage, m, lubricated, touching);
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
@@ -857,41 +899,20 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     }
     max_overlap = std::max(max_overlap, worst);
     buf.thread_seconds[omp_get_thread_num()] = omp_get_wtime() - started;
-  }
-  rebalance(buf);
-
-  int first_bad = n;
-#pragma omp parallel reduction(min : first_bad)
-  {
-    const int* const rev_first = list.rev_first.data();
-    const int* const rev_pair = list.rev_pair.data();
-    const PairShare* const share = buf.pair.data();
-    Vec3* const force = p.force.data();
-    Vec3* const torque = p.torque.data();
-    const int pairs_total = npairs;
-    int bad = n;
+    // 6. What each particle receives as the second particle of its pairs, once every
+    // thread's pairs are evaluated, in pair order.
+#pragma omp barrier
 #pragma omp for schedule(static)
     for (int i = 0; i < n; ++i) {
-      Vec3 f = force[i];
-      Vec3 t = torque[i];
-      for (int m = rev_first[i]; m < rev_first[i + 1]; ++m) {
-        if (m + kGatherPrefetchAhead < pairs_total) {
-          const int qf = rev_pair[m + kGatherPrefetchAhead];
-          __builtin_prefetch(&share[qf]);
-          __builtin_prefetch(reinterpret_cast<const char*>(&share[qf]) + sizeof(PairShare) - 1);
-        }
-        const PairShare& sh = share[rev_pair[m]];
-        f -= sh.force;
-        t += sh.torque2;
-      }
+      Vec3 f = force[i], t = torque[i];
+      add_second_shares(share, rev_first, rev_pair, i, f, t, pairs_total);
       force[i] = f;
       torque[i] = t;
-      if (!(std::isfinite(f.x) && std::isfinite(f.y) && std::isfinite(f.z) && std::isfinite(t.x) &&
-            std::isfinite(t.y) && std::isfinite(t.z)))
-        bad = std::min(bad, i);
+      bad = finite_or(bad, i, f, t);
     }
     first_bad = std::min(first_bad, bad);
   }
+  rebalance(buf);
 
   ForceReport r;
   r.max_overlap = max_overlap;

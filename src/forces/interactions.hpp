@@ -60,7 +60,7 @@ struct PairBuffers {
 
   std::vector<double> radii;       // distinct radii seen so far
   LubricationTable table;          // coefficients by pair of radius classes
-  std::vector<int> radius_class;   // per particle, refreshed at each evaluation
+  std::vector<std::uint8_t> radius_class;  // per particle, refreshed at each evaluation
   // Each thread's share of the pair loop's estimated work, adapted to the times measured
   // (a thread whose partners lie on the other threads' cores waits on them); the forces do
   // not depend on the split.
