@@ -24,6 +24,7 @@ set(RHEODEM_TEST_SOURCES
   test_thread_affinity.cpp
   test_integrator.cpp
   test_natural_log.cpp
+  test_parallel.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

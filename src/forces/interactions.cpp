@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include "core/natural_log.hpp"
+#include "core/parallel.hpp"
 #include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
 
@@ -38,11 +39,13 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
     const double* const table = buf.radii.data();
     const double* const radius = p.radius.data();
     std::uint8_t* const cls = buf.radius_class.data();
-#pragma omp parallel for schedule(static) reduction(&& : all_known)
-    for (int i = 0; i < n; ++i) {
-      cls[i] = std::uint8_t(radius_class_of(table, known, radius[i]));
-      all_known = all_known && cls[i] < known;
-    }
+    in_parallel([&] {
+#pragma omp for schedule(static) reduction(&& : all_known)
+      for (int i = 0; i < n; ++i) {
+        cls[i] = std::uint8_t(radius_class_of(table, known, radius[i]));
+        all_known = all_known && cls[i] < known;
+      }
+    });
     if (all_known) return true;
   }
   bool grown = false;
@@ -706,8 +709,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   double max_overlap = 0.0;
   int first_bad = n;
 
-#pragma omp parallel reduction(max : max_overlap) reduction(min : first_bad)
-  {
+  in_parallel([&] {
     // Everything the loops read is copied into locals of this (outlined) region: they
     // store bytes (the contact flags), which may alias any object, so data pointers held in
     // the vectors, settings, and the region's shared variables (reached through pointers)
@@ -897,7 +899,6 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       }
       i0 = i1;
     }
-    max_overlap = std::max(max_overlap, worst);
     buf.thread_seconds[omp_get_thread_num()] = omp_get_wtime() - started;
     // 6. What each particle receives as the second particle of its pairs, once every
     // thread's pairs are evaluated, in pair order.
@@ -910,8 +911,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       torque[i] = t;
       bad = finite_or(bad, i, f, t);
     }
-    first_bad = std::min(first_bad, bad);
-  }
+#pragma omp critical(rheodem_force_report)
+    {
+      max_overlap = std::max(max_overlap, worst);
+      first_bad = std::min(first_bad, bad);
+    }
+  });
   rebalance(buf);
 
   ForceReport r;

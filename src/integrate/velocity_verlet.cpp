@@ -1,5 +1,6 @@
 #include "integrate/velocity_verlet.hpp"
 
+#include "core/parallel.hpp"
 #include "core/vec3_lanes.hpp"
 
 namespace rheodem::detail {
@@ -13,10 +14,12 @@ namespace {
   store_lanes(l, &v[i], &v[i + 1], &v[i + 2], &v[i + 3]);
 }
 
+// The passes' loops are worksharing loops, run by every thread of the team of
+// in_parallel (core/parallel.hpp), or by one thread outside any parallel region.
 [[gnu::target("avx2")]] void kick_groups(Particles& p, int groups, double dt, const DiagonalPlusXY& gamma,
                                          const Vec3& x0) {
   const Vec3Lanes x0l = broadcast_lanes(x0);
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (int b = 0; b < groups; ++b) {
     const int i = 4 * b;
     Vec3Lanes U = load4(p.velocity, i), W = load4(p.angular_velocity, i);
@@ -30,7 +33,7 @@ namespace {
 [[gnu::target("avx2")]] void drift_groups(Particles& p, int groups, double dt, const DiagonalPlusXY& gamma_from,
                                           const DiagonalPlusXY& gamma_to, const DiagonalPlusXY& step, const Vec3& x0) {
   const Vec3Lanes x0l = broadcast_lanes(x0);
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (int b = 0; b < groups; ++b) {
     const int i = 4 * b;
     Vec3Lanes x = load4(p.position, i), U = load4(p.velocity, i);
@@ -45,7 +48,7 @@ namespace {
 bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0) {
   if (!cpu_has_avx2()) return false;
   const int n = int(p.size()), groups = n / 4;
-  kick_groups(p, groups, dt, gamma, x0);
+  in_parallel([&] { kick_groups(p, groups, dt, gamma, x0); });
   kick_range(p, 4 * groups, n, dt, gamma, x0);
   return true;
 }
@@ -54,7 +57,7 @@ bool drift_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma_from, c
                     const DiagonalPlusXY& step, const Vec3& x0) {
   if (!cpu_has_avx2()) return false;
   const int n = int(p.size()), groups = n / 4;
-  drift_groups(p, groups, dt, gamma_from, gamma_to, step, x0);
+  in_parallel([&] { drift_groups(p, groups, dt, gamma_from, gamma_to, step, x0); });
   drift_range(p, 4 * groups, n, dt, gamma_from, gamma_to, step, x0);
   return true;
 }

@@ -16,6 +16,7 @@
 // Particles store lab-frame U; u is formed on the fly.
 #pragma once
 
+#include "core/parallel.hpp"
 #include "core/sparse_mat3.hpp"
 #include "state/particles.hpp"
 
@@ -48,17 +49,17 @@ template <class V, class M>
 // Particles [begin, end) one at a time.
 template <class M>
 void kick_range(Particles& p, int begin, int end, double dt, const M& gamma, const Vec3& x0) {
-#pragma omp parallel for schedule(static)
-  for (int i = begin; i < end; ++i)
+  parallel_for(begin, end, [&](int i) {
     kick_one(p.position[i], p.velocity[i], p.force[i], p.angular_velocity[i], p.torque[i], p.mass[i], p.inertia[i],
              dt, gamma, x0);
+  });
 }
 
 template <class M>
 void drift_range(Particles& p, int begin, int end, double dt, const M& gamma_from, const M& gamma_to, const M& step,
                  const Vec3& x0) {
-#pragma omp parallel for schedule(static)
-  for (int i = begin; i < end; ++i) drift_one(p.position[i], p.velocity[i], dt, gamma_from, gamma_to, step, x0);
+  parallel_for(begin, end,
+               [&](int i) { drift_one(p.position[i], p.velocity[i], dt, gamma_from, gamma_to, step, x0); });
 }
 
 template <class M>

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "core/parallel.hpp"
 #include "core/sparse_mat3.hpp"
 #include "core/vec3_lanes.hpp"
 #include "neighbours/cell_list.hpp"
@@ -124,37 +125,39 @@ void largest_one_at_a_time(const std::vector<Vec3>& x, const std::vector<Vec3>& 
                            int end, LargestDisplacement& out) {
   double max2 = out.max2;
   bool nan = out.nan;
-#pragma omp parallel for reduction(max : max2) reduction(|| : nan) schedule(static) if (end - begin > 64)
-  for (int i = begin; i < end; ++i) {
-    const double u2 = norm2(x[i] - d * x_ref[i]);
-    max2 = u2 > max2 ? u2 : max2;
-    nan = nan || std::isnan(u2);
-  }
+  auto largest = [&] {
+#pragma omp for reduction(max : max2) reduction(|| : nan) schedule(static)
+    for (int i = begin; i < end; ++i) {
+      const double u2 = norm2(x[i] - d * x_ref[i]);
+      max2 = u2 > max2 ? u2 : max2;
+      nan = nan || std::isnan(u2);
+    }
+  };
+  if (end - begin < kSerialBelow) largest();  // a team of one
+  else in_parallel(largest);
   out = {max2, nan};
 }
 
 // The same for the first 4 * groups particles, four at a time in AVX lanes (a maximum
 // does not depend on the order it is taken in).
+// Each thread's part (a worksharing loop, see in_parallel), combined into `out`.
 [[gnu::target("avx2")]] void largest_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
                                               const DiagonalPlusXY& d, int groups, LargestDisplacement& out) {
-  double max2 = 0.0;
-  bool nan = false;
-#pragma omp parallel reduction(max : max2) reduction(|| : nan)
-  {
-    Lanes m{};
-    LanesMask bad{};
-#pragma omp for schedule(static)
-    for (int b = 0; b < groups; ++b) {
-      const int i = 4 * b;
-      const Lanes u2 = norm2(load_lanes(&x[i], &x[i + 1], &x[i + 2], &x[i + 3]) -
-                             d * load_lanes(&x_ref[i], &x_ref[i + 1], &x_ref[i + 2], &x_ref[i + 3]));
-      m = u2 > m ? u2 : m;
-      bad |= u2 != u2;
-    }
-    for (int s = 0; s < 4; ++s) max2 = m[s] > max2 ? m[s] : max2;
-    nan = lane_bits(bad) != 0;
+  Lanes m{};
+  LanesMask bad{};
+#pragma omp for schedule(static) nowait
+  for (int b = 0; b < groups; ++b) {
+    const int i = 4 * b;
+    const Lanes u2 = norm2(load_lanes(&x[i], &x[i + 1], &x[i + 2], &x[i + 3]) -
+                           d * load_lanes(&x_ref[i], &x_ref[i + 1], &x_ref[i + 2], &x_ref[i + 3]));
+    m = u2 > m ? u2 : m;
+    bad |= u2 != u2;
   }
-  out = {max2, nan};
+  double max2 = 0.0;
+  for (int s = 0; s < 4; ++s) max2 = m[s] > max2 ? m[s] : max2;
+  const bool nan = lane_bits(bad) != 0;
+#pragma omp critical(rheodem_largest_displacement)
+  out = {std::max(out.max2, max2), out.nan || nan};
 }
 
 double largest_displacement2(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref, const Mat3& d) {
@@ -165,7 +168,7 @@ double largest_displacement2(const std::vector<Vec3>& x, const std::vector<Vec3>
   } else if (!cpu_has_avx2()) {
     largest_one_at_a_time(x, x_ref, DiagonalPlusXY(d), 0, n, out);
   } else {
-    largest_in_lanes(x, x_ref, DiagonalPlusXY(d), n / 4, out);
+    in_parallel([&] { largest_in_lanes(x, x_ref, DiagonalPlusXY(d), n / 4, out); });
     largest_one_at_a_time(x, x_ref, DiagonalPlusXY(d), 4 * (n / 4), n, out);
   }
   return out.value();

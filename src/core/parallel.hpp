@@ -1,0 +1,44 @@
+// OpenMP parallel regions that cost nothing on one thread.
+//
+// libgomp makes a futex system call at the end of every parallel region and at every
+// barrier, even in a team of one thread and even with an if(false) clause: 1.2-1.5 us
+// each on the 2-core VM of bench/README.md, about 13 a step in velocity-Verlet, i.e. 15 %
+// of a one-thread step at N = 1000. With one thread in_parallel calls the body directly,
+// outside any region: the constructs inside it (omp for, with or without reductions,
+// omp barrier, omp critical) are then orphaned and run as a team of one, without libgomp's
+// team code. The body must be written for a team (worksharing constructs, not a serial
+// loop) so that it is right both ways.
+#pragma once
+
+#include <omp.h>
+
+namespace rheodem {
+
+template <class Body>
+void in_parallel(Body&& body) {
+  if (omp_get_max_threads() == 1) {
+    body();
+    return;
+  }
+#pragma omp parallel
+  body();
+}
+
+// Fewer iterations than this are not worth a team (the lanes' last one to three particles).
+inline constexpr int kSerialBelow = 64;
+
+// for (i = begin; i < end; ++i) f(i), split statically over the threads (on the calling
+// thread alone below kSerialBelow iterations).
+template <class F>
+void parallel_for(int begin, int end, F&& f) {
+  if (end - begin < kSerialBelow) {
+    for (int i = begin; i < end; ++i) f(i);
+    return;
+  }
+  in_parallel([&] {
+#pragma omp for schedule(static)
+    for (int i = begin; i < end; ++i) f(i);
+  });
+}
+
+}  // namespace rheodem
