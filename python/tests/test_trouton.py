@@ -11,6 +11,26 @@ import trouton  # noqa: E402
 from test_plot import write_run  # noqa: E402
 
 
+def read_text(path):
+    with open(path) as f:
+        return f.read()
+
+
+def write_text(path, text):
+    with open(path, "w") as f:
+        f.write(text)
+
+
+def read_json(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def write_json(path, value):
+    with open(path, "w") as f:
+        json.dump(value, f)
+
+
 class TroutonTest(unittest.TestCase):
     def test_ratio_of_viscosities_and_metadata_checks(self):
         with tempfile.TemporaryDirectory() as d:
@@ -21,7 +41,7 @@ class TroutonTest(unittest.TestCase):
             write_run(ext)
             # Make the extensional viscosity exactly 3 times the shear one.
             path = os.path.join(ext, "timeseries.csv")
-            lines = open(path).read().splitlines()
+            lines = read_text(path).splitlines()
             header = lines[0].split(",")
             k = header.index("eta_rel")
             out = [lines[0]]
@@ -29,25 +49,25 @@ class TroutonTest(unittest.TestCase):
                 v = line.split(",")
                 v[k] = str(3.0 * (2.0 + float(v[1])))
                 out.append(",".join(v))
-            open(path, "w").write("\n".join(out) + "\n")
+            write_text(path, "\n".join(out) + "\n")
             for run, flow in ((shear, "shear"), (ext, "uniaxial")):
-                s = json.load(open(os.path.join(run, "summary.json")))
+                s = read_json(os.path.join(run, "summary.json"))
                 s["parameters"].update(flow=flow, seed=1)
                 s["steady"]["window"] = [1.0, 3.0]
-                json.dump(s, open(os.path.join(run, "summary.json"), "w"))
+                write_json(os.path.join(run, "summary.json"), s)
             # The shear series' eta_rel column is 0 in write_run: give it 2 + strain too.
             path = os.path.join(shear, "timeseries.csv")
-            lines = open(path).read().splitlines()
+            lines = read_text(path).splitlines()
             out = [lines[0]]
             for line in lines[1:]:
                 v = line.split(",")
                 v[k] = str(2.0 + float(v[1]))
                 out.append(",".join(v))
-            open(path, "w").write("\n".join(out) + "\n")
+            write_text(path, "\n".join(out) + "\n")
             self.assertAlmostEqual(trouton.main(shear, ext), 3.0, places=12)
-            s = json.load(open(os.path.join(ext, "summary.json")))
+            s = read_json(os.path.join(ext, "summary.json"))
             s["parameters"]["phi"] = 0.4
-            json.dump(s, open(os.path.join(ext, "summary.json"), "w"))
+            write_json(os.path.join(ext, "summary.json"), s)
             with self.assertRaises(SystemExit):
                 trouton.trouton(shear, ext)
 
