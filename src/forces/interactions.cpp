@@ -65,6 +65,16 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
 }
 
 constexpr int kPrefetchAhead = 8;  // pairs
+// The per-pair arrays (shares, springs, flags, images, partners) are read and written in
+// order, a dozen streams at once with the per-particle ones: more than the hardware
+// prefetchers follow, so at large N, where these arrays come from memory, each batch
+// waited on its lines (the shares' first writes above all: a line must be read before it
+// is written). Each batch asks for the stretch this many pairs ahead (four batches), for
+// writing where the loop writes: +4 % at N = 50,000 (147,000 pairs, 11.6 MB of these
+// arrays), but -3 % at 12,000 (2.8 MB, in the L3), where the prefetches are only more
+// instructions; so only from kPrefetchPairArraysFrom pairs on (results do not depend on it).
+constexpr int kPairArraysAhead = 256;
+constexpr int kPrefetchPairArraysFrom = 1 << 16;
 // The second particles' pass does little per pair: it must ask further ahead for its
 // scattered reads to arrive in time (8 cost 7 % at N = 50,000 against 32).
 constexpr int kGatherPrefetchAhead = 32;
@@ -204,6 +214,16 @@ inline PairKinematics kinematics(const ParticleView& p, int i, int j, const Vec3
   __builtin_prefetch(&p.x[j]);
   __builtin_prefetch(&p.U[j]);
   __builtin_prefetch(&p.W[j]);
+}
+
+// Asks for the cache lines of [from, to) (for writing: exclusive, so that the write does
+// not wait for the line either).
+template <bool ForWrite>
+[[gnu::always_inline]] inline void prefetch_lines(const void* from, const void* to) {
+  constexpr std::uintptr_t kLine = 64;
+  const std::uintptr_t end = reinterpret_cast<std::uintptr_t>(to);
+  for (std::uintptr_t c = reinterpret_cast<std::uintptr_t>(from) & ~(kLine - 1); c < end; c += kLine)
+    __builtin_prefetch(reinterpret_cast<const void*>(c), ForWrite ? 1 : 0);
 }
 
 // owner[l] = i for the pairs l = q - first[i0] of particles i0..i1-1, without a loop per
@@ -735,6 +755,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
     const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
     const int pairs_total = npairs;
+    const bool prefetch_pair_arrays = npairs >= kPrefetchPairArraysFrom;
     const bool in_lanes = s.simd_lanes && cpu_has_avx2() && cpu_has_fma();
     const Mat3 gradient = flow.gradient;
     const Vec3 x0 = flow.stagnation_point, flow_rotation = flow.angular_velocity;
@@ -778,6 +799,20 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
       int lubricated = 0, touching = 0;
+      if (prefetch_pair_arrays) {
+        // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
+        // kBatchPairs pairs, so the stretches of consecutive batches leave no gap).
+        const int qa = std::min(pairs_total, q0 + m + kPairArraysAhead - kBatchPairs);
+        const int qb = std::min(pairs_total, q0 + m + kPairArraysAhead);
+        if (qa < qb) {
+          prefetch_lines<true>(share + qa, share + qb);
+          prefetch_lines<true>(spring + qa, spring + qb);
+          prefetch_lines<true>(touching_flag + qa, touching_flag + qb);
+          prefetch_lines<true>(sliding_flag + qa, sliding_flag + qb);
+          prefetch_lines<false>(image + qa, image + qb);
+          prefetch_lines<false>(partner + qa, partner + qb);
+        }
+      }
       if (in_lanes) {
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
         for (int q = q0; q < q0 + m; ++q) prefetch_partner_ahead(pv, partner, q, pairs_total);
