@@ -14,9 +14,15 @@
 
 namespace rheodem {
 
+// Fewer iterations than this are not worth a team (the lanes' last one to three particles).
+inline constexpr int kSerialBelow = 64;
+
+// Runs body on every thread of a parallel region; directly on the calling thread (as a
+// team of one) with one thread, or when the body's loops have fewer than kSerialBelow
+// iterations.
 template <class Body>
-void in_parallel(Body&& body) {
-  if (omp_get_max_threads() == 1) {
+void in_parallel(Body&& body, int iterations = kSerialBelow) {
+  if (omp_get_max_threads() == 1 || iterations < kSerialBelow) {
     body();
     return;
   }
@@ -24,21 +30,15 @@ void in_parallel(Body&& body) {
   body();
 }
 
-// Fewer iterations than this are not worth a team (the lanes' last one to three particles).
-inline constexpr int kSerialBelow = 64;
-
-// for (i = begin; i < end; ++i) f(i), split statically over the threads (on the calling
-// thread alone below kSerialBelow iterations).
+// for (i = begin; i < end; ++i) f(i), split statically over the threads.
 template <class F>
 void parallel_for(int begin, int end, F&& f) {
-  if (end - begin < kSerialBelow) {
-    for (int i = begin; i < end; ++i) f(i);
-    return;
-  }
-  in_parallel([&] {
+  in_parallel(
+      [&] {
 #pragma omp for schedule(static)
-    for (int i = begin; i < end; ++i) f(i);
-  });
+        for (int i = begin; i < end; ++i) f(i);
+      },
+      end - begin);
 }
 
 }  // namespace rheodem

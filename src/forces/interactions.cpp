@@ -70,7 +70,7 @@ constexpr int kPrefetchAhead = 8;  // pairs
 // prefetchers follow, so at large N, where these arrays come from memory, each batch
 // waited on its lines (the shares' first writes above all: a line must be read before it
 // is written). Each batch asks for the stretch this many pairs ahead (four batches), for
-// writing where the loop writes: +4 % at N = 50,000 (147,000 pairs, 11.6 MB of these
+// writing where the loop writes: +4-6 % at N = 50,000 (147,000 pairs, 11.6 MB of these
 // arrays), but -3 % at 12,000 (2.8 MB, in the L3), where the prefetches are only more
 // instructions; so only from kPrefetchPairArraysFrom pairs on (results do not depend on it).
 constexpr int kPairArraysAhead = 256;

@@ -125,22 +125,22 @@ void largest_one_at_a_time(const std::vector<Vec3>& x, const std::vector<Vec3>& 
                            int end, LargestDisplacement& out) {
   double max2 = out.max2;
   bool nan = out.nan;
-  auto largest = [&] {
+  in_parallel(
+      [&] {
 #pragma omp for reduction(max : max2) reduction(|| : nan) schedule(static)
-    for (int i = begin; i < end; ++i) {
-      const double u2 = norm2(x[i] - d * x_ref[i]);
-      max2 = u2 > max2 ? u2 : max2;
-      nan = nan || std::isnan(u2);
-    }
-  };
-  if (end - begin < kSerialBelow) largest();  // a team of one
-  else in_parallel(largest);
+        for (int i = begin; i < end; ++i) {
+          const double u2 = norm2(x[i] - d * x_ref[i]);
+          max2 = u2 > max2 ? u2 : max2;
+          nan = nan || std::isnan(u2);
+        }
+      },
+      end - begin);
   out = {max2, nan};
 }
 
 // The same for the first 4 * groups particles, four at a time in AVX lanes (a maximum
-// does not depend on the order it is taken in).
-// Each thread's part (a worksharing loop, see in_parallel), combined into `out`.
+// does not depend on the order it is taken in): each thread's part of a worksharing loop
+// (run it in in_parallel), combined into `out`.
 [[gnu::target("avx2")]] void largest_in_lanes(const std::vector<Vec3>& x, const std::vector<Vec3>& x_ref,
                                               const DiagonalPlusXY& d, int groups, LargestDisplacement& out) {
   Lanes m{};
