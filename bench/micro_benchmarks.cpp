@@ -9,6 +9,7 @@
 #include "forces/lubrication.hpp"
 #include "init/packing.hpp"
 #include "neighbours/pair_list.hpp"
+#include "neighbours/spatial_order.hpp"
 #include "sim/simulation.hpp"
 
 using namespace rheodem;
@@ -61,13 +62,15 @@ PackingResult dense(int n) {
   return random_packing(s);
 }
 
+// Particles in the spatial order the simulation keeps them in (it sorts before each build).
 void BM_NeighbourBuild(benchmark::State& state) {
-  const PackingResult r = dense(int(state.range(0)));
+  PackingResult r = dense(int(state.range(0)));
   NeighbourList nl(0.025, 0.1);
+  r.particles.permute(spatial_order(r.box, r.particles.position, nl.cell_size(r.particles.radius)));
   for (auto _ : state) nl.build(r.box, r.particles.position, r.particles.radius);
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_NeighbourBuild)->Arg(1000)->Arg(12000);
+BENCHMARK(BM_NeighbourBuild)->Arg(1000)->Arg(12000)->Arg(50000);
 
 void BM_FullStep(benchmark::State& state) {
   const PackingResult r = dense(int(state.range(0)));

@@ -2,6 +2,7 @@
 // cells, and the rebuild criterion: while it says "valid", no interacting pair is
 // missing, however the cell deforms.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <cmath>
@@ -66,6 +67,48 @@ TEST(NeighbourList, EqualsBruteForceInStronglyTiltedCells) {
       }
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
   }
+}
+
+// Particles sorted along the cells, as the simulation keeps them: the build passes over
+// the cells whose members all come before i, which must not lose a pair (brute force);
+// and the list, its order included, is the same for any number of threads (each thread
+// lists a range of particles; the first in place, the others' placed after it).
+TEST(NeighbourList, SortedParticlesListEveryPairInTheSameOrderForAnyThreadCount) {
+  const Box b = Box::triclinic(12, 11, 13, 0.4 * 12, 0.2 * 12, -0.3 * 11);
+  Cloud c = random_cloud(b, 1500, 31);
+  const double range = 0.025, skin = 0.1;
+  NeighbourList sorter(range, skin);
+  const std::vector<int> order = spatial_order(b, c.x, sorter.cell_size(c.r));
+  Cloud sorted;
+  for (int k : order) {
+    sorted.x.push_back(c.x[k]);
+    sorted.r.push_back(c.r[k]);
+  }
+  std::set<Key> want;
+  for (const auto& p : brute_force_pairs(b, sorted.x, sorted.r, range + skin))
+    want.insert({p.i, p.j, p.image[0], p.image[1], p.image[2]});
+  ASSERT_GT(want.size(), 1000u);
+  const int saved = omp_get_max_threads();
+  PairList one;
+  for (int threads : {1, 2, 3, 5}) {
+    omp_set_num_threads(threads);
+    NeighbourList nl(range, skin);
+    nl.build(b, sorted.x, sorted.r);
+    nl.build(b, sorted.x, sorted.r);  // a second build reuses the first's storage
+    const PairList& l = nl.pairs();
+    EXPECT_EQ(listed(l), want) << threads << " threads";
+    if (threads == 1) {
+      one = l;
+      continue;
+    }
+    EXPECT_EQ(l.first, one.first) << threads << " threads";
+    EXPECT_EQ(l.partner, one.partner) << threads << " threads";
+    ASSERT_EQ(l.image.size(), one.image.size());
+    for (std::size_t q = 0; q < l.image.size(); ++q)
+      ASSERT_EQ(l.image[q].code(), one.image[q].code()) << threads << " threads, pair " << q;
+    EXPECT_EQ(l.rev_pair, one.rev_pair) << threads << " threads";
+  }
+  omp_set_num_threads(saved);
 }
 
 TEST(NeighbourList, NoInteractingPairIsMissedWhileTheListIsDeclaredValid) {

@@ -1,6 +1,7 @@
 #include "neighbours/pair_list.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -39,63 +40,108 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
   const CellList cl = bin_particles(box, x, max_list_range_);
   const auto& nc = cl.cells;
 
-  // Cell coordinates of each cell index.
-  auto coords = [&](int c) {
-    return std::array<int, 3>{c / (nc[1] * nc[2]), (c / nc[2]) % nc[1], c % nc[2]};
-  };
+  // The shift of each of the 27 images a listed pair can have, by its code (PairImage).
+  std::array<Vec3, 27> shift_of{};
+  for (int code = 0; code < 27; ++code) shift_of[code] = box.shift(Image(PairImage::from_code(code)));
 
-  // Visits the candidate partners j > i with their images, in a fixed order.
+  // Everything the scan reads, in locals: it stores bytes (the images), which may alias
+  // any object, so values reached through references would be loaded again after each.
+  const int nc0 = nc[0], nc1 = nc[1], nc2 = nc[2];
+  const int* const start = cl.start.data();
+  const int* const members = cl.members.data();
+  const int* const cell_of = cl.cell_of.data();
+  const Vec3* const xp = x.data();
+  const double* const rad = radius.data();
+  const double range = range_, skin = skin_;
+  const Vec3* const shifts = shift_of.data();
+
+  // Visits the candidate partners j > i with their images, in a fixed order (the cells of
+  // the 3 x 3 x 3 stencil, each cell's members ascending). A cell whose last member is
+  // not above i holds no partner of i and is passed over without reading its members:
+  // particles sorted along the cells (as the simulation keeps them) find about half of
+  // their 27 cells so.
   auto scan = [&](int i, auto&& emit) {
-    const auto ci = coords(cl.cell_of[i]);
+    const int c_i = cell_of[i];
+    const int ci[3] = {c_i / (nc1 * nc2), (c_i / nc2) % nc1, c_i % nc2};
+    const Vec3 x_i = xp[i];
+    const double a_i = rad[i];
     for (int da = -1; da <= 1; ++da)
       for (int db = -1; db <= 1; ++db)
         for (int dc = -1; dc <= 1; ++dc) {
           const int d[3] = {da, db, dc};
-          int cc[3];
-          Image img{};
+          const int n_of[3] = {nc0, nc1, nc2};
+          int cc[3], img[3];
           for (int k = 0; k < 3; ++k) {
             cc[k] = ci[k] + d[k];
-            if (cc[k] < 0) {
-              cc[k] += nc[k];
-              img[k] = -1;
-            } else if (cc[k] >= nc[k]) {
-              cc[k] -= nc[k];
-              img[k] = 1;
-            }
+            img[k] = cc[k] < 0 ? -1 : cc[k] >= n_of[k] ? 1 : 0;
+            cc[k] -= img[k] * n_of[k];
           }
-          const int c = cl.index(cc[0], cc[1], cc[2]);
-          const Vec3 shift = box.shift(img);
-          for (int m = cl.start[c]; m < cl.start[c + 1]; ++m) {
-            const int j = cl.members[m];
+          const int c = (cc[0] * nc1 + cc[1]) * nc2 + cc[2];
+          const int begin = start[c], end = start[c + 1];
+          if (begin == end || members[end - 1] <= i) continue;
+          const int code = 9 * (img[0] + 1) + 3 * (img[1] + 1) + (img[2] + 1);
+          const Vec3 shift = shifts[code];
+          for (int m = begin; m < end; ++m) {
+            const int j = members[m];
             if (j <= i) continue;
-            const Vec3 r = x[i] - (x[j] + shift);
-            const double rc = radius[i] + radius[j] + range_ + skin_;
-            if (norm2(r) < rc * rc) emit(j, img);
+            const Vec3 r = x_i - (xp[j] + shift);
+            const double rc = a_i + rad[j] + range + skin;
+            if (norm2(r) < rc * rc) emit(j, code);
           }
         }
   };
 
+  // One pass over the particles: each thread lists the pairs of its contiguous range in
+  // order; the first thread's range begins at particle 0 and is listed in place, the
+  // others' in buffers placed after it (the same list for any number of threads; with one
+  // thread no buffer at all, so the list's peak memory is its own).
   PairList& pl = pairs_;
   pl.first.assign(n + 1, 0);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int i = 0; i < n; ++i) {
-    int count = 0;
-    scan(i, [&](int, const Image&) { ++count; });
-    pl.first[i + 1] = count;
-  }
-  for (int i = 0; i < n; ++i) pl.first[i + 1] += pl.first[i];
+  const int threads = omp_get_max_threads();
+  const std::size_t expected = std::size_t(1.05 * double(pl.partner.size())) + 64;
+  pl.partner.clear();
+  pl.image.clear();
+  pl.partner.reserve(expected);
+  pl.image.reserve(expected);
+  std::vector<std::vector<int>> other_partner(threads);
+  std::vector<std::vector<PairImage>> other_image(threads);
+  bool misplaced = false;
+  in_parallel(
+      [&] {
+        const int t = omp_get_thread_num();
+        std::vector<int>& own_partner = t == 0 ? pl.partner : other_partner[t];
+        std::vector<PairImage>& own_image = t == 0 ? pl.image : other_image[t];
+        if (t > 0) {
+          own_partner.reserve(expected / threads + 64);
+          own_image.reserve(expected / threads + 64);
+        }
+        int begin = -1;
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; ++i) {
+          if (begin < 0) begin = i;
+          const int before = int(own_partner.size());
+          scan(i, [&](int j, int code) {
+            own_partner.push_back(j);
+            own_image.push_back(PairImage::from_code(code));
+          });
+          pl.first[i + 1] = int(own_partner.size()) - before;
+        }
+        // (OpenMP's static schedule gives thread 0 the first range; the loop's end is a barrier.)
+        if (t == 0 && begin > 0) misplaced = true;
+#pragma omp single
+        {
+          for (int i = 0; i < n; ++i) pl.first[i + 1] += pl.first[i];
+          pl.partner.resize(pl.first[n]);
+          pl.image.resize(pl.first[n]);
+        }
+        if (t > 0 && begin >= 0) {
+          std::copy(own_partner.begin(), own_partner.end(), pl.partner.begin() + pl.first[begin]);
+          std::copy(own_image.begin(), own_image.end(), pl.image.begin() + pl.first[begin]);
+        }
+      },
+      n);
+  if (misplaced) throw std::logic_error("NeighbourList::build: the first thread's range does not begin at particle 0");
   const int npairs = pl.first[n];
-  pl.partner.resize(npairs);
-  pl.image.resize(npairs);
-#pragma omp parallel for schedule(dynamic, 64)
-  for (int i = 0; i < n; ++i) {
-    int p = pl.first[i];
-    scan(i, [&](int j, const Image& img) {
-      pl.partner[p] = j;
-      pl.image[p] = img;
-      ++p;
-    });
-  }
   // Reverse index: the pairs in which each particle is the second member.
   pl.rev_first.assign(n + 1, 0);
   for (int p = 0; p < npairs; ++p) ++pl.rev_first[pl.partner[p] + 1];

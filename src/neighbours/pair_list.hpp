@@ -28,6 +28,11 @@ class PairImage {
   operator Image() const { return {code_ / 9 - 1, code_ / 3 % 3 - 1, code_ % 3 - 1}; }
   int operator[](int k) const { return Image(*this)[k]; }
   int code() const { return code_; }
+  static PairImage from_code(int code) {
+    PairImage m;
+    m.code_ = std::uint8_t(code);
+    return m;
+  }
 
  private:
   std::uint8_t code_ = 13;  // (0, 0, 0)
