@@ -88,5 +88,29 @@ TEST(VelocityVerlet, KickAndDriftInTheSparseShapeEqualTheFullProductsBitForBit) 
   }
 }
 
+// The single pass the simulation uses between steps (the last half-kick of one step, the
+// first of the next, then the drift) gives what the three passes give, bit for bit, in the
+// lanes, for the last particles one at a time, and for a gradient of no sparse shape.
+TEST(VelocityVerlet, KickKickDriftInOnePassEqualsTheThreePassesBitForBit) {
+  const double dt = 2e-3;
+  const Vec3 x0{0.3, -0.2, 0.1};
+  Mat3 general = ImposedFlow::simple_shear(0.5).gradient;
+  general(1, 0) = 0.2;
+  for (const Mat3& g : {ImposedFlow::simple_shear(0.5).gradient, ImposedFlow::uniaxial(0.5).gradient,
+                        ImposedFlow::planar(-0.5).gradient, general}) {
+    const Mat3 step = matrix_exponential(dt * g);
+    for (int n : {64, 67}) {
+      Particles one = random_particles(n, 11), three = one;
+      kick_kick_drift(one, 0.5 * dt, dt, g, step, x0);
+      kick(three, 0.5 * dt, g, x0);
+      kick(three, 0.5 * dt, g, x0);
+      drift(three, dt, g, step, x0);
+      expect_same(one, three);
+      EXPECT_NE(one.velocity[n - 1], random_particles(n, 11).velocity[n - 1]);
+      EXPECT_NE(one.position[n - 1], random_particles(n, 11).position[n - 1]);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace rheodem

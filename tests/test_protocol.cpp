@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "box/lattice_reduction.hpp"
@@ -280,4 +281,53 @@ cycles = 3
       "disagrees with the first protocol segment's flow");
   has(config_error("[[protocol]]\nflow = \"elongation\"\nstrain = 1\n"), "p.toml:2: protocol segment 1: flow = \"elongation\"");
   has(config_error("[[protocol]]\nflow = \"planar\"\nstrain = -1\n"), "p.toml:3: protocol segment 1: strain = -1");
+}
+
+// Deferring each step's last half-kick to the next step's single pass (kick, kick, drift;
+// what the runner does) changes nothing: the same state, bit for bit, as complete steps,
+// through neighbour rebuilds, a change of segment (the deferred kick with the old flow)
+// and an oscillatory segment (never deferred); and while a kick is deferred the state is
+// refused to anyone who looks at it.
+TEST(Protocol, DeferredHalfKicksGiveTheStateOfCompleteStepsBitForBit) {
+  const double dt = 2e-3;
+  const auto init = fixtures::packing(300, 0.5, 8);
+  SimulationSettings s = fixtures::model_settings(FlowKind::shear, 0.5, dt);
+  s.protocol = {steady(FlowKind::shear, 0.5, 0.3, Boundaries::lees_edwards),
+                steady(FlowKind::planar, 0.5, 0.1, Boundaries::deforming),
+                oscillation(FlowKind::shear, 0.02, 2.0, 0.5, Boundaries::lees_edwards),
+                steady(FlowKind::uniaxial, 0.5, 0.05, Boundaries::deforming)};
+  Simulation complete(s, init.particles, init.box), deferring(s, init.particles, init.box);
+  const long end = complete.segment_begins().back();
+  int deferred = 0;
+  while (complete.steps() < end) {
+    complete.step();
+    deferring.step(/*defer_last_kick=*/true);
+    if (deferring.step_unfinished()) {
+      ++deferred;
+      EXPECT_THROW(deferring.particles(), std::logic_error);
+      EXPECT_THROW(deferring.measure(), std::logic_error);
+      EXPECT_THROW(deferring.snapshot(), std::logic_error);
+    }
+    if (complete.steps() % 97 == 0) {  // now and then a look at the state
+      deferring.finish_step();
+      EXPECT_FALSE(deferring.step_unfinished());
+      expect_same_state(complete, deferring, "step " + std::to_string(complete.steps()));
+      for (std::size_t i = 0; i < complete.particles().size(); ++i) {
+        ASSERT_EQ(complete.particles().force[i], deferring.particles().force[i]);
+        ASSERT_EQ(complete.particles().torque[i], deferring.particles().torque[i]);
+      }
+    }
+  }
+  deferring.finish_step();
+  expect_same_state(complete, deferring, "at the end");
+  EXPECT_GT(complete.neighbour_builds(), 3);
+  // Every step but the oscillatory segment's (and the one before each look) deferred.
+  const long oscillating = complete.segment_begins()[3] - complete.segment_begins()[2];
+  EXPECT_GT(deferred, int(0.9 * double(end - oscillating)));
+  EXPECT_LT(deferred, int(end - oscillating) + 1);
+  const Sample a = complete.measure(), b = deferring.measure();
+  EXPECT_EQ(a.flow.viscosity, b.flow.viscosity);
+  const SimulationSnapshot sa = complete.snapshot(), sb = deferring.snapshot();
+  ASSERT_EQ(sa.contacts.size(), sb.contacts.size());
+  for (std::size_t k = 0; k < sa.contacts.size(); ++k) ASSERT_EQ(sa.contacts[k].spring, sb.contacts[k].spring);
 }

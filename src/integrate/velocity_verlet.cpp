@@ -43,7 +43,35 @@ namespace {
   }
 }
 
+[[gnu::target("avx2")]] void kick_kick_drift_groups(Particles& p, int groups, double half, double dt,
+                                                    const DiagonalPlusXY& gamma, const DiagonalPlusXY& step,
+                                                    const Vec3& x0) {
+  const Vec3Lanes x0l = broadcast_lanes(x0);
+#pragma omp for schedule(static)
+  for (int b = 0; b < groups; ++b) {
+    const int i = 4 * b;
+    Vec3Lanes x = load4(p.position, i), U = load4(p.velocity, i), W = load4(p.angular_velocity, i);
+    const Vec3Lanes F = load4(p.force, i), T = load4(p.torque, i);
+    const Lanes m = load_lanes(&p.mass[i]), I = load_lanes(&p.inertia[i]);
+    kick_one(x, U, F, W, T, m, I, half, gamma, x0l);
+    kick_one(x, U, F, W, T, m, I, half, gamma, x0l);
+    drift_one(x, U, dt, gamma, gamma, step, x0l);
+    store4(x, p.position, i);
+    store4(U, p.velocity, i);
+    store4(W, p.angular_velocity, i);
+  }
+}
+
 }  // namespace
+
+bool kick_kick_drift_in_lanes(Particles& p, double half, double dt, const DiagonalPlusXY& gamma,
+                              const DiagonalPlusXY& step, const Vec3& x0) {
+  if (!cpu_has_avx2()) return false;
+  const int n = int(p.size()), groups = n / 4;
+  in_parallel([&] { kick_kick_drift_groups(p, groups, half, dt, gamma, step, x0); });
+  kick_kick_drift_range(p, 4 * groups, n, half, dt, gamma, step, x0);
+  return true;
+}
 
 bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0) {
   if (!cpu_has_avx2()) return false;

@@ -62,6 +62,20 @@ void drift_range(Particles& p, int begin, int end, double dt, const M& gamma_fro
                [&](int i) { drift_one(p.position[i], p.velocity[i], dt, gamma_from, gamma_to, step, x0); });
 }
 
+// The last half-kick of a step, the first of the next (the same forces) and the next
+// step's drift, particle by particle: bit for bit the three passes one after another.
+template <class M>
+void kick_kick_drift_range(Particles& p, int begin, int end, double half, double dt, const M& gamma, const M& step,
+                           const Vec3& x0) {
+  parallel_for(begin, end, [&](int i) {
+    kick_one(p.position[i], p.velocity[i], p.force[i], p.angular_velocity[i], p.torque[i], p.mass[i], p.inertia[i],
+             half, gamma, x0);
+    kick_one(p.position[i], p.velocity[i], p.force[i], p.angular_velocity[i], p.torque[i], p.mass[i], p.inertia[i],
+             half, gamma, x0);
+    drift_one(p.position[i], p.velocity[i], dt, gamma, gamma, step, x0);
+  });
+}
+
 template <class M>
 void kick(Particles& p, double dt, const M& gamma, const Vec3& x0) {
   kick_range(p, 0, int(p.size()), dt, gamma, x0);
@@ -78,6 +92,8 @@ void drift(Particles& p, double dt, const M& gamma_from, const M& gamma_to, cons
 bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0);
 bool drift_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma_from, const DiagonalPlusXY& gamma_to,
                     const DiagonalPlusXY& step, const Vec3& x0);
+bool kick_kick_drift_in_lanes(Particles& p, double half, double dt, const DiagonalPlusXY& gamma,
+                              const DiagonalPlusXY& step, const Vec3& x0);
 }  // namespace detail
 
 // u += dt (F/m - Gamma u), with u = U - Gamma (x - x0);  W += dt T/I.
@@ -101,6 +117,22 @@ inline void drift(Particles& p, double dt, const Mat3& gamma_from, const Mat3& g
 // A steady flow: step = exp(Gamma dt).
 inline void drift(Particles& p, double dt, const Mat3& gamma, const Mat3& step, const Vec3& x0) {
   drift(p, dt, gamma, gamma, step, x0);
+}
+
+// kick(half) twice with the same forces (the end of one step and the start of the next),
+// then drift(dt) in a steady flow, in one pass instead of three: the same bits, with each
+// particle's data read and written once (the passes stream every particle array through
+// the caches; with two threads the lines the pair loop shared between the cores move
+// once, not three times).
+inline void kick_kick_drift(Particles& p, double half, double dt, const Mat3& gamma, const Mat3& step,
+                            const Vec3& x0) {
+  if (!(is_diagonal_plus_xy(gamma) && is_diagonal_plus_xy(step))) {
+    const int n = int(p.size());
+    return detail::kick_kick_drift_range(p, 0, n, half, dt, gamma, step, x0);
+  }
+  const DiagonalPlusXY g(gamma), by(step);
+  if (!detail::kick_kick_drift_in_lanes(p, half, dt, g, by, x0))
+    detail::kick_kick_drift_range(p, 0, int(p.size()), half, dt, g, by, x0);
 }
 
 // Without an imposed flow (Gamma = 0) the stages reduce to plain velocity-Verlet.

@@ -325,7 +325,10 @@ int run(const Config& c, const RunOptions& opt) {
   std::string stop_reason = "completed";
   try {
     while (more()) {
-      sim->step();
+      // Each step leaves its last half-kick to the next one (one pass over the particles
+      // instead of three) unless the state is looked at in between: every look below, and
+      // the end of the loop, finish the step first.
+      sim->step(/*defer_last_kick=*/true);
       if (settings.integrator == Integrator::overdamped) {
         const SolveReport& sr = sim->last_solve();
         ++solves;
@@ -338,16 +341,22 @@ int run(const Config& c, const RunOptions& opt) {
       const long step = sim->steps();
       const double strain = sim->strain(), dstrain = per_step();
       if (every_row.due(strain, dstrain)) {
+        sim->finish_step();
         record();
         progress.update(step, strain, total_strain, rows.back()[timeseries_column("eta_rel")], n);
       }
-      if (every_dump.due(strain, dstrain)) write_dump_frame(dump, step, sim->box(), sim->particles());
+      if (every_dump.due(strain, dstrain)) {
+        sim->finish_step();
+        write_dump_frame(dump, step, sim->box(), sim->particles());
+      }
       if (every_ckpt.due(strain, dstrain)) {
+        sim->finish_step();
         ts.flush();
         if (dump.is_open()) dump.flush();
         write_checkpoint(ckpt, sim->snapshot(), signature);
       }
       if (const int sig = g_signal.load()) {
+        sim->finish_step();
         ts.flush();
         write_checkpoint(ckpt, sim->snapshot(), signature);
         std::fprintf(stderr,
@@ -359,8 +368,10 @@ int run(const Config& c, const RunOptions& opt) {
         break;
       }
     }
+    sim->finish_step();
   } catch (const SimulationError& e) {
     const std::string fail = (dir / "failure.chk").string();
+    sim->finish_step();  // (a no-op: a failed step has already done the kick the step before deferred)
     write_checkpoint(fail, sim->snapshot(), signature);
     std::fprintf(stderr, "rheodem: %s\n  state at the failure saved in %s\n", e.what(), fail.c_str());
     status = kExitPhysics;

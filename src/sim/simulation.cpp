@@ -382,21 +382,43 @@ void Simulation::settle(double implicit_dt) {
   mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);
 }
 
-void Simulation::step() {
-  if (seg_ + 1 < int(protocol_.size()) && step_ == begins_[seg_ + 1]) begin_segment(seg_ + 1);
-  if (s_.integrator == Integrator::verlet) step_verlet();
+void Simulation::step(bool defer_last_kick) {
+  if (seg_ + 1 < int(protocol_.size()) && step_ == begins_[seg_ + 1]) {
+    finish_step();  // (with the old segment's flow)
+    begin_segment(seg_ + 1);
+  }
+  if (s_.integrator == Integrator::verlet) step_verlet(defer_last_kick);
   else step_overdamped();
 }
 
-void Simulation::step_verlet() {
+void Simulation::finish_step() {
+  if (!kick_pending_) return;
+  kick(p_, 0.5 * s_.dt, flow_.gradient, flow_.stagnation_point);
+  kick_pending_ = false;
+}
+
+void Simulation::refuse_if_unfinished(const char* what) const {
+  if (kick_pending_)
+    throw std::logic_error(std::string("Simulation::") + what +
+                           ": the last step's half-kick is deferred; call finish_step() first");
+}
+
+void Simulation::step_verlet(bool defer_last_kick) {
   const Segment& seg = protocol_[seg_];
   const double half = 0.5 * s_.dt;
   const Vec3& x0 = flow_.stagnation_point;
-  kick(p_, half, flow_.gradient, x0);
-  if (!seg.oscillatory) {
+  if (kick_pending_) {
+    // The last step's half-kick, this step's and its drift in one pass (a deferred kick
+    // implies a steady flow, and a new segment has finished it first).
+    kick_kick_drift(p_, half, s_.dt, flow_.gradient, affine_step_, x0);
+    kick_pending_ = false;
+    ++step_;
+  } else if (!seg.oscillatory) {
+    kick(p_, half, flow_.gradient, x0);
     drift(p_, s_.dt, flow_.gradient, affine_step_, x0);
     ++step_;
   } else {
+    kick(p_, half, flow_.gradient, x0);
     // The gradient changes within the step: the affine part follows the exact cell
     // strain increment, and U is re-formed with the gradient at the step's end.
     const double t0 = segment_time(step_), t1 = segment_time(step_ + 1);
@@ -414,7 +436,8 @@ void Simulation::step_verlet() {
     rebuild(remap);
   }
   evaluate_forces(s_.dt);
-  kick(p_, half, flow_.gradient, x0);
+  if (defer_last_kick && !seg.oscillatory) kick_pending_ = true;
+  else kick(p_, half, flow_.gradient, x0);
 }
 
 bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedFlow& half_flow,
@@ -569,6 +592,7 @@ bool Simulation::advance_overdamped(double t0, double t1) {
 }
 
 Sample Simulation::measure() const {
+  refuse_if_unfinished("measure");
   Sample m;
   m.step = step_;
   m.strain = strain();
@@ -592,6 +616,7 @@ Sample Simulation::measure() const {
 }
 
 SimulationSnapshot Simulation::snapshot() const {
+  refuse_if_unfinished("snapshot");
   SimulationSnapshot s;
   s.particles = p_;
   s.initial_lattice = initial_lattice_;

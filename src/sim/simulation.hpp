@@ -109,8 +109,17 @@ class Simulation {
   // every contact's tangential spring; the cell starts where the other run left it.
   static Simulation continue_in_new_flow(const SimulationSettings& s, const SimulationSnapshot& snap);
 
-  // One time step of the configured integrator.
-  void step();
+  // One time step of the configured integrator. With defer_last_kick, a velocity-Verlet
+  // step in a steady flow leaves its last half-kick for the next step to do in one pass
+  // with that step's first half-kick and drift (kick_kick_drift: the same bits, one pass
+  // over the particles instead of three). Until finish_step() or the next step, the
+  // velocities are then half a kick behind: particles(), measure() and snapshot() refuse
+  // to run (std::logic_error), so a caller that forgets finish_step() before looking at
+  // the state finds out. Without it (the default) a step is complete when it returns.
+  void step(bool defer_last_kick = false);
+  // Does a deferred half-kick, if any (otherwise nothing).
+  void finish_step();
+  bool step_unfinished() const { return kick_pending_; }
   Sample measure() const;
   SimulationSnapshot snapshot() const;
 
@@ -137,7 +146,10 @@ class Simulation {
   const Mat3& initial_lattice() const { return initial_lattice_; }
   const Box& box() const { return box_; }
   const Deformation& deformation() const { return *deformation_; }
-  const Particles& particles() const { return p_; }
+  const Particles& particles() const {
+    refuse_if_unfinished("particles");
+    return p_;
+  }
   const ImposedFlow& flow() const { return flow_; }
   const NeighbourList& neighbours() const { return nl_; }
   const ContactHistory& history() const { return history_; }
@@ -158,7 +170,8 @@ class Simulation {
   void evaluate_forces(double spring_dt);
   // Forces (and, without inertia, velocities) of the current state, springs not advanced.
   void initial_forces();
-  void step_verlet();
+  void step_verlet(bool defer_last_kick);
+  void refuse_if_unfinished(const char* what) const;
   void step_overdamped();
   // Overdamped: contact forces at the current state, velocities solved for them, then
   // every force at those velocities (stress buffers; the total is the balance's residual).
@@ -223,6 +236,7 @@ class Simulation {
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   int last_substeps_ = 1;
+  bool kick_pending_ = false;  // the last step's second half-kick is still to be done
   // Stress control: the clock (time, strain), the last step's dt, the rate of the current
   // flow, the scalar held at the last solve, and the response state of its solve.
   double clock_time_ = 0.0;
