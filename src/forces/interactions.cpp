@@ -40,11 +40,20 @@ bool classify_radii(const Particles& p, PairBuffers& buf) {
     const double* const radius = p.radius.data();
     std::uint8_t* const cls = buf.radius_class.data();
     in_parallel([&] {
-#pragma omp for schedule(static) reduction(&& : all_known)
-      for (int i = 0; i < n; ++i) {
-        cls[i] = std::uint8_t(radius_class_of(table, known, radius[i]));
-        all_known = all_known && cls[i] < known;
+      // (locals: the byte stores below may alias anything reached through the closure)
+      const double* const t = table;
+      const double* const a = radius;
+      std::uint8_t* const out = cls;
+      const int k = known, count = n;
+      bool found = true;
+#pragma omp for schedule(static) nowait
+      for (int i = 0; i < count; ++i) {
+        const int c = radius_class_of(t, k, a[i]);
+        out[i] = std::uint8_t(c);
+        found = found && c < k;
       }
+#pragma omp critical(rheodem_radius_classes)
+      all_known = all_known && found;
     });
     if (all_known) return true;
   }
