@@ -929,10 +929,11 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
         }
 
-      // 5. Each particle's drag plus its share of its own pairs, in pair order.
+      // 5. Each particle's drag plus its share of its own pairs, in pair order (the radius
+      // through its class, as in the geometry stage: one stream fewer).
       for (int i = i0; i < i1; ++i) {
-        const DragResult drag =
-            stokes_drag(pv.a[i], eta_f, pv.U[i], pv.W[i], gradient * (pv.x[i] - x0), flow_rotation);
+        const double a_i = by_table ? class_radius[radius_class[i]] : pv.a[i];
+        const DragResult drag = stokes_drag(a_i, eta_f, pv.U[i], pv.W[i], gradient * (pv.x[i] - x0), flow_rotation);
         Vec3 force_i = drag.force, torque_i = drag.torque;
         for (int q = first[i]; q < first[i + 1]; ++q) {
           force_i += share[q].force;
