@@ -64,30 +64,36 @@ namespace {
 
 }  // namespace
 
-bool kick_kick_drift_in_lanes(Particles& p, double half, double dt, const DiagonalPlusXY& gamma,
-                              const DiagonalPlusXY& step, const Vec3& x0) {
+// The first 4 (n / 4) particles four at a time in lanes (groups(g): a worksharing loop over
+// g groups of four), the last n % 4 one at a time (tail(begin, end)); false (nothing done)
+// where the CPU lacks AVX2.
+template <class Groups, class Tail>
+bool lanes_then_tail(int n, Groups&& groups, Tail&& tail) {
   if (!cpu_has_avx2()) return false;
-  const int n = int(p.size()), groups = n / 4;
-  in_parallel([&] { kick_kick_drift_groups(p, groups, half, dt, gamma, step, x0); });
-  kick_kick_drift_range(p, 4 * groups, n, half, dt, gamma, step, x0);
+  const int g = n / 4;
+  in_parallel([&] { groups(g); });
+  tail(4 * g, n);
   return true;
 }
 
+bool kick_kick_drift_in_lanes(Particles& p, double half, double dt, const DiagonalPlusXY& gamma,
+                              const DiagonalPlusXY& step, const Vec3& x0) {
+  return lanes_then_tail(
+      int(p.size()), [&](int g) { kick_kick_drift_groups(p, g, half, dt, gamma, step, x0); },
+      [&](int begin, int end) { kick_kick_drift_range(p, begin, end, half, dt, gamma, step, x0); });
+}
+
 bool kick_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma, const Vec3& x0) {
-  if (!cpu_has_avx2()) return false;
-  const int n = int(p.size()), groups = n / 4;
-  in_parallel([&] { kick_groups(p, groups, dt, gamma, x0); });
-  kick_range(p, 4 * groups, n, dt, gamma, x0);
-  return true;
+  return lanes_then_tail(
+      int(p.size()), [&](int g) { kick_groups(p, g, dt, gamma, x0); },
+      [&](int begin, int end) { kick_range(p, begin, end, dt, gamma, x0); });
 }
 
 bool drift_in_lanes(Particles& p, double dt, const DiagonalPlusXY& gamma_from, const DiagonalPlusXY& gamma_to,
                     const DiagonalPlusXY& step, const Vec3& x0) {
-  if (!cpu_has_avx2()) return false;
-  const int n = int(p.size()), groups = n / 4;
-  in_parallel([&] { drift_groups(p, groups, dt, gamma_from, gamma_to, step, x0); });
-  drift_range(p, 4 * groups, n, dt, gamma_from, gamma_to, step, x0);
-  return true;
+  return lanes_then_tail(
+      int(p.size()), [&](int g) { drift_groups(p, g, dt, gamma_from, gamma_to, step, x0); },
+      [&](int begin, int end) { drift_range(p, begin, end, dt, gamma_from, gamma_to, step, x0); });
 }
 
 }  // namespace rheodem::detail
