@@ -126,10 +126,8 @@ inline void drift(Particles& p, double dt, const Mat3& gamma, const Mat3& step, 
 // once, not three times).
 inline void kick_kick_drift(Particles& p, double half, double dt, const Mat3& gamma, const Mat3& step,
                             const Vec3& x0) {
-  if (!(is_diagonal_plus_xy(gamma) && is_diagonal_plus_xy(step))) {
-    const int n = int(p.size());
-    return detail::kick_kick_drift_range(p, 0, n, half, dt, gamma, step, x0);
-  }
+  if (!(is_diagonal_plus_xy(gamma) && is_diagonal_plus_xy(step)))
+    return detail::kick_kick_drift_range(p, 0, int(p.size()), half, dt, gamma, step, x0);
   const DiagonalPlusXY g(gamma), by(step);
   if (!detail::kick_kick_drift_in_lanes(p, half, dt, g, by, x0))
     detail::kick_kick_drift_range(p, 0, int(p.size()), half, dt, g, by, x0);

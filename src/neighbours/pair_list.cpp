@@ -46,7 +46,8 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
 
   // Everything the scan reads, in locals: it stores bytes (the images), which may alias
   // any object, so values reached through references would be loaded again after each.
-  const int nc0 = nc[0], nc1 = nc[1], nc2 = nc[2];
+  const int n_of[3] = {nc[0], nc[1], nc[2]};
+  const int nc1 = n_of[1], nc2 = n_of[2];
   const int* const start = cl.start.data();
   const int* const members = cl.members.data();
   const int* const cell_of = cl.cell_of.data();
@@ -69,8 +70,8 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
       for (int db = -1; db <= 1; ++db)
         for (int dc = -1; dc <= 1; ++dc) {
           const int d[3] = {da, db, dc};
-          const int n_of[3] = {nc0, nc1, nc2};
-          int cc[3], img[3];
+          int cc[3];
+          Image img{};
           for (int k = 0; k < 3; ++k) {
             cc[k] = ci[k] + d[k];
             img[k] = cc[k] < 0 ? -1 : cc[k] >= n_of[k] ? 1 : 0;
@@ -79,7 +80,7 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
           const int c = (cc[0] * nc1 + cc[1]) * nc2 + cc[2];
           const int begin = start[c], end = start[c + 1];
           if (begin == end || members[end - 1] <= i) continue;
-          const int code = 9 * (img[0] + 1) + 3 * (img[1] + 1) + (img[2] + 1);
+          const int code = PairImage(img).code();
           const Vec3 shift = shifts[code];
           for (int m = begin; m < end; ++m) {
             const int j = members[m];
