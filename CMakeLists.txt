@@ -87,6 +87,7 @@ add_library(rheodem_core
   src/sim/initial_cell.cpp
   src/sim/protocol.cpp
   src/sim/simulation.cpp
+  src/sim/implicit_step.cpp
   src/sim/runner.cpp
   src/sim/thread_affinity.cpp
   src/sweep/sweep_spec.cpp

@@ -25,6 +25,7 @@ set(RHEODEM_TEST_SOURCES
   test_integrator.cpp
   test_natural_log.cpp
   test_parallel.cpp
+  test_implicit_step.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -614,7 +614,7 @@ Config read(Reader& r, const std::string& name) {
   r.string("overdamped", "solver", c.overdamped.solver, {"pcg", "cholmod"});
   r.number("overdamped", "tolerance", c.overdamped.tolerance, 0.0, 0.1, true, false,
            "the relative residual of the force balance (pcg),");
-  r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit"});
+  r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit", "exact"});
   r.number("overdamped", "strain_step", c.overdamped.strain_step, 0.0, 1.0, true, false,
            "the strain per step of the automatic time step,");
   r.number("overdamped", "max_displacement", c.overdamped.max_displacement, 0.0, 1.0, false, false,

@@ -95,7 +95,9 @@ struct Config {
     std::string scheme = "midpoint";  // "euler" or "midpoint" (second order)
     std::string solver = "pcg";       // "pcg" or "cholmod"
     double tolerance = 1e-6;          // pcg: relative residual of the force balance
-    std::string springs = "implicit"; // contact springs "implicit" (in the matrix) or "explicit"
+    // contact springs "implicit" (linearised in the matrix), "exact" (implicit, with the
+    // contact forces at the step's end by Newton iterations) or "explicit"
+    std::string springs = "implicit";
     double strain_step = 1e-3;        // automatic dt: this strain per step (at the fastest rate)
     // a step whose fastest particle would move more than this (units of a) relative to the
     // flow is split into sub-steps; 0: never

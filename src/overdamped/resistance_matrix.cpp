@@ -62,6 +62,61 @@ LubricationScalars operator*(double f, const LubricationScalars& x) {
 }
 }  // namespace
 
+std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m) {
+  m.row.clear();
+  m.col.clear();
+  m.off.clear();
+  m.row.reserve(std::size_t(list.size()));
+  m.col.reserve(std::size_t(list.size()));
+  m.off.reserve(std::size_t(list.size()));
+  std::vector<int> block(std::size_t(list.size()));
+  // The block of partner j of the current particle (a pair listed through two images has
+  // one block, the sum of both).
+  std::vector<int> slot(std::size_t(n), -1);
+  for (int i = 0; i < n; ++i) {
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];  // j > i (half list)
+      int& e = slot[std::size_t(j)];
+      if (e < 0) {
+        e = m.blocks();
+        m.row.push_back(j);
+        m.col.push_back(i);
+        m.off.push_back(Block6::Zero());
+      }
+      block[std::size_t(q)] = e;
+    }
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) slot[std::size_t(list.partner[q])] = -1;
+  }
+  return block;
+}
+
+namespace {
+// Adds the pair's 12x12 block of scalars `sc` (normal nrm) to m and, in `rhs`, the pair
+// law at the imposed velocities of the two (image) positions.
+void add_pair(BlockMatrix& m, int e, Eigen::VectorXd* rhs, const ImposedFlow* flow, const Particles& p, int i, int j,
+              const Vec3& shift, const Vec3& r, const Vec3& nrm, const LubricationScalars& sc) {
+  const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, sc, 1.0);
+  m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
+  m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
+  m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
+  if (!rhs) return;
+  PairKinematics k;
+  k.r = r;
+  k.a1 = p.radius[i];
+  k.a2 = p.radius[j];
+  k.U1 = flow->velocity(p.position[i]);
+  k.U2 = flow->velocity(p.position[j] + shift);
+  k.W1 = k.W2 = flow->angular_velocity;
+  const PairForce f = pair_resistance_force(k, nrm, sc, 1.0);
+  for (int x = 0; x < 3; ++x) {
+    (*rhs)(6 * i + x) += f.force1[x];
+    (*rhs)(6 * i + 3 + x) += f.torque1[x];
+    (*rhs)(6 * j + x) -= f.force1[x];
+    (*rhs)(6 * j + 3 + x) += f.torque2[x];
+  }
+}
+}  // namespace
+
 ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
                                      const PairList& list, bool lubrication, const LubricationParams& lub,
                                      const ImplicitContacts& contacts) {
@@ -76,67 +131,51 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
     m.diagonal[std::size_t(i)].diagonal() << Eigen::Vector3d::Constant(6.0 * kPi * lub.eta_f * a),
         Eigen::Vector3d::Constant(8.0 * kPi * lub.eta_f * a * a * a);
   }
-  const bool pairs = lubrication || contacts.acts();
-  if (pairs) {
-    m.row.reserve(std::size_t(list.size()));
-    m.col.reserve(std::size_t(list.size()));
-    m.off.reserve(std::size_t(list.size()));
-    // The block of partner j of the current particle (a pair listed through two images
-    // has one block, the sum of both).
-    std::vector<int> slot(std::size_t(n), -1);
-    for (int i = 0; i < n; ++i) {
-      for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-        const int j = list.partner[q];  // j > i (half list)
-        int& e = slot[std::size_t(j)];
-        if (e < 0) {
-          e = m.blocks();
-          m.row.push_back(j);
-          m.col.push_back(i);
-          m.off.push_back(Block6::Zero());
-        }
-        const Vec3 shift = box.shift(list.image[q]);
-        const Vec3 r = p.position[i] - (p.position[j] + shift);
-        const double dist = norm(r);
-        const Vec3 nrm = r / dist;
-        const double gap = dist - (p.radius[i] + p.radius[j]);
-        LubricationScalars sc;  // total scalars of the pair, force per velocity
-        bool acts = false;
-        if (lubrication && lubrication_acts(gap, lub)) {
-          sc = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub);
-          acts = true;
-        }
-        if (contacts.acts() && gap < 0.0) {
-          const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
-          sc = sc + contact_matrix_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
-          acts = true;
-        }
-        // Every listed pair has its block (zero when it does not act), so the pattern
-        // changes only with the list.
-        if (!acts) continue;
-        const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, sc, 1.0);
-        m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
-        m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
-        m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
-        // F_E: the pair law at the imposed velocities of the two (image) positions.
-        PairKinematics k;
-        k.r = r;
-        k.a1 = p.radius[i];
-        k.a2 = p.radius[j];
-        k.U1 = flow.velocity(p.position[i]);
-        k.U2 = flow.velocity(p.position[j] + shift);
-        k.W1 = k.W2 = flow.angular_velocity;
-        const PairForce f = pair_resistance_force(k, nrm, sc, 1.0);
-        for (int x = 0; x < 3; ++x) {
-          out.rhs_E(6 * i + x) += f.force1[x];
-          out.rhs_E(6 * i + 3 + x) += f.torque1[x];
-          out.rhs_E(6 * j + x) -= f.force1[x];
-          out.rhs_E(6 * j + 3 + x) += f.torque2[x];
-        }
+  // Every listed pair has its block (zero when it does not act), so the pattern changes
+  // only with the list, and blocks added later (add_contact_stiffness) find theirs.
+  const std::vector<int> block = pair_blocks(list, n, m);
+  if (!(lubrication || contacts.acts())) return out;
+  for (int i = 0; i < n; ++i) {
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      const Vec3 shift = box.shift(list.image[q]);
+      const Vec3 r = p.position[i] - (p.position[j] + shift);
+      const double dist = norm(r);
+      const double gap = dist - (p.radius[i] + p.radius[j]);
+      LubricationScalars sc;  // total scalars of the pair, force per velocity
+      bool acts = false;
+      if (lubrication && lubrication_acts(gap, lub)) {
+        sc = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub);
+        acts = true;
       }
-      for (int q = list.first[i]; q < list.first[i + 1]; ++q) slot[std::size_t(list.partner[q])] = -1;
+      if (contacts.acts() && gap < 0.0) {
+        const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
+        sc = sc + contact_matrix_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
+        acts = true;
+      }
+      if (acts) add_pair(m, block[std::size_t(q)], &out.rhs_E, &flow, p, i, j, shift, r, r / dist, sc);
     }
   }
   return out;
+}
+
+void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const ImposedFlow* unit_flow,
+                           const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
+                           double h, const ContactParams& params) {
+  const int n = int(p.size());
+  BlockMatrix pattern;
+  const std::vector<int> block = pair_blocks(list, n, pattern);
+  for (int i = 0; i < n; ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      const Vec3 shift = box.shift(list.image[q]);
+      const Vec3 r = p.position[i] - (p.position[j] + shift);
+      const double dist = norm(r);
+      const double delta = p.radius[i] + p.radius[j] - dist;
+      if (!(delta > 0.0)) continue;
+      const LubricationScalars sc = implicit_contact_scalars(p.radius[i], p.radius[j], delta, springs.spring[q], h, params);
+      add_pair(m, block[std::size_t(q)], unit_response, unit_flow, p, i, j, shift, r, r / dist, sc);
+    }
 }
 
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower) {

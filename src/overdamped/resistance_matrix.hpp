@@ -23,6 +23,8 @@
 // solver then reuses its analysis between rebuilds).
 #pragma once
 
+#include <vector>
+
 #include "box/box.hpp"
 #include "forces/contact.hpp"
 #include "flow/imposed_flow.hpp"
@@ -70,6 +72,20 @@ struct ResistanceSystem {
 ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, const Particles& p,
                                      const PairList& list, bool lubrication, const LubricationParams& lub,
                                      const ImplicitContacts& contacts = {});
+
+// The off-diagonal block pattern of the listed pairs (one block per pair of particles, in
+// the order assemble_resistance makes them), set in m; returns each listed pair's block.
+std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m);
+
+// Adds to m (of assemble_resistance's pattern for this list) the contact stiffness over a
+// step h of every pair touching at these positions, h K: the implicit springs' scalars
+// (contact_resistance.hpp; a pair at the Coulomb limit keeps only its normal part) with
+// the springs `springs` of the listed pairs. With unit_response, also adds there the
+// pairs' response to the motion of unit_flow over h (for stress control: the springs'
+// growth per unit rate).
+void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const ImposedFlow* unit_flow,
+                           const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
+                           double h, const ContactParams& params);
 
 // Full symmetric matrix from its lower triangle (for tests and dense checks).
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower);

@@ -50,6 +50,9 @@ struct OverdampedSettings {
   SolverKind solver = SolverKind::pcg;
   double tolerance = 1e-6;
   bool implicit_springs = true;
+  // Implicit springs with the contact forces at the step's end as the step makes them
+  // (Newton iterations, sim/implicit_step.cpp) instead of their linear growth.
+  bool exact_springs = false;
   // Largest displacement relative to the flow in one (sub-)step, absolute length; 0: off.
   double max_displacement = 0.0;
 };

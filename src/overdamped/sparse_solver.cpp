@@ -18,6 +18,9 @@ struct ResistanceSolver::Impl {
   // The pattern of the last analysed matrix (outer index and inner indices).
   std::vector<int> outer, inner;
   bool analysed = false;
+  // pcg: a factor is held (of a matrix of ic_size block rows) for solves that reuse it.
+  bool factored = false;
+  int ic_size = 0;
 
   bool same_pattern(const SparseMatrix& m) const {
     if (!analysed || int(outer.size()) != m.outerSize() + 1 || int(inner.size()) != m.nonZeros()) return false;
@@ -39,10 +42,14 @@ ResistanceSolver::ResistanceSolver(SolverKind kind, double tolerance) : impl_(st
 ResistanceSolver::~ResistanceSolver() = default;
 
 namespace {
-// Preconditioned conjugate gradient (Hestenes-Stiefel); -1 if it does not converge.
+// Preconditioned conjugate gradient (Hestenes-Stiefel) to a residual of at most `target`;
+// -1 if it does not converge. A zero right-hand side has the solution zero, exactly.
 int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                       const BlockIncompleteCholesky& m, double tolerance, int max_iterations) {
-  const double target = tolerance * b.norm();
+                       const BlockIncompleteCholesky& m, double target, int max_iterations) {
+  if (b.isZero(0.0)) {
+    x.setZero();
+    return 0;
+  }
   Eigen::VectorXd q(b.size()), z(b.size());
   a.multiply(x, q);
   Eigen::VectorXd r = b - q;
@@ -63,24 +70,101 @@ int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::Ve
   }
   return -1;
 }
+// Preconditioned BiCGSTAB (van der Vorst) for A + N, A symmetric (preconditioned by the
+// incomplete factor of A) and N given as a product; -1 if it does not converge.
+int bicgstab(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+             const BlockIncompleteCholesky& m, double target, int max_iterations) {
+  if (b.isZero(0.0)) {
+    x.setZero();
+    return 0;
+  }
+  auto apply = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
+    a.multiply(in, out);
+    extra(in, out);
+  };
+  const Eigen::Index n = b.size();
+  Eigen::VectorXd r(n), v = Eigen::VectorXd::Zero(n), p = Eigen::VectorXd::Zero(n), ph(n), sh(n), t(n);
+  apply(x, r);
+  r = b - r;
+  if (r.norm() <= target) return 0;
+  const Eigen::VectorXd r0 = r;
+  double rho = 1.0, alpha = 1.0, omega = 1.0;
+  for (int it = 1; it <= max_iterations; ++it) {
+    const double rho_next = r0.dot(r);
+    if (rho_next == 0.0 || omega == 0.0) return -1;  // breakdown
+    p = r + (rho_next / rho) * (alpha / omega) * (p - omega * v);
+    m.solve(p, ph);
+    apply(ph, v);
+    alpha = rho_next / r0.dot(v);
+    r -= alpha * v;  // s
+    if (r.norm() <= target) {
+      x += alpha * ph;
+      return it;
+    }
+    m.solve(r, sh);
+    apply(sh, t);
+    const double tt = t.dot(t);
+    omega = tt > 0.0 ? t.dot(r) / tt : 0.0;
+    x += alpha * ph + omega * sh;
+    r -= omega * t;
+    if (r.norm() <= target) return it;
+    rho = rho_next;
+  }
+  return -1;
+}
 }  // namespace
 
 SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x) {
   Eigen::VectorXd* xs[] = {&x};
   const Eigen::VectorXd* bs[] = {&b};
-  return solve_columns(a, bs, xs, 1);
+  return solve_columns(a, bs, xs, 1, nullptr, false);
 }
 
 SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
                                     const Eigen::VectorXd& b2, Eigen::VectorXd& x2) {
   Eigen::VectorXd* xs[] = {&x1, &x2};
   const Eigen::VectorXd* bs[] = {&b1, &b2};
-  return solve_columns(a, bs, xs, 2);
+  return solve_columns(a, bs, xs, 2, nullptr, false);
+}
+
+SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
+                                       Eigen::VectorXd& x, double target, bool reuse_preconditioner) {
+  SolveReport r;
+  r.solves = 1;
+  if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
+  if (!(reuse_preconditioner && impl_->factored && impl_->ic_size == a.n)) {
+    impl_->factored = false;
+    if (!impl_->ic.compute(a)) return r;
+    impl_->factored = true;
+    impl_->ic_size = a.n;
+  }
+  r.shift = impl_->ic.shift();
+  const int it = bicgstab(a, extra, b, x, impl_->ic, target, kMaxIterations);
+  r.ok = it >= 0;
+  r.iterations = r.ok ? it : kMaxIterations;
+  Eigen::VectorXd ax;
+  const double bn = b.norm();
+  if (bn > 0.0) {
+    a.multiply(x, ax);
+    extra(x, ax);
+    r.residual = (ax - b).norm() / bn;
+  }
+  return r;
+}
+
+SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                                       double target, bool reuse_preconditioner) {
+  Eigen::VectorXd* xs[] = {&x};
+  const Eigen::VectorXd* bs[] = {&b};
+  const double targets[] = {target};
+  return solve_columns(a, bs, xs, 1, targets, reuse_preconditioner);
 }
 
 SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::VectorXd* const* b,
-                                            Eigen::VectorXd* const* x, int count) {
+                                            Eigen::VectorXd* const* x, int count, const double* targets,
+                                            bool reuse_preconditioner) {
   SolveReport r;
+  r.solves = 1;
   for (int c = 0; c < count; ++c)
     if (x[c]->size() != b[c]->size()) *x[c] = Eigen::VectorXd::Zero(b[c]->size());
   if (impl_->kind == SolverKind::cholmod) {
@@ -98,11 +182,17 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
     }
     r.ok = true;
   } else {
-    if (!impl_->ic.compute(a)) return r;
+    if (!(reuse_preconditioner && impl_->factored && impl_->ic_size == a.n)) {
+      impl_->factored = false;
+      if (!impl_->ic.compute(a)) return r;
+      impl_->factored = true;
+      impl_->ic_size = a.n;
+    }
     r.shift = impl_->ic.shift();
     r.ok = true;
     for (int c = 0; c < count && r.ok; ++c) {
-      const int it = conjugate_gradient(a, *b[c], *x[c], impl_->ic, impl_->tolerance, kMaxIterations);
+      const double target = targets ? targets[c] : impl_->tolerance * b[c]->norm();
+      const int it = conjugate_gradient(a, *b[c], *x[c], impl_->ic, target, kMaxIterations);
       r.ok = it >= 0;
       r.iterations += r.ok ? it : kMaxIterations;
     }

@@ -14,6 +14,7 @@
 // Which is faster depends on N and density: bench/ measures both.
 #pragma once
 
+#include <functional>
 #include <memory>
 
 #include <Eigen/Dense>
@@ -24,12 +25,16 @@ namespace rheodem {
 
 enum class SolverKind { cholmod, pcg };
 
+// y += N x for a nonsymmetric part N of a system matrix.
+using NonsymmetricPart = std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& y)>;
+
 struct SolveReport {
   bool ok = false;
   bool analysed = false;   // cholmod: a new symbolic analysis was needed
   int iterations = 0;      // pcg
   double residual = 0.0;   // |R x - b| / |b|
   double shift = 0.0;      // pcg: relative diagonal shift the incomplete factor needed
+  int solves = 0;          // linear solves (the Newton iterations of an implicit step)
 };
 
 class ResistanceSolver {
@@ -46,12 +51,24 @@ class ResistanceSolver {
   SolveReport solve(const BlockMatrix& a, const Eigen::VectorXd& b1, Eigen::VectorXd& x1,
                     const Eigen::VectorXd& b2, Eigen::VectorXd& x2);
 
+  // To a residual |R x - b| of at most `target` (pcg; cholmod solves directly), started
+  // from x. With reuse_preconditioner the pcg keeps the incomplete factor of the last
+  // matrix it factorised (of the same size): for a sequence of nearby matrices, such as
+  // the Newton iterations of one step.
+  SolveReport solve_to(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x, double target,
+                       bool reuse_preconditioner = false);
+  // The same for the nonsymmetric A + N (N added to a product by `extra`): BiCGSTAB
+  // preconditioned by the incomplete factor of A, whatever the solver kind.
+  SolveReport solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
+                       Eigen::VectorXd& x, double target, bool reuse_preconditioner = false);
+
   // Iterations a pcg solve may take before it is counted as failed.
   static constexpr int kMaxIterations = 5000;
 
  private:
+  // targets: absolute residual per column (null: tolerance times |b|).
   SolveReport solve_columns(const BlockMatrix& a, const Eigen::VectorXd* const* b, Eigen::VectorXd* const* x,
-                            int count);
+                            int count, const double* targets, bool reuse_preconditioner);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

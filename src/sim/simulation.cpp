@@ -41,7 +41,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.overdamped.scheme = c.overdamped.scheme == "euler" ? OverdampedScheme::euler : OverdampedScheme::midpoint;
   s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;
   s.overdamped.tolerance = c.overdamped.tolerance;
-  s.overdamped.implicit_springs = c.overdamped.springs == "implicit";
+  s.overdamped.implicit_springs = c.overdamped.springs != "explicit";
+  s.overdamped.exact_springs = c.overdamped.springs == "exact";
   s.overdamped.max_displacement = c.overdamped.max_displacement * c.system.radius;
   s.control.control = flow_control(c.flow.control).value();
   s.control.value = s.control.control == FlowControl::pressure ? c.flow.pressure : c.flow.stress;
@@ -511,9 +512,12 @@ void Simulation::step_overdamped() {
     const double t1 = n == 1 ? end : t + (end - t) / n;
     if (taken + n > kMaxSubsteps) {
       std::ostringstream msg;
-      msg << "step " << step_ << " (strain " << strain() << ") needs more than " << kMaxSubsteps
-          << " sub-steps of overdamped.max_displacement: particles move too fast relative to the flow (an "
-             "unstable state?)";
+      msg << "step " << step_ << " (strain " << strain() << ") needs more than " << kMaxSubsteps << " sub-steps";
+      if (newton_failed_)
+        msg << ": the implicit springs' Newton iterations did not reach overdamped.tolerance in "
+            << kMaxNewtonIterations << " solves even in sub-steps of 1/" << n << " of the step";
+      else
+        msg << " of overdamped.max_displacement: particles move too fast relative to the flow (an unstable state?)";
       throw SimulationError(msg.str(), step_);
     }
     if (!advance_overdamped(t, t1)) {
@@ -530,6 +534,8 @@ void Simulation::step_overdamped() {
 }
 
 bool Simulation::advance_overdamped(double t0, double t1) {
+  if (s_.overdamped.exact_springs && s_.overdamped.implicit_springs && s_.interactions.contacts && !controlled())
+    return advance_implicit(t0, t1);
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
   const double h = t1 - t0;

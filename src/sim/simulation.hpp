@@ -4,6 +4,8 @@
 #pragma once
 
 #include <limits>
+
+#include <Eigen/Dense>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -162,6 +164,8 @@ class Simulation {
   // Sub-steps the last overdamped step took (1: none; scheme.hpp).
   int last_substeps() const { return last_substeps_; }
   static constexpr int kMaxSubsteps = 1000;
+  // Newton iterations (linear solves) an implicit step may take before it is halved.
+  static constexpr int kMaxNewtonIterations = 25;
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
@@ -184,6 +188,21 @@ class Simulation {
   // Overdamped: the state from segment time t0 to t1 (one step or a sub-step of it); false
   // (nothing moved) when the midpoint's half step would leave the neighbour list's reach.
   bool advance_overdamped(double t0, double t1);
+  // The same with exact implicit springs (sim/implicit_step.cpp): the
+  // velocities that balance the contact forces at the step's end, by Newton iterations;
+  // false (nothing moved) when they do not converge or the step leaves the list's reach.
+  bool advance_implicit(double t0, double t1);
+  enum class NewtonOutcome { converged, left_list, not_converged };
+  // Newton iterations for the step of length h from the current state, the hydrodynamics
+  // at geometry (gbox, g); on convergence trial_ and trial_springs_ hold the step's end.
+  NewtonOutcome solve_implicit_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, double h,
+                                    double t0, double t1);
+  // The step's end from the current state with velocities u relative to gflow at g (springs
+  // grown at g's geometry, positions carried by the exact affine map `affine` plus h M u):
+  // trial_, trial_springs_ and trial_box_, with the contact forces there. False when the
+  // end leaves the neighbour list's reach or a force is not finite.
+  bool trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
+                  const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next);
   // Sub-steps that `span` of time needs so that no particle moves more than
   // overdamped.max_displacement relative to the flow in one (from the current velocities).
   int substeps(double span) const;
@@ -233,6 +252,14 @@ class Simulation {
   // Midpoint predictor's state and springs (kept so a step does not allocate them).
   Particles half_;
   ContactHistory half_springs_;
+  // Implicit springs: a trial of the step (its end state, springs and cell) and the
+  // velocities it was made with at the hydrodynamics' geometry.
+  Particles trial_, trial_start_;
+  ContactHistory trial_springs_;
+  Box trial_box_;
+  ImposedFlow trial_flow_;
+  // Why the last advance returned false (for the error when sub-steps run out).
+  bool newton_failed_ = false;
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   int last_substeps_ = 1;

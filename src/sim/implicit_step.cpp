@@ -1,0 +1,262 @@
+// The inertialess step with implicit contact springs (overdamped/scheme.hpp): Newton
+// iterations on the force balance with the contact forces at the step's end, as the step
+// itself makes them.
+#include <cmath>
+#include <limits>
+#include <vector>
+#include <sstream>
+
+#include "box/matrix_exponential.hpp"
+#include "integrate/velocity_verlet.hpp"
+#include "overdamped/contact_resistance.hpp"
+#include "overdamped/force_balance.hpp"
+#include "sim/simulation.hpp"
+
+namespace rheodem {
+
+namespace {
+// The contact law alone (no drag, lubrication or dashpots: those are in the matrix).
+InteractionSettings springs_only(const InteractionSettings& s) {
+  InteractionSettings c = s;
+  c.lubrication = false;
+  c.eta_f = 0.0;
+  c.lub.eta_f = 0.0;
+  c.contact.gamma_n = c.contact.gamma_t = 0.0;
+  return c;
+}
+
+// Forces and torques of every particle as one vector (6 per particle).
+Eigen::VectorXd gather_forces(const Particles& p) {
+  Eigen::VectorXd f(6 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      f(Eigen::Index(6 * i) + k) = p.force[i][k];
+      f(Eigen::Index(6 * i) + 3 + k) = p.torque[i][k];
+    }
+  return f;
+}
+
+// Velocities and angular velocities relative to the flow, as one vector.
+Eigen::VectorXd relative_velocities(const ImposedFlow& flow, const Particles& p) {
+  Eigen::VectorXd u(6 * p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 du = p.velocity[i] - flow.velocity(p.position[i]);
+    const Vec3 dw = p.angular_velocity[i] - flow.angular_velocity;
+    for (int k = 0; k < 3; ++k) {
+      u(Eigen::Index(6 * i) + k) = du[k];
+      u(Eigen::Index(6 * i) + 3 + k) = dw[k];
+    }
+  }
+  return u;
+}
+
+Vec3 translation(const Eigen::VectorXd& u, std::size_t i) { return {u(6 * i), u(6 * i + 1), u(6 * i + 2)}; }
+Vec3 rotation(const Eigen::VectorXd& u, std::size_t i) { return {u(6 * i + 3), u(6 * i + 4), u(6 * i + 5)}; }
+
+// p's velocities set to flow's plus u.
+void set_velocities(const ImposedFlow& flow, const Eigen::VectorXd& u, Particles& p) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] = flow.velocity(p.position[i]) + translation(u, i);
+    p.angular_velocity[i] = flow.angular_velocity + rotation(u, i);
+  }
+}
+
+// A touching pair at the Coulomb limit: its tangential force on i is -mu k_n delta t.
+struct SlidingContact {
+  int i = 0, j = 0;
+  Vec3 n, t, nxt;  // normal (from j to i), the spring's direction, n x t
+  double a1 = 0.0, a2 = 0.0;
+  double c = 0.0;  // mu k_n h
+};
+
+std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p, const PairList& list,
+                                             const ContactHistory& springs, double h, const ContactParams& params) {
+  std::vector<SlidingContact> out;
+  if (!(params.mu > 0.0) || !(params.k_t > 0.0)) return out;
+  for (int i = 0; i < int(p.size()); ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      const double dist = norm(r);
+      const double delta = p.radius[i] + p.radius[j] - dist;
+      const Vec3& u = springs.spring[q];
+      if (!(delta > 0.0) || !contact_at_coulomb_limit(u, delta, params) || norm2(u) == 0.0) continue;
+      SlidingContact c;
+      c.i = i;
+      c.j = j;
+      c.n = r / dist;
+      c.t = u / norm(u);
+      c.nxt = cross(c.n, c.t);
+      c.a1 = p.radius[i];
+      c.a2 = p.radius[j];
+      c.c = params.mu * params.k_n * h;
+      out.push_back(c);
+    }
+  return out;
+}
+
+BlockMatrix sum(const BlockMatrix& a, const BlockMatrix& b) {
+  BlockMatrix c = a;
+  for (std::size_t i = 0; i < c.diagonal.size(); ++i) c.diagonal[i] += b.diagonal[i];
+  for (std::size_t e = 0; e < c.off.size(); ++e) c.off[e] += b.off[e];
+  return c;
+}
+}  // namespace
+
+bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
+                            const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next) {
+  const InteractionSettings contact = springs_only(s_.interactions);
+  const Vec3& x0 = flow_.stagnation_point;
+  // The springs grow over the step with the slip of the velocities at g's geometry.
+  trial_start_ = g;
+  set_velocities(gflow, u, trial_start_);
+  trial_springs_ = history_;
+  compute_forces(gbox, gflow, nl_.pairs(), contact, h, trial_start_, trial_springs_, scratch_);
+  // The positions: y -> exp(Gamma h) y + h M u (drift, with U = Gamma y + M u at the start).
+  trial_ = p_;
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    trial_.velocity[i] = M * translation(u, i) + gflow.gradient * (p_.position[i] - x0);
+    trial_.angular_velocity[i] = trial_start_.angular_velocity[i];
+  }
+  drift(trial_, h, gflow.gradient, next.gradient, affine, x0);
+  trial_box_ = Box(affine * box_.lattice());
+  trial_flow_ = next;
+  if (nl_.needs_rebuild(trial_box_, trial_.position)) return false;
+  const ForceReport r = compute_forces(trial_box_, next, nl_.pairs(), contact, 0.0, trial_, trial_springs_, scratch_);
+  return r.finite;
+}
+
+Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const ImposedFlow& gflow,
+                                                           const Particles& g, double h, double t0, double t1) {
+  const Segment& seg = protocol_[seg_];
+  const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
+  const ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
+  const Mat3 affine = h == s_.dt && !seg.oscillatory ? affine_step_
+                                                      : matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient);
+  const Mat3 M = midpoint ? matrix_exponential((seg.cell_strain(t0 + 0.5 * h) - seg.cell_strain(t0)) * seg.gradient)
+                          : Mat3::identity();
+  // The imposed flow the hydrodynamics see: the midpoint's; in the Euler scheme the step's
+  // mean, (exp(Gamma h) - I) / h, so that the velocities they resist are the displacements
+  // of the step over h (with Gamma itself a pair held at rest by a contact would seem to
+  // approach at Gamma^2 h r / 2, and lubrication would carry a share of its load).
+  ImposedFlow hflow = gflow;
+  if (!midpoint) {
+    hflow = ImposedFlow::from_gradient((1.0 / h) * (affine - Mat3::identity()), gflow.rate);
+    hflow.stagnation_point = gflow.stagnation_point;
+  }
+  // The hydrodynamics (drag, lubrication, contact dashpots) at g: R and F_E.
+  const ResistanceSystem sys = assemble_resistance(gbox, hflow, g, nl_.pairs(), s_.interactions.lubrication,
+                                                   s_.interactions.lub, implicit_contacts(0.0, &history_));
+  Eigen::VectorXd u = relative_velocities(gflow, g);
+  const double tol = s_.overdamped.tolerance;
+  // The residual rounding leaves: positions are known to a few units in the last place of
+  // their coordinates, so each contact's force to about k_n times that.
+  double extent = 0.0;
+  for (const Vec3& x : p_.position) extent = std::max({extent, std::abs(x.x), std::abs(x.y), std::abs(x.z)});
+  const double rounding = 16.0 * std::numeric_limits<double>::epsilon() * s_.interactions.contact.k_n *
+                          std::max(extent, 1.0) * std::sqrt(double(nl_.pairs().size()) + 1.0);
+  SolveReport report;
+  report.ok = true;
+  Eigen::VectorXd Ru, Ju, Fc;
+  for (int k = 0;; ++k) {
+    if (!trial_step(gbox, hflow, g, u, M, h, affine, next))
+      return k == 0 ? NewtonOutcome::left_list : NewtonOutcome::not_converged;
+    Fc = gather_forces(trial_);
+    const Eigen::VectorXd balance = sys.rhs_E + Fc;
+    sys.R.multiply(u, Ru);
+    const double scale = sys.rhs_E.norm() + Fc.norm();
+    const double residual = (balance - Ru).norm();
+    if (residual <= std::max(tol * scale, rounding)) {
+      report.residual = scale > 0.0 ? residual / scale : 0.0;
+      last_solve_ = report;
+      return NewtonOutcome::converged;
+    }
+    if (k == kMaxNewtonIterations) return NewtonOutcome::not_converged;
+    // Linearised about this trial: F_c(u') = F_c(u) - h K (u' - u), K at the trial's end.
+    BlockMatrix K;
+    K.n = sys.R.n;
+    K.diagonal.assign(sys.R.diagonal.size(), Block6::Zero());
+    pair_blocks(nl_.pairs(), K.n, K);
+    add_contact_stiffness(K, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
+                          s_.interactions.contact);
+    const BlockMatrix J = sum(sys.R, K);
+    // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
+    // of the Jacobian that makes it nonsymmetric (K holds only its normal stiffness).
+    const std::vector<SlidingContact> sliding = sliding_contacts(trial_box_, trial_, nl_.pairs(), trial_springs_, h,
+                                                                 s_.interactions.contact);
+    const NonsymmetricPart coupling = [&sliding](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+      for (const SlidingContact& c : sliding) {
+        const Eigen::Index i = 6 * Eigen::Index(c.i), j = 6 * Eigen::Index(c.j);
+        const double s = c.c * (c.n.x * (x(i) - x(j)) + c.n.y * (x(i + 1) - x(j + 1)) + c.n.z * (x(i + 2) - x(j + 2)));
+        for (int d = 0; d < 3; ++d) {
+          y(i + d) -= s * c.t[d];
+          y(j + d) += s * c.t[d];
+          y(i + 3 + d) += c.a1 * s * c.nxt[d];
+          y(j + 3 + d) += c.a2 * s * c.nxt[d];
+        }
+      }
+    };
+    J.multiply(u, Ju);
+    if (!sliding.empty()) coupling(u, Ju);
+    const Eigen::VectorXd rhs = balance + (Ju - Ru);
+    const SolveReport r = sliding.empty()
+                              ? solver_->solve_to(J, rhs, u, 0.5 * tol * scale, /*reuse_preconditioner=*/k > 0)
+                              : solver_->solve_to(J, coupling, rhs, u, 0.5 * tol * scale, k > 0);
+    report.iterations += r.iterations;
+    report.solves += 1;
+    report.shift = std::max(report.shift, r.shift);
+    if (!r.ok) {
+      last_solve_ = r;
+      last_solve_.solves = report.solves;
+      check_solve();
+    }
+  }
+}
+
+bool Simulation::advance_implicit(double t0, double t1) {
+  const Segment& seg = protocol_[seg_];
+  const Vec3& x0 = flow_.stagnation_point;
+  const double h = t1 - t0;
+  const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
+  newton_failed_ = false;
+  for (int attempt = 0;; ++attempt) {
+    NewtonOutcome out;
+    if (!midpoint) {
+      out = solve_implicit_step(box_, flow_, p_, h, t0, t1);
+    } else {
+      // The hydrodynamics at the midpoint, predicted with the state's velocities.
+      const double th = t0 + 0.5 * h;
+      const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
+      const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
+      half_ = p_;
+      drift(half_, 0.5 * h, flow_.gradient, half_flow.gradient, half_affine, x0);
+      const Box half_box(half_affine * box_.lattice());
+      out = nl_.needs_rebuild(half_box, half_.position)
+                ? NewtonOutcome::left_list
+                : solve_implicit_step(half_box, half_flow, half_, h, t0, t1);
+    }
+    if (out == NewtonOutcome::converged) break;
+    if (out == NewtonOutcome::left_list && attempt == 0) {
+      rebuild();  // a list for the current positions, then again
+      continue;
+    }
+    newton_failed_ = out == NewtonOutcome::not_converged;
+    return false;  // a shorter step
+  }
+  std::swap(p_, trial_);
+  std::swap(history_, trial_springs_);
+  flow_ = trial_flow_;
+  CellState cell = deformation_->cell_at(seg.cell_strain(t1));
+  box_ = cell.box;
+  const bool remap = !(cell.epoch == epoch_);
+  if (remap || nl_.needs_rebuild(box_, p_.position)) {
+    epoch_ = cell.epoch;
+    rebuild(remap);
+  }
+  // The state's velocities are those of the step: they balance its contact forces.
+  evaluate_forces(0.0);
+  mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);
+  return true;
+}
+
+}  // namespace rheodem

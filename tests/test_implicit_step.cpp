@@ -1,0 +1,106 @@
+// The inertialess step with exact implicit springs (overdamped.springs = "exact",
+// sim/implicit_step.cpp): a steadily loaded contact carries its load at the paper's
+// stiffness and at one 100x softer; the linearised springs ("implicit") do not; steps in
+// which no pair interacts give the affine motion, exactly, in both spring modes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/constants.hpp"
+#include "test_support.hpp"
+
+using namespace rheodem;
+using namespace rheodem::fixtures;
+
+namespace {
+// The compression axis of each flow (flow_observables.hpp's presets): on it two touching
+// equal spheres are pressed together, n.E.n < 0.
+Vec3 compression_axis(FlowKind k) {
+  switch (k) {
+    case FlowKind::shear: return Vec3{1, -1, 0} / std::sqrt(2.0);
+    case FlowKind::biaxial: return {0, 0, 1};
+    default: return {1, 0, 0};
+  }
+}
+
+// Two equal spheres (a = 0.5) touching on the compression axis, eta_f 0.1, rate 0.001, dt
+// 1 (the default strain per step, 1e-3). The contact force must equal the drag load: with
+// zeta = 6 pi eta_f a, force balance on each sphere and no relative normal motion give
+// F = -(zeta / 2) d n.E.n (frictional or not: friction acts tangentially). Returns the
+// largest relative error of the contact force from step 5 to strain 0.02.
+double loaded_contact_error(FlowKind flow, double mu, OverdampedScheme scheme, double k_n, bool exact) {
+  SimulationSettings s = model_settings(flow, 0.001, 1.0);
+  s.integrator = Integrator::overdamped;
+  s.overdamped.scheme = scheme;
+  s.overdamped.tolerance = 1e-6;
+  s.overdamped.exact_springs = exact;
+  s.interactions.contact = {k_n, k_n * 2 / 7.0, mu};
+  const Vec3 n = compression_axis(flow);
+  const double zeta = 6 * kPi * 0.1 * 0.5;
+  const Mat3 E = symmetric_part(0.001 * preset_gradient(flow));
+  const double load = -(zeta / 2) * dot(n, E * n);  // at d = 1
+  Particles p;
+  const double d = 1.0 - load / k_n;  // the steady overlap
+  p.add(0.5 * d * n, 0.5, 0, 1.0);
+  p.add(-0.5 * d * n, 0.5, 1, 1.0);
+  Simulation sim(s, p, Box::triclinic(10, 10, 10));
+  double worst = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    sim.step();
+    const Particles q = in_id_order(sim.particles());
+    const Vec3 r = sim.box().minimum_image(q.position[0], q.position[1]);
+    const double dist = norm(r);
+    const Vec3 e = r / dist;
+    const double expected = -(zeta / 2) * dist * dot(e, symmetric_part(sim.flow().gradient) * e);
+    if (k >= 4) worst = std::max(worst, std::abs(k_n * (1.0 - dist) / expected - 1.0));
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(ImplicitStep, LoadedContactCarriesItsLoadAtThePapersStiffnessAndOneHundredTimesSofter) {
+  // eta_f a g / k_n = 1e-9 (the paper's k_n = 50,000) and 1e-7.
+  for (FlowKind flow : {FlowKind::shear, FlowKind::planar, FlowKind::uniaxial, FlowKind::biaxial})
+    for (double mu : {0.0, 1.0})
+      for (double k_n : {50000.0, 500.0}) {
+        EXPECT_LT(loaded_contact_error(flow, mu, OverdampedScheme::midpoint, k_n, true), 0.01)
+            << flow_name(flow) << " mu " << mu << " k_n " << k_n;
+        // The Euler scheme: the hydrodynamics see the step's mean imposed flow; in shear a
+        // pair turning at contact seems to approach at h |U_t|^2 / 2r to its lubrication,
+        // whose resistance is hundreds of times the drag (first order in h: not tested).
+        if (flow != FlowKind::shear) {
+          EXPECT_LT(loaded_contact_error(flow, mu, OverdampedScheme::euler, k_n, true), 0.02)
+              << flow_name(flow) << " mu " << mu << " k_n " << k_n;
+        }
+      }
+}
+
+TEST(ImplicitStep, LinearisedSpringsOverloadAStiffContact) {
+  // The linearised law predicts the overlap change from dt (U1 - U2) while the step moves
+  // the pair by the exact affine map (differing by (g dt)^2 r / 2, a hundred equilibrium
+  // overlaps at this stiffness): the contact force is far from its load.
+  EXPECT_GT(loaded_contact_error(FlowKind::planar, 0.0, OverdampedScheme::midpoint, 50000.0, false), 10.0);
+  EXPECT_GT(loaded_contact_error(FlowKind::shear, 0.0, OverdampedScheme::euler, 50000.0, false), 10.0);
+}
+
+TEST(ImplicitStep, APairLeavingTheLubricationRangeMovesAffinelyAfterwards) {
+  // Radii 0.7 and 0.5, listed in that order, passing each other in shear: once out of
+  // the lubrication range no pair acts, the force balance has a zero right-hand side, and
+  // its solution is the affine motion (exactly: a zero right-hand side gives zero).
+  for (bool exact : {false, true}) {
+    SimulationSettings s = model_settings(FlowKind::shear, 0.001, 1.0);
+    s.integrator = Integrator::overdamped;
+    s.overdamped.exact_springs = exact;
+    s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+    Particles p;
+    p.add({-0.8, 0.15, 0.025}, 0.7, 1, 1.0);
+    p.add({0.8, -0.15, -0.025}, 0.5, 0, 1.0);
+    Simulation sim(s, p, Box::triclinic(10, 10, 10));
+    while (sim.strain() < 11.0 - 1e-9) ASSERT_NO_THROW(sim.step()) << "exact " << exact << " strain " << sim.strain();
+    const Particles q = in_id_order(sim.particles());
+    for (std::size_t i = 0; i < 2; ++i) {
+      EXPECT_EQ(norm(q.velocity[i] - sim.flow().velocity(q.position[i])), 0.0);
+      EXPECT_EQ(norm(q.angular_velocity[i] - sim.flow().angular_velocity), 0.0);
+    }
+  }
+}
