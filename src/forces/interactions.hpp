@@ -70,6 +70,17 @@ struct PairBuffers {
   void resize(int pairs);
 };
 
+// The contact law alone (no drag, lubrication or dashpots): the non-hydrodynamic forces of
+// the inertialess balance and the spring update (dashpots are in its matrix).
+inline InteractionSettings contacts_only(const InteractionSettings& s) {
+  InteractionSettings c = s;
+  c.lubrication = false;
+  c.eta_f = 0.0;
+  c.lub.eta_f = 0.0;
+  c.contact.gamma_n = c.contact.gamma_t = 0.0;
+  return c;
+}
+
 // Systems with more distinct radii than this compute coefficients pair by pair.
 inline constexpr int kMaxRadiusClasses = 16;
 

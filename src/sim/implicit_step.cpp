@@ -15,16 +15,6 @@
 namespace rheodem {
 
 namespace {
-// The contact law alone (no drag, lubrication or dashpots: those are in the matrix).
-InteractionSettings springs_only(const InteractionSettings& s) {
-  InteractionSettings c = s;
-  c.lubrication = false;
-  c.eta_f = 0.0;
-  c.lub.eta_f = 0.0;
-  c.contact.gamma_n = c.contact.gamma_t = 0.0;
-  return c;
-}
-
 // Forces and torques of every particle as one vector (6 per particle).
 Eigen::VectorXd gather_forces(const Particles& p) {
   Eigen::VectorXd f(6 * p.size());
@@ -105,7 +95,7 @@ BlockMatrix sum(const BlockMatrix& a, const BlockMatrix& b) {
 
 bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
                             const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next) {
-  const InteractionSettings contact = springs_only(s_.interactions);
+  const InteractionSettings contact = contacts_only(s_.interactions);
   const Vec3& x0 = flow_.stagnation_point;
   // The springs grow over the step with the slip of the velocities at g's geometry.
   trial_start_ = g;

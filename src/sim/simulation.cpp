@@ -84,17 +84,6 @@ std::unique_ptr<ResistanceSolver> make_solver(const SimulationSettings& s) {
   return std::make_unique<ResistanceSolver>(s.overdamped.solver, s.overdamped.tolerance);
 }
 
-// The contact law alone (no drag, no lubrication): the non-hydrodynamic forces of the
-// inertialess balance, and the spring update.
-InteractionSettings contacts_only(const InteractionSettings& s) {
-  InteractionSettings c = s;
-  c.lubrication = false;
-  c.eta_f = 0.0;
-  c.lub.eta_f = 0.0;
-  // Dashpots depend on the velocities being solved for: they are in the matrix.
-  c.contact.gamma_n = c.contact.gamma_t = 0.0;
-  return c;
-}
 }  // namespace
 
 void Simulation::init_protocol(const Mat3& initial_lattice) {
