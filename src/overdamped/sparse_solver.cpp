@@ -22,6 +22,15 @@ struct ResistanceSolver::Impl {
   bool factored = false;
   int ic_size = 0;
 
+  // The incomplete factor of a, or with `reuse` the one held (if of a matrix of a's size);
+  // false if a cannot be factorised.
+  bool precondition(const BlockMatrix& a, bool reuse) {
+    if (reuse && factored && ic_size == a.n) return true;
+    factored = ic.compute(a);
+    ic_size = a.n;
+    return factored;
+  }
+
   bool same_pattern(const SparseMatrix& m) const {
     if (!analysed || int(outer.size()) != m.outerSize() + 1 || int(inner.size()) != m.nonZeros()) return false;
     return std::equal(outer.begin(), outer.end(), m.outerIndexPtr()) &&
@@ -130,14 +139,8 @@ SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd&
 SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
                                        Eigen::VectorXd& x, double target, bool reuse_preconditioner) {
   SolveReport r;
-  r.solves = 1;
   if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
-  if (!(reuse_preconditioner && impl_->factored && impl_->ic_size == a.n)) {
-    impl_->factored = false;
-    if (!impl_->ic.compute(a)) return r;
-    impl_->factored = true;
-    impl_->ic_size = a.n;
-  }
+  if (!impl_->precondition(a, reuse_preconditioner)) return r;
   r.shift = impl_->ic.shift();
   const int it = bicgstab(a, extra, b, x, impl_->ic, target, kMaxIterations);
   r.ok = it >= 0;
@@ -164,7 +167,6 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
                                             Eigen::VectorXd* const* x, int count, const double* targets,
                                             bool reuse_preconditioner) {
   SolveReport r;
-  r.solves = 1;
   for (int c = 0; c < count; ++c)
     if (x[c]->size() != b[c]->size()) *x[c] = Eigen::VectorXd::Zero(b[c]->size());
   if (impl_->kind == SolverKind::cholmod) {
@@ -182,12 +184,7 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
     }
     r.ok = true;
   } else {
-    if (!(reuse_preconditioner && impl_->factored && impl_->ic_size == a.n)) {
-      impl_->factored = false;
-      if (!impl_->ic.compute(a)) return r;
-      impl_->factored = true;
-      impl_->ic_size = a.n;
-    }
+    if (!impl_->precondition(a, reuse_preconditioner)) return r;
     r.shift = impl_->ic.shift();
     r.ok = true;
     for (int c = 0; c < count && r.ok; ++c) {

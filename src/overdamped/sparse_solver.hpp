@@ -34,7 +34,6 @@ struct SolveReport {
   int iterations = 0;      // pcg
   double residual = 0.0;   // |R x - b| / |b|
   double shift = 0.0;      // pcg: relative diagonal shift the incomplete factor needed
-  int solves = 0;          // linear solves (the Newton iterations of an implicit step)
 };
 
 class ResistanceSolver {

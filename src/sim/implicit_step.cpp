@@ -85,12 +85,6 @@ std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p,
   return out;
 }
 
-BlockMatrix sum(const BlockMatrix& a, const BlockMatrix& b) {
-  BlockMatrix c = a;
-  for (std::size_t i = 0; i < c.diagonal.size(); ++i) c.diagonal[i] += b.diagonal[i];
-  for (std::size_t e = 0; e < c.off.size(); ++e) c.off[e] += b.off[e];
-  return c;
-}
 }  // namespace
 
 bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
@@ -162,14 +156,11 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
       return NewtonOutcome::converged;
     }
     if (k == kMaxNewtonIterations) return NewtonOutcome::not_converged;
-    // Linearised about this trial: F_c(u') = F_c(u) - h K (u' - u), K at the trial's end.
-    BlockMatrix K;
-    K.n = sys.R.n;
-    K.diagonal.assign(sys.R.diagonal.size(), Block6::Zero());
-    pair_blocks(nl_.pairs(), K.n, K);
-    add_contact_stiffness(K, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
+    // Linearised about this trial: F_c(u') = F_c(u) - h K (u' - u), K at the trial's end;
+    // J = R + h K.
+    BlockMatrix J = sys.R;
+    add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
                           s_.interactions.contact);
-    const BlockMatrix J = sum(sys.R, K);
     // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
     // of the Jacobian that makes it nonsymmetric (K holds only its normal stiffness).
     const std::vector<SlidingContact> sliding = sliding_contacts(trial_box_, trial_, nl_.pairs(), trial_springs_, h,
@@ -193,11 +184,9 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
                               ? solver_->solve_to(J, rhs, u, 0.5 * tol * scale, /*reuse_preconditioner=*/k > 0)
                               : solver_->solve_to(J, coupling, rhs, u, 0.5 * tol * scale, k > 0);
     report.iterations += r.iterations;
-    report.solves += 1;
     report.shift = std::max(report.shift, r.shift);
     if (!r.ok) {
       last_solve_ = r;
-      last_solve_.solves = report.solves;
       check_solve();
     }
   }
