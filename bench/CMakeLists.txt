@@ -11,3 +11,6 @@ target_link_libraries(rheodem_resistance_solvers PRIVATE rheodem_core rheodem_wa
 
 add_executable(rheodem_implicit_step_error implicit_step_error.cpp)
 target_link_libraries(rheodem_implicit_step_error PRIVATE rheodem_core rheodem_warnings)
+
+add_executable(rheodem_overdamped_newton overdamped_newton.cpp)
+target_link_libraries(rheodem_overdamped_newton PRIVATE rheodem_core rheodem_warnings)

@@ -104,3 +104,37 @@ TEST(ImplicitStep, APairLeavingTheLubricationRangeMovesAffinelyAfterwards) {
     }
   }
 }
+
+namespace {
+// Mean Newton iterations (linear solves) per step over steps 21-40 of shear at the paper's
+// stiffness and rate (dt = 1, strain 1e-3 per step) of a dense frictionless packing
+// (N = 100, phi = 0.55); every step must reach the tolerance.
+double mean_newton_iterations(OverdampedScheme scheme) {
+  SimulationSettings s = model_settings(FlowKind::shear, 0.001, 1.0);
+  s.integrator = Integrator::overdamped;
+  s.overdamped.scheme = scheme;
+  s.overdamped.tolerance = 1e-8;
+  s.overdamped.exact_springs = true;
+  s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+  const PackingResult init = packing(100, 0.55, 1);
+  Simulation sim(s, init.particles, init.box);
+  int solves = 0;
+  for (int k = 0; k < 40; ++k) {
+    sim.step();
+    EXPECT_LE(sim.last_newton_residuals().back(), 1e-8) << "step " << k + 1;
+    if (k >= 20) solves += sim.last_solve().newton;
+  }
+  return solves / 20.0;
+}
+}  // namespace
+
+TEST(ImplicitStep, NewtonIterationsConvergeInAFewSolvesOnADensePacking) {
+  // The Jacobian (the contact stiffness at the trial's end, the state's contacts kept in
+  // the first iterate) makes the iterations converge quadratically once the contacts
+  // settle: about 4 solves per step for the midpoint, 2.5 for Euler (measured). Without
+  // the state's contacts in the first iterate the midpoint took 11-12 (a contact the
+  // guess opens is pressed 1e-4 deep by the first correction); a Jacobian whose errors
+  // only let the iterations converge linearly, at a rate 0.5, would need 25 from 1e-1.
+  EXPECT_LT(mean_newton_iterations(OverdampedScheme::midpoint), 6.0);
+  EXPECT_LT(mean_newton_iterations(OverdampedScheme::euler), 4.5);
+}

@@ -159,9 +159,30 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
   return out;
 }
 
+namespace {
+// h k_t rho w w^T of a sliding pair (add_contact_stiffness), into the pair's blocks.
+void add_sliding_turn(BlockMatrix& m, int e, int i, int j, const Vec3& n, const Vec3& capped, const Vec3& grown,
+                      double a1, double a2, double h, const ContactParams& params) {
+  const double g = norm(grown);
+  if (!(g > 0.0)) return;
+  const double c = h * params.k_t * norm(capped) / g;
+  const Vec3 t = capped / norm(capped);
+  const Vec3 dir = cross(n, t);
+  const Vec3 nxe = cross(n, dir);
+  Eigen::Matrix<double, 12, 1> w;
+  w << dir.x, dir.y, dir.z, -a1 * nxe.x, -a1 * nxe.y, -a1 * nxe.z, -dir.x, -dir.y, -dir.z, -a2 * nxe.x,
+      -a2 * nxe.y, -a2 * nxe.z;
+  const Eigen::Matrix<double, 12, 12> b = c * (w * w.transpose());
+  m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
+  m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
+  m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
+}
+}  // namespace
+
 void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const ImposedFlow* unit_flow,
                            const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
-                           double h, const ContactParams& params) {
+                           double h, const ContactParams& params, const ContactHistory* grown,
+                           const std::vector<char>* also, Eigen::VectorXd* virtual_force) {
   const int n = int(p.size());
   BlockMatrix pattern;
   const std::vector<int> block = pair_blocks(list, n, pattern);
@@ -172,9 +193,30 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
       const Vec3 r = p.position[i] - (p.position[j] + shift);
       const double dist = norm(r);
       const double delta = p.radius[i] + p.radius[j] - dist;
-      if (!(delta > 0.0)) continue;
-      const LubricationScalars sc = implicit_contact_scalars(p.radius[i], p.radius[j], delta, springs.spring[q], h, params);
+      if (!(delta > 0.0)) {
+        if (!also || !(*also)[std::size_t(q)]) continue;
+        const Vec3 e = r / dist;
+        add_pair(m, block[std::size_t(q)], nullptr, nullptr, p, i, j, shift, r, e,
+                 contact_resistance_scalars(p.radius[i], p.radius[j], h * params.k_n, 0.0));
+        if (virtual_force) {
+          const Vec3 f = (params.k_n * delta) * e;
+          for (int x = 0; x < 3; ++x) {
+            (*virtual_force)(6 * i + x) += f[x];
+            (*virtual_force)(6 * j + x) -= f[x];
+          }
+        }
+        continue;
+      }
+      // A pair that touches only at the step's end has grown no spring over it: normal only.
+      const bool grew = !grown || grown->touching[std::size_t(q)];
+      const LubricationScalars sc =
+          grew ? implicit_contact_scalars(p.radius[i], p.radius[j], delta, springs.spring[q], h, params)
+               : contact_resistance_scalars(p.radius[i], p.radius[j], h * params.k_n, 0.0);
       add_pair(m, block[std::size_t(q)], unit_response, unit_flow, p, i, j, shift, r, r / dist, sc);
+      if (grown && grew && params.mu > 0.0 && norm2(springs.spring[q]) > 0.0 &&
+          contact_at_coulomb_limit(springs.spring[q], delta, params))
+        add_sliding_turn(m, block[std::size_t(q)], i, j, r / dist, springs.spring[q], grown->spring[q],
+                         p.radius[i], p.radius[j], h, params);
     }
 }
 

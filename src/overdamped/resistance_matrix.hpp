@@ -83,9 +83,18 @@ std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m);
 // the springs `springs` of the listed pairs. With unit_response, also adds there the
 // pairs' response to the motion of unit_flow over h (for stress control: the springs'
 // growth per unit rate).
+// With `grown`, the springs before the Coulomb cap (grown over the step, uncapped), a
+// sliding pair also keeps the stiffness of its force's direction: its tangential force
+// -mu k_n delta t turns with the slip across t, by h k_t rho per unit slip along
+// e = n x t, rho = |capped| / |grown| (the slip along t does not change it). That is
+// h k_t rho w w^T, w the gradient of e . s over (U1, W1, U2, W2): (e, -a1 n x e, -e, -a2 n x e).
+// With `also`, a flag per listed pair, the flagged pairs that are apart (overlap delta < 0)
+// enter as normal springs too, h k_n n n^T, and their spring force k_n delta n (a tension)
+// is added to virtual_force: the linear law of a contact expected to close again.
 void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const ImposedFlow* unit_flow,
                            const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
-                           double h, const ContactParams& params);
+                           double h, const ContactParams& params, const ContactHistory* grown = nullptr,
+                           const std::vector<char>* also = nullptr, Eigen::VectorXd* virtual_force = nullptr);
 
 // Full symmetric matrix from its lower triangle (for tests and dense checks).
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower);

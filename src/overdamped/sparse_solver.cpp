@@ -79,47 +79,70 @@ int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::Ve
   }
   return -1;
 }
-// Preconditioned BiCGSTAB (van der Vorst) for A + N, A symmetric (preconditioned by the
-// incomplete factor of A) and N given as a product; -1 if it does not converge.
-int bicgstab(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-             const BlockIncompleteCholesky& m, double target, int max_iterations) {
+// Restarted GMRES(m) for A + N, A symmetric (N given as a product), preconditioned on the
+// right by the incomplete factor of A, so that the Arnoldi residual is that of the system
+// itself; to a residual of at most `target`, -1 if it does not converge.
+template <class Preconditioner>
+int gmres(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+          const Preconditioner& m, double target, int max_iterations) {
   if (b.isZero(0.0)) {
     x.setZero();
     return 0;
   }
+  constexpr int kRestart = 60;
   auto apply = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
     a.multiply(in, out);
     extra(in, out);
   };
   const Eigen::Index n = b.size();
-  Eigen::VectorXd r(n), v = Eigen::VectorXd::Zero(n), p = Eigen::VectorXd::Zero(n), ph(n), sh(n), t(n);
-  apply(x, r);
-  r = b - r;
-  if (r.norm() <= target) return 0;
-  const Eigen::VectorXd r0 = r;
-  double rho = 1.0, alpha = 1.0, omega = 1.0;
-  for (int it = 1; it <= max_iterations; ++it) {
-    const double rho_next = r0.dot(r);
-    if (rho_next == 0.0 || omega == 0.0) return -1;  // breakdown
-    p = r + (rho_next / rho) * (alpha / omega) * (p - omega * v);
-    m.solve(p, ph);
-    apply(ph, v);
-    alpha = rho_next / r0.dot(v);
-    r -= alpha * v;  // s
-    if (r.norm() <= target) {
-      x += alpha * ph;
-      return it;
+  Eigen::MatrixXd V(n, kRestart + 1);
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
+  Eigen::VectorXd cs(kRestart), sn(kRestart), e(kRestart + 1), w(n), z(n), r(n);
+  int total = 0;
+  while (true) {
+    apply(x, r);
+    r = b - r;
+    double beta = r.norm();
+    if (beta <= target) return total;
+    if (total >= max_iterations) return -1;
+    V.col(0) = r / beta;
+    e.setZero();
+    e(0) = beta;
+    int k = 0;
+    for (; k < kRestart && total < max_iterations; ++k, ++total) {
+      m(V.col(k), z);
+      apply(z, w);
+      for (int i = 0; i <= k; ++i) {  // modified Gram-Schmidt
+        H(i, k) = w.dot(V.col(i));
+        w -= H(i, k) * V.col(i);
+      }
+      const double next = w.norm();
+      H(k + 1, k) = next;
+      if (next > 0.0) V.col(k + 1) = w / next;
+      for (int i = 0; i < k; ++i) {  // the earlier rotations
+        const double t = cs(i) * H(i, k) + sn(i) * H(i + 1, k);
+        H(i + 1, k) = -sn(i) * H(i, k) + cs(i) * H(i + 1, k);
+        H(i, k) = t;
+      }
+      const double d = std::hypot(H(k, k), H(k + 1, k));
+      cs(k) = H(k, k) / d;
+      sn(k) = H(k + 1, k) / d;
+      H(k, k) = d;
+      H(k + 1, k) = 0.0;
+      e(k + 1) = -sn(k) * e(k);
+      e(k) = cs(k) * e(k);
+      if (std::abs(e(k + 1)) <= target || !(next > 0.0)) {  // converged, or the space is exhausted
+        ++k;
+        ++total;
+        break;
+      }
     }
-    m.solve(r, sh);
-    apply(sh, t);
-    const double tt = t.dot(t);
-    omega = tt > 0.0 ? t.dot(r) / tt : 0.0;
-    x += alpha * ph + omega * sh;
-    r -= omega * t;
-    if (r.norm() <= target) return it;
-    rho = rho_next;
+    // x += M^-1 V y, H y = e on the first k rows.
+    const Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(e.head(k));
+    w = V.leftCols(k) * y;
+    m(w, z);
+    x += z;
   }
-  return -1;
 }
 }  // namespace
 
@@ -139,10 +162,28 @@ SolveReport ResistanceSolver::solve(const BlockMatrix& a, const Eigen::VectorXd&
 SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
                                        Eigen::VectorXd& x, double target, bool reuse_preconditioner) {
   SolveReport r;
+  r.gmres = true;
   if (x.size() != b.size()) x = Eigen::VectorXd::Zero(b.size());
-  if (!impl_->precondition(a, reuse_preconditioner)) return r;
-  r.shift = impl_->ic.shift();
-  const int it = bicgstab(a, extra, b, x, impl_->ic, target, kMaxIterations);
+  int it = -1;
+  if (impl_->kind == SolverKind::cholmod) {
+    // Preconditioned by the exact factor of the symmetric part, made afresh (a factor held
+    // from an earlier Newton iterate, whose contacts had changed, stalled GMRES).
+    const SparseMatrix m = lower_triangle(a);
+    if (!impl_->same_pattern(m)) {
+      r.analysed = true;
+      impl_->cholmod.analyzePattern(m);
+      impl_->remember(m);
+    }
+    impl_->cholmod.factorize(m);
+    if (impl_->cholmod.info() != Eigen::Success) return r;
+    const auto exact = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { z = impl_->cholmod.solve(v); };
+    it = gmres(a, extra, b, x, exact, target, kMaxIterations);
+  } else {
+    if (!impl_->precondition(a, reuse_preconditioner)) return r;
+    r.shift = impl_->ic.shift();
+    const auto incomplete = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->ic.solve(v, z); };
+    it = gmres(a, extra, b, x, incomplete, target, kMaxIterations);
+  }
   r.ok = it >= 0;
   r.iterations = r.ok ? it : kMaxIterations;
   Eigen::VectorXd ax;

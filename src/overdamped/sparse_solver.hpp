@@ -32,6 +32,8 @@ struct SolveReport {
   bool ok = false;
   bool analysed = false;   // cholmod: a new symbolic analysis was needed
   int iterations = 0;      // pcg
+  int newton = 0;          // exact implicit springs: the step's Newton iterations (linear solves)
+  bool gmres = false;      // the nonsymmetric solve (GMRES) of the Newton iterations
   double residual = 0.0;   // |R x - b| / |b|
   double shift = 0.0;      // pcg: relative diagonal shift the incomplete factor needed
 };
@@ -56,8 +58,8 @@ class ResistanceSolver {
   // the Newton iterations of one step.
   SolveReport solve_to(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x, double target,
                        bool reuse_preconditioner = false);
-  // The same for the nonsymmetric A + N (N added to a product by `extra`): BiCGSTAB
-  // preconditioned by the incomplete factor of A, whatever the solver kind.
+  // The same for the nonsymmetric A + N (N added to a product by `extra`): restarted
+  // GMRES preconditioned by the incomplete factor of A, whatever the solver kind.
   SolveReport solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
                        Eigen::VectorXd& x, double target, bool reuse_preconditioner = false);
 

@@ -91,11 +91,15 @@ bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Par
                             const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next) {
   const InteractionSettings contact = contacts_only(s_.interactions);
   const Vec3& x0 = flow_.stagnation_point;
-  // The springs grow over the step with the slip of the velocities at g's geometry.
+  // The springs grow over the step with the slip of the velocities at g's geometry,
+  // uncapped: the Coulomb limit is that of the overlap at the step's end (backward Euler).
+  InteractionSettings growth = contact;
+  if (growth.contact.mu > 0.0) growth.contact.mu = std::numeric_limits<double>::infinity();
   trial_start_ = g;
   set_velocities(gflow, u, trial_start_);
-  trial_springs_ = history_;
-  compute_forces(gbox, gflow, nl_.pairs(), contact, h, trial_start_, trial_springs_, scratch_);
+  trial_grown_ = history_;
+  compute_forces(gbox, gflow, nl_.pairs(), growth, h, trial_start_, trial_grown_, scratch_);
+  trial_springs_ = trial_grown_;
   // The positions: y -> exp(Gamma h) y + h M u (drift, with U = Gamma y + M u at the start).
   trial_ = p_;
   for (std::size_t i = 0; i < p_.size(); ++i) {
@@ -141,28 +145,59 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
                           std::max(extent, 1.0) * std::sqrt(double(nl_.pairs().size()) + 1.0);
   SolveReport report;
   report.ok = true;
-  Eigen::VectorXd Ru, Ju, Fc;
+  newton_residuals_.clear();
+  Eigen::VectorXd Ru, balance;
+  double scale = 0.0;
+  // The step's end at velocities v, and the residual of its force balance (false: the end
+  // left the list's reach or a force is not finite).
+  auto evaluate = [&](const Eigen::VectorXd& v, double& residual) {
+    if (!trial_step(gbox, hflow, g, v, M, h, affine, next)) return false;
+    const Eigen::VectorXd Fc = gather_forces(trial_);
+    balance = sys.rhs_E + Fc;
+    sys.R.multiply(v, Ru);
+    scale = sys.rhs_E.norm() + Fc.norm();
+    residual = (balance - Ru).norm();
+    return true;
+  };
+  {
+    const PairList& list = nl_.pairs();
+    touching_.assign(std::size_t(list.size()), 0);
+    for (int i = 0; i < int(p_.size()); ++i)
+      for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+        const int j = list.partner[q];
+        const Vec3 r = p_.position[i] - (p_.position[j] + box_.shift(list.image[q]));
+        touching_[std::size_t(q)] = norm(r) < p_.radius[i] + p_.radius[j];
+      }
+  }
+  double residual = 0.0;
+  if (!evaluate(u, residual)) return NewtonOutcome::left_list;
   for (int k = 0;; ++k) {
-    if (!trial_step(gbox, hflow, g, u, M, h, affine, next))
-      return k == 0 ? NewtonOutcome::left_list : NewtonOutcome::not_converged;
-    Fc = gather_forces(trial_);
-    const Eigen::VectorXd balance = sys.rhs_E + Fc;
-    sys.R.multiply(u, Ru);
-    const double scale = sys.rhs_E.norm() + Fc.norm();
-    const double residual = (balance - Ru).norm();
+    newton_residuals_.push_back(scale > 0.0 ? residual / scale : 0.0);
     if (residual <= std::max(tol * scale, rounding)) {
-      report.residual = scale > 0.0 ? residual / scale : 0.0;
+      report.residual = newton_residuals_.back();
+      report.newton = k;
       last_solve_ = report;
       return NewtonOutcome::converged;
     }
     if (k == kMaxNewtonIterations) return NewtonOutcome::not_converged;
+    // Nothing acts at this trial (no pair touches or is lubricated): R u = 0 has the solution
+    // u = 0 exactly, the affine motion.
+    if (balance.isZero(0.0) && k == 0) {
+      u.setZero();
+      if (!evaluate(u, residual)) return NewtonOutcome::not_converged;
+      continue;
+    }
     // Linearised about this trial: F_c(u') = F_c(u) - h K (u' - u), K at the trial's end;
     // J = R + h K.
     BlockMatrix J = sys.R;
+    // The first iterate keeps every contact of the state: one the guess has opened is
+    // most likely a contact barely loaded, which without its spring the correction would
+    // press far into overlap.
+    Eigen::VectorXd virtual_force = Eigen::VectorXd::Zero(u.size());
     add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
-                          s_.interactions.contact);
+                          s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
     // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
-    // of the Jacobian that makes it nonsymmetric (K holds only its normal stiffness).
+    // of the Jacobian that makes it nonsymmetric.
     const std::vector<SlidingContact> sliding = sliding_contacts(trial_box_, trial_, nl_.pairs(), trial_springs_, h,
                                                                  s_.interactions.contact);
     const NonsymmetricPart coupling = [&sliding](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
@@ -177,17 +212,33 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
         }
       }
     };
-    J.multiply(u, Ju);
-    if (!sliding.empty()) coupling(u, Ju);
-    const Eigen::VectorXd rhs = balance + (Ju - Ru);
+    // The Newton correction J du = g, to half the tolerance. (Solved only to a share of |g|
+    // that shrinks with it, the iterates took more solves and as many Krylov iterations.)
+    const Eigen::VectorXd misfit = balance - Ru + virtual_force;
+    const double target = 0.5 * tol * scale;
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(misfit.size());
     const SolveReport r = sliding.empty()
-                              ? solver_->solve_to(J, rhs, u, 0.5 * tol * scale, /*reuse_preconditioner=*/k > 0)
-                              : solver_->solve_to(J, coupling, rhs, u, 0.5 * tol * scale, k > 0);
+                              ? solver_->solve_to(J, misfit, du, target, /*reuse_preconditioner=*/k > 0)
+                              : solver_->solve_to(J, coupling, misfit, du, target, k > 0);
     report.iterations += r.iterations;
     report.shift = std::max(report.shift, r.shift);
     if (!r.ok) {
       last_solve_ = r;
       check_solve();
+    }
+    // The Newton step, halved while it does not lower the residual (a contact it opens or
+    // closes makes the balance only piecewise linear; the last halving is kept).
+    const Eigen::VectorXd from = u, step = du;
+    double fraction = 1.0;
+    for (int halving = 0;; ++halving) {
+      u = from + fraction * step;
+      double tried = 0.0;
+      if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
+      if (tried < (1.0 - 1e-4 * fraction) * residual || halving == kMaxLineSearchHalvings) {
+        residual = tried;
+        break;
+      }
+      fraction *= 0.5;
     }
   }
 }

@@ -307,10 +307,13 @@ void Simulation::check_solve() const {
   if (last_solve_.ok) return;
   std::ostringstream msg;
   msg << "the force balance could not be solved at step " << step_ << " (strain " << strain() << "): "
-      << (s_.overdamped.solver == SolverKind::cholmod
+      << (s_.overdamped.solver == SolverKind::cholmod && last_solve_.iterations == 0
               ? "the Cholesky factorisation failed (the resistance matrix is not positive definite)"
           : last_solve_.iterations == 0
               ? "the incomplete Cholesky preconditioner could not be factorised, even with its diagonal doubled"
+          : last_solve_.gmres
+              ? "GMRES (the Newton iterations' nonsymmetric solve, with sliding contacts) did not reach "
+                "overdamped.tolerance"
               : "the conjugate gradient did not reach overdamped.tolerance")
       << "; residual " << last_solve_.residual;
   throw SimulationError(msg.str(), step_);

@@ -161,11 +161,16 @@ class Simulation {
   long neighbour_builds() const { return nl_.builds() + nl_builds_offset_; }
   // The last force-balance solve (overdamped integrator).
   const SolveReport& last_solve() const { return last_solve_; }
+  // Exact implicit springs: the force-balance residual (relative to |F_E| + |F_c|) of each
+  // Newton iterate of the last step, the converged one last.
+  const std::vector<double>& last_newton_residuals() const { return newton_residuals_; }
   // Sub-steps the last overdamped step took (1: none; scheme.hpp).
   int last_substeps() const { return last_substeps_; }
   static constexpr int kMaxSubsteps = 1000;
   // Newton iterations (linear solves) an implicit step may take before it is halved.
   static constexpr int kMaxNewtonIterations = 25;
+  // Halvings of a Newton step that does not lower the residual.
+  static constexpr int kMaxLineSearchHalvings = 4;
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
@@ -198,9 +203,10 @@ class Simulation {
   NewtonOutcome solve_implicit_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, double h,
                                     double t0, double t1);
   // The step's end from the current state with velocities u relative to gflow at g (springs
-  // grown at g's geometry, positions carried by the exact affine map `affine` plus h M u):
-  // trial_, trial_springs_ and trial_box_, with the contact forces there. False when the
-  // end leaves the neighbour list's reach or a force is not finite.
+  // grown at g's geometry, positions carried by the exact affine map `affine` plus h M u,
+  // springs capped at the Coulomb limit of the end's overlap): trial_, trial_springs_
+  // (trial_grown_ before the cap) and trial_box_, with the contact forces there. False when
+  // the end leaves the neighbour list's reach or a force is not finite.
   bool trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
                   const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next);
   // Sub-steps that `span` of time needs so that no particle moves more than
@@ -255,13 +261,15 @@ class Simulation {
   // Implicit springs: a trial of the step (its end state, springs and cell) and the
   // velocities it was made with at the hydrodynamics' geometry.
   Particles trial_, trial_start_;
-  ContactHistory trial_springs_;
+  ContactHistory trial_springs_, trial_grown_;
+  std::vector<char> touching_;  // per listed pair: touching in the state a step starts from  // the trial's springs, capped and before the cap
   Box trial_box_;
   ImposedFlow trial_flow_;
   // Why the last advance returned false (for the error when sub-steps run out).
   bool newton_failed_ = false;
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
+  std::vector<double> newton_residuals_;
   int last_substeps_ = 1;
   bool kick_pending_ = false;  // the last step's second half-kick is still to be done
   // Stress control: the clock (time, strain), the last step's dt, the rate of the current
