@@ -31,6 +31,19 @@ struct ResistanceSolver::Impl {
     return factored;
   }
 
+  // cholmod: the Cholesky factor of a (its analysis reused while the pattern holds; sets
+  // r.analysed when it was redone); false if a is not positive definite.
+  bool factor_exactly(const BlockMatrix& a, SolveReport& r) {
+    const SparseMatrix m = lower_triangle(a);
+    if (!same_pattern(m)) {
+      r.analysed = true;
+      cholmod.analyzePattern(m);
+      remember(m);
+    }
+    cholmod.factorize(m);
+    return cholmod.info() == Eigen::Success;
+  }
+
   bool same_pattern(const SparseMatrix& m) const {
     if (!analysed || int(outer.size()) != m.outerSize() + 1 || int(inner.size()) != m.nonZeros()) return false;
     return std::equal(outer.begin(), outer.end(), m.outerIndexPtr()) &&
@@ -168,14 +181,7 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
   if (impl_->kind == SolverKind::cholmod) {
     // Preconditioned by the exact factor of the symmetric part, made afresh (a factor held
     // from an earlier Newton iterate, whose contacts had changed, stalled GMRES).
-    const SparseMatrix m = lower_triangle(a);
-    if (!impl_->same_pattern(m)) {
-      r.analysed = true;
-      impl_->cholmod.analyzePattern(m);
-      impl_->remember(m);
-    }
-    impl_->cholmod.factorize(m);
-    if (impl_->cholmod.info() != Eigen::Success) return r;
+    if (!impl_->factor_exactly(a, r)) return r;
     const auto exact = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { z = impl_->cholmod.solve(v); };
     it = gmres(a, extra, b, x, exact, target, kMaxIterations);
   } else {
@@ -211,14 +217,7 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
   for (int c = 0; c < count; ++c)
     if (x[c]->size() != b[c]->size()) *x[c] = Eigen::VectorXd::Zero(b[c]->size());
   if (impl_->kind == SolverKind::cholmod) {
-    const SparseMatrix m = lower_triangle(a);
-    if (!impl_->same_pattern(m)) {
-      r.analysed = true;
-      impl_->cholmod.analyzePattern(m);
-      impl_->remember(m);
-    }
-    impl_->cholmod.factorize(m);
-    if (impl_->cholmod.info() != Eigen::Success) return r;
+    if (!impl_->factor_exactly(a, r)) return r;
     for (int c = 0; c < count; ++c) {
       *x[c] = impl_->cholmod.solve(*b[c]);
       if (impl_->cholmod.info() != Eigen::Success) return r;
