@@ -65,13 +65,11 @@ TEST(ImplicitStep, LoadedContactCarriesItsLoadAtThePapersStiffnessAndOneHundredT
       for (double k_n : {50000.0, 500.0}) {
         EXPECT_LT(loaded_contact_error(flow, mu, OverdampedScheme::midpoint, k_n, true), 0.01)
             << flow_name(flow) << " mu " << mu << " k_n " << k_n;
-        // The Euler scheme: the hydrodynamics see the step's mean imposed flow; in shear a
-        // pair turning at contact seems to approach at h |U_t|^2 / 2r to its lubrication,
-        // whose resistance is hundreds of times the drag (first order in h: not tested).
-        if (flow != FlowKind::shear) {
-          EXPECT_LT(loaded_contact_error(flow, mu, OverdampedScheme::euler, k_n, true), 0.02)
-              << flow_name(flow) << " mu " << mu << " k_n " << k_n;
-        }
+        // The Euler scheme: the hydrodynamics see the step's mean imposed flow, and its
+        // normal lubrication the change of separation over the step (in shear a pair turning
+        // at contact would otherwise seem to approach at h |U_t|^2 / 2r: 13 % off the load).
+        EXPECT_LT(loaded_contact_error(flow, mu, OverdampedScheme::euler, k_n, true), 0.01)
+            << flow_name(flow) << " mu " << mu << " k_n " << k_n;
       }
 }
 

@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "box/matrix_exponential.hpp"
+#include "forces/lubrication.hpp"
+#include "forces/lubrication_coefficients.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
@@ -85,6 +87,38 @@ std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p,
   return out;
 }
 
+// A lubricated pair of the Euler scheme's geometry g: its normal resistance XA (eta_f
+// included) and normal there.
+struct NormalLubrication {
+  int i = 0, j = 0, q = 0;
+  double xa = 0.0, dist = 0.0;
+  Vec3 n, shift;
+};
+
+std::vector<NormalLubrication> normal_lubrication(const Box& box, const Particles& p, const PairList& list,
+                                                  const LubricationParams& lub) {
+  std::vector<NormalLubrication> out;
+  for (int i = 0; i < int(p.size()); ++i)
+    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
+      const int j = list.partner[q];
+      const Vec3 shift = box.shift(list.image[q]);
+      const Vec3 r = p.position[i] - (p.position[j] + shift);
+      const double dist = norm(r);
+      const double gap = dist - (p.radius[i] + p.radius[j]);
+      if (!lubrication_acts(gap, lub)) continue;
+      NormalLubrication l;
+      l.i = i;
+      l.j = j;
+      l.q = q;
+      l.xa = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub).xa;
+      l.dist = dist;
+      l.n = r / dist;
+      l.shift = shift;
+      out.push_back(l);
+    }
+  return out;
+}
+
 }  // namespace
 
 bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
@@ -150,9 +184,28 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
   double scale = 0.0;
   // The step's end at velocities v, and the residual of its force balance (false: the end
   // left the list's reach or a force is not finite).
+  // The Euler scheme's lubrication resists the pair's normal motion over the step, the
+  // change of its separation over h (a secant), not the normal part of its velocities at g:
+  // those see a pair turning at constant separation approach at h |U_t|^2 / 2r, a load
+  // that lubrication's resistance (hundreds of times the drag) turns into a large force.
+  // The correction XA n (n . dU - (|r_end| - |r|) / h) leaves the Jacobian unchanged to
+  // first order in h.
+  std::vector<NormalLubrication> secant;
+  if (!midpoint && s_.interactions.lubrication)
+    secant = normal_lubrication(gbox, g, nl_.pairs(), s_.interactions.lub);
   auto evaluate = [&](const Eigen::VectorXd& v, double& residual) {
     if (!trial_step(gbox, hflow, g, v, M, h, affine, next)) return false;
-    const Eigen::VectorXd Fc = gather_forces(trial_);
+    Eigen::VectorXd Fc = gather_forces(trial_);
+    for (const NormalLubrication& l : secant) {
+      const Vec3 dU = hflow.velocity(g.position[l.i]) + translation(v, std::size_t(l.i)) -
+                      (hflow.velocity(g.position[l.j] + l.shift) + translation(v, std::size_t(l.j)));
+      const Vec3 r_end = trial_.position[l.i] - (trial_.position[l.j] + trial_box_.shift(nl_.pairs().image[l.q]));
+      const Vec3 f = (l.xa * (dot(l.n, dU) - (norm(r_end) - l.dist) / h)) * l.n;
+      for (int x = 0; x < 3; ++x) {
+        Fc(6 * l.i + x) += f[x];
+        Fc(6 * l.j + x) -= f[x];
+      }
+    }
     balance = sys.rhs_E + Fc;
     sys.R.multiply(v, Ru);
     scale = sys.rhs_E.norm() + Fc.norm();
