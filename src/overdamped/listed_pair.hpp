@@ -9,6 +9,11 @@
 
 namespace rheodem {
 
+// Listed pair q of particle i (partner j): x_i - (x_j + H m), through the pair's image.
+inline Vec3 listed_pair_separation(const Box& box, const Particles& p, const PairList& list, int i, int q) {
+  return p.position[i] - (p.position[list.partner[q]] + box.shift(list.image[q]));
+}
+
 // Listed pair q of particle i (partner j): r = x_i - (x_j + H m) through the pair's image,
 // the radii, and the velocities, j's carried to its image (U_j + Gamma H m: the imposed
 // flow's offset between periodic images).

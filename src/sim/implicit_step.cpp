@@ -12,6 +12,7 @@
 #include "integrate/velocity_verlet.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
+#include "overdamped/listed_pair.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem {
@@ -100,20 +101,17 @@ std::vector<NormalLubrication> normal_lubrication(const Box& box, const Particle
   std::vector<NormalLubrication> out;
   for (int i = 0; i < int(p.size()); ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      const Vec3 r = p.position[i] - (p.position[j] + shift);
-      const double dist = norm(r);
-      const double gap = dist - (p.radius[i] + p.radius[j]);
-      if (!lubrication_acts(gap, lub)) continue;
       NormalLubrication l;
       l.i = i;
-      l.j = j;
+      l.j = list.partner[q];
       l.q = q;
-      l.xa = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub).xa;
-      l.dist = dist;
-      l.n = r / dist;
-      l.shift = shift;
+      const Vec3 r = listed_pair_separation(box, p, list, i, q);
+      l.dist = norm(r);
+      const double gap = l.dist - (p.radius[i] + p.radius[l.j]);
+      if (!lubrication_acts(gap, lub)) continue;
+      l.xa = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[l.j]), lub).xa;
+      l.n = r / l.dist;
+      l.shift = box.shift(list.image[q]);
       out.push_back(l);
     }
   return out;
@@ -199,7 +197,7 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
     for (const NormalLubrication& l : secant) {
       const Vec3 dU = hflow.velocity(g.position[l.i]) + translation(v, std::size_t(l.i)) -
                       (hflow.velocity(g.position[l.j] + l.shift) + translation(v, std::size_t(l.j)));
-      const Vec3 r_end = trial_.position[l.i] - (trial_.position[l.j] + trial_box_.shift(nl_.pairs().image[l.q]));
+      const Vec3 r_end = listed_pair_separation(trial_box_, trial_, nl_.pairs(), l.i, l.q);
       const Vec3 f = (l.xa * (dot(l.n, dU) - (norm(r_end) - l.dist) / h)) * l.n;
       for (int x = 0; x < 3; ++x) {
         Fc(6 * l.i + x) += f[x];
@@ -217,9 +215,8 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
     touching_.assign(std::size_t(list.size()), 0);
     for (int i = 0; i < int(p_.size()); ++i)
       for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-        const int j = list.partner[q];
-        const Vec3 r = p_.position[i] - (p_.position[j] + box_.shift(list.image[q]));
-        touching_[std::size_t(q)] = norm(r) < p_.radius[i] + p_.radius[j];
+        touching_[std::size_t(q)] =
+            norm(listed_pair_separation(box_, p_, list, i, q)) < p_.radius[i] + p_.radius[list.partner[q]];
       }
   }
   double residual = 0.0;
