@@ -136,3 +136,55 @@ TEST(ImplicitStep, NewtonIterationsConvergeInAFewSolvesOnADensePacking) {
   EXPECT_LT(mean_newton_iterations(OverdampedScheme::midpoint), 6.0);
   EXPECT_LT(mean_newton_iterations(OverdampedScheme::euler), 4.5);
 }
+
+namespace {
+struct RunEnd {
+  Particles p;  // in id order
+  Box box = Box::triclinic(1, 1, 1);
+  double shear_stress = 0.0;
+};
+
+// Shear at the paper's stiffness and rate of a dense frictionless packing (N = 100,
+// phi = 0.55) to strain 0.02 at `strain_step` per step, without sub-steps.
+RunEnd dense_shear(double strain_step, OverdampedScheme scheme) {
+  SimulationSettings s = model_settings(FlowKind::shear, 0.001, strain_step / 0.001);
+  s.integrator = Integrator::overdamped;
+  s.overdamped.scheme = scheme;
+  s.overdamped.tolerance = 1e-10;
+  s.overdamped.exact_springs = true;
+  s.overdamped.max_displacement = 0.0;
+  s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+  const PackingResult init = packing(100, 0.55, 1);
+  Simulation sim(s, init.particles, init.box);
+  const long steps = std::lround(0.02 / strain_step);
+  for (long k = 0; k < steps; ++k) sim.step();
+  RunEnd e;
+  e.p = in_id_order(sim.particles());
+  e.box = sim.box();
+  e.shear_stress = sim.measure().stress.total()(0, 1);
+  return e;
+}
+
+double rms_distance(const RunEnd& a, const RunEnd& b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.p.size(); ++i) s += norm2(b.box.minimum_image(a.p.position[i], b.p.position[i]));
+  return std::sqrt(s / double(a.p.size()));
+}
+}  // namespace
+
+TEST(ImplicitStep, WithContactsBothSchemesAreFirstOrderAndTheDefaultStepIsWithinOnePercent) {
+  // Against a reference at 1e-5 strain per step (100x below the default): the positions'
+  // error halves with the step in both schemes. With contacts the midpoint scheme is first
+  // order too: the contact forces are those at the step's end (backward Euler, which a
+  // contact relaxing in 6 pi eta_f a / k_n = 2e-5 of a unit of time needs to be stable).
+  // Measured: midpoint 9.4e-5 / 4.5e-5 at 1e-3 / 5e-4, Euler 2.4e-4 / 1.1e-4; the shear
+  // stress at the default step 0.14 % (midpoint) and 0.31 % (Euler) off.
+  for (OverdampedScheme scheme : {OverdampedScheme::midpoint, OverdampedScheme::euler}) {
+    const RunEnd ref = dense_shear(1e-5, scheme);
+    const RunEnd coarse = dense_shear(1e-3, scheme), fine = dense_shear(5e-4, scheme);
+    const double ratio = rms_distance(coarse, ref) / rms_distance(fine, ref);
+    EXPECT_GT(ratio, 1.6) << int(scheme);
+    EXPECT_LT(ratio, 2.6) << int(scheme);
+    EXPECT_LT(std::abs(coarse.shear_stress / ref.shear_stress - 1.0), 0.01) << int(scheme);
+  }
+}
