@@ -211,3 +211,14 @@ TEST(Config, ContactDashpotsAndTheTimeScalesTheySet) {
   const DerivedNumbers e = derive(parse_config(od + "[contacts]\ndashpot_n = 2.0\n", "case.toml", {}));
   EXPECT_NEAR(e.relaxation_time, e0.relaxation_time + 2.0 * 2.0 / c.contacts.k_n, 1e-12 * e.relaxation_time);
 }
+
+TEST(Config, ExactSpringsRefusePressureControlAtTheSpringsLine) {
+  const std::string text = "[run]\nintegrator = \"overdamped\"\n[flow]\ncontrol = \"pressure\"\npressure = 0.1\n"
+                           "[overdamped]\nsprings = \"exact\"\n";
+  const std::string m = error_of(text);
+  EXPECT_HAS(m, "case.toml:7");
+  EXPECT_HAS(m, "not yet the pressure");
+  EXPECT_EQ(error_of("[run]\nintegrator = \"overdamped\"\n[flow]\ncontrol = \"stress\"\nstress = 0.1\n"
+                     "[overdamped]\nsprings = \"exact\"\n"),
+            "");
+}

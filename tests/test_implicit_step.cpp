@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "core/constants.hpp"
+#include "overdamped/stress_control.hpp"
 #include "test_support.hpp"
 
 using namespace rheodem;
@@ -186,5 +187,35 @@ TEST(ImplicitStep, WithContactsBothSchemesAreFirstOrderAndTheDefaultStepIsWithin
     EXPECT_GT(ratio, 1.6) << int(scheme);
     EXPECT_LT(ratio, 2.6) << int(scheme);
     EXPECT_LT(std::abs(coarse.shear_stress / ref.shear_stress - 1.0), 0.01) << int(scheme);
+  }
+}
+
+TEST(ImplicitStep, StressControlHoldsItsTargetAtEveryStepAtThePapersStiffness) {
+  // flow.control = "stress" with exact springs: each step's rate is the one whose end (the
+  // state measure() reads) has the target stress, to overdamped.tolerance; so is the
+  // initial state (its velocities balance its own contact forces). The linearised springs
+  // drifted to 1.6-2.4x the target by strain 0.5 at this stiffness (issue text); here
+  // N = 100, phi = 0.50, mu = 0, the paper's eta_f, a and k_n, sigma_xy = 0.01.
+  for (OverdampedScheme scheme : {OverdampedScheme::midpoint, OverdampedScheme::euler}) {
+    SimulationSettings s = model_settings(FlowKind::shear, 0.01, 0.1);
+    s.integrator = Integrator::overdamped;
+    s.overdamped.scheme = scheme;
+    s.overdamped.tolerance = 1e-8;
+    s.overdamped.exact_springs = true;
+    s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+    s.control.control = FlowControl::stress;
+    s.control.value = 0.01;
+    s.control.flow = s.flow;
+    s.control.unit_strain_rate = symmetric_part(s.gradient);
+    s.strain_step = 1e-3;
+    const PackingResult init = packing(100, 0.50, 3);
+    Simulation sim(s, init.particles, init.box);
+    double worst = std::abs(controlled_scalar(s.control, sim.measure().stress.total()) / 0.01 - 1.0);
+    for (int k = 0; k < 30; ++k) {
+      sim.step();
+      worst = std::max(worst, std::abs(controlled_scalar(s.control, sim.measure().stress.total()) / 0.01 - 1.0));
+    }
+    EXPECT_LT(worst, 1e-7) << int(scheme);
+    EXPECT_GT(sim.strain(), 0.02) << int(scheme);  // it flowed
   }
 }

@@ -615,6 +615,13 @@ Config read(Reader& r, const std::string& name) {
   r.number("overdamped", "tolerance", c.overdamped.tolerance, 0.0, 0.1, true, false,
            "the relative residual of the force balance (pcg),");
   r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit", "exact"});
+  if (c.overdamped.springs == "exact" && c.flow.control == "pressure") {
+    const auto f = r.find("overdamped", "springs");
+    r.error((f ? f->second : name) +
+            ": overdamped.springs = \"exact\" holds the rate or the stress (flow.control = \"rate\" or "
+            "\"stress\"), not yet the pressure: the pressure at a step's end falls with the trial rate there "
+            "(README, \"Exact implicit springs\"). Use overdamped.springs = \"implicit\"");
+  }
   r.number("overdamped", "strain_step", c.overdamped.strain_step, 0.0, 1.0, true, false,
            "the strain per step of the automatic time step,");
   r.number("overdamped", "max_displacement", c.overdamped.max_displacement, 0.0, 1.0, false, false,

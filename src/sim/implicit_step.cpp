@@ -1,6 +1,7 @@
 // The inertialess step with implicit contact springs (overdamped/scheme.hpp): Newton
 // iterations on the force balance with the contact forces at the step's end, as the step
 // itself makes them.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -13,6 +14,8 @@
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
 #include "overdamped/listed_pair.hpp"
+#include "overdamped/stress_control.hpp"
+#include "observables/stress.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem {
@@ -147,14 +150,9 @@ bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Par
 }
 
 Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const ImposedFlow& gflow,
-                                                           const Particles& g, double h, double t0, double t1) {
-  const Segment& seg = protocol_[seg_];
+                                                           const Particles& g, double h, const ImposedFlow& next,
+                                                           const Mat3& affine, const Mat3& M) {
   const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
-  const ImposedFlow next = seg.oscillatory ? flow_at(t1) : flow_;
-  const Mat3 affine = h == s_.dt && !seg.oscillatory ? affine_step_
-                                                      : matrix_exponential((seg.cell_strain(t1) - seg.cell_strain(t0)) * seg.gradient);
-  const Mat3 M = midpoint ? matrix_exponential((seg.cell_strain(t0 + 0.5 * h) - seg.cell_strain(t0)) * seg.gradient)
-                          : Mat3::identity();
   // The imposed flow the hydrodynamics see: the midpoint's; in the Euler scheme the step's
   // mean, (exp(Gamma h) - I) / h, so that the velocities they resist are the displacements
   // of the step over h (with Gamma itself a pair held at rest by a contact would seem to
@@ -167,7 +165,10 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
   // The hydrodynamics (drag, lubrication, contact dashpots) at g: R and F_E.
   const ResistanceSystem sys = assemble_resistance(gbox, hflow, g, nl_.pairs(), s_.interactions.lubrication,
                                                    s_.interactions.lub, implicit_contacts(0.0, &history_));
-  Eigen::VectorXd u = relative_velocities(gflow, g);
+  // The guess: the state's velocities relative to its flow (the last step's solution; the
+  // midpoint's predictor keeps them, and a stress-controlled trial rate changes only the
+  // affine part).
+  Eigen::VectorXd u = relative_velocities(flow_, p_);
   const double tol = s_.overdamped.tolerance;
   // The residual rounding leaves: positions are known to a few units in the last place of
   // their coordinates, so each contact's force to about k_n times that.
@@ -293,28 +294,83 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
   }
 }
 
-bool Simulation::advance_implicit(double t0, double t1) {
+Simulation::NewtonOutcome Simulation::try_implicit_step(double t0, double t1, double rate) {
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
   const double h = t1 - t0;
+  const bool ctl = controlled();
   const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
-  newton_failed_ = false;
-  for (int attempt = 0;; ++attempt) {
-    NewtonOutcome out;
-    if (!midpoint) {
-      out = solve_implicit_step(box_, flow_, p_, h, t0, t1);
-    } else {
-      // The hydrodynamics at the midpoint, predicted with the state's velocities.
-      const double th = t0 + 0.5 * h;
-      const ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
-      const Mat3 half_affine = matrix_exponential((seg.cell_strain(th) - seg.cell_strain(t0)) * seg.gradient);
-      half_ = p_;
-      drift(half_, 0.5 * h, flow_.gradient, half_flow.gradient, half_affine, x0);
-      const Box half_box(half_affine * box_.lattice());
-      out = nl_.needs_rebuild(half_box, half_.position)
-                ? NewtonOutcome::left_list
-                : solve_implicit_step(half_box, half_flow, half_, h, t0, t1);
+  // The cell strain from the step's start to its time t (stress control: at the trial rate).
+  auto strain_to = [&](double t) { return ctl ? rate * (t - t0) : seg.cell_strain(t) - seg.cell_strain(t0); };
+  const ImposedFlow next = ctl ? controlled_flow(rate) : seg.oscillatory ? flow_at(t1) : flow_;
+  const Mat3 affine = h == s_.dt && !seg.oscillatory && !ctl ? affine_step_
+                                                              : matrix_exponential(strain_to(t1) * seg.gradient);
+  // The Euler scheme's hydrodynamics at the step's start, with the step's flow.
+  if (!midpoint) return solve_implicit_step(box_, ctl ? next : flow_, p_, h, next, affine, Mat3::identity());
+  // The hydrodynamics at the midpoint, predicted with the state's velocities.
+  const double th = t0 + 0.5 * h;
+  const ImposedFlow half_flow = ctl ? next : seg.oscillatory ? flow_at(th) : flow_;
+  const Mat3 half_affine = matrix_exponential(strain_to(th) * seg.gradient);
+  half_ = p_;
+  drift(half_, 0.5 * h, flow_.gradient, half_flow.gradient, half_affine, x0);
+  const Box half_box(half_affine * box_.lattice());
+  if (nl_.needs_rebuild(half_box, half_.position)) return NewtonOutcome::left_list;
+  return solve_implicit_step(half_box, half_flow, half_, h, next, affine, half_affine);
+}
+
+double Simulation::trial_controlled_scalar() {
+  // The stress the run measures after the step (measure()): every force at the trial's end.
+  Particles p = trial_;
+  ContactHistory springs = trial_springs_;
+  check_force_report(compute_forces(trial_box_, trial_flow_, nl_.pairs(), s_.interactions, 0.0, p, springs, scratch_));
+  const StressParts sigma = measure_stress(trial_box_, trial_flow_, p, nl_.pairs(), scratch_, springs,
+                                           s_.interactions.contact, s_.interactions.eta_f);
+  return controlled_scalar(s_.control, sigma.total());
+}
+
+Simulation::NewtonOutcome Simulation::solve_controlled_step(double t0, double t1, double& rate) {
+  // The rate whose step ends at the target (the stress measured after the step): secant
+  // iterations on the rate, each a Newton solve of the step at that rate, kept within a
+  // factor 1.5 of the last rate tried and, once rates on both sides of the target are
+  // known, inside that bracket (bisecting when the secant leaves it). Nothing is carried
+  // from step to step, so that a restart from a checkpoint takes the same iterates.
+  const double target = s_.control.value;
+  const double tol = std::max(s_.overdamped.tolerance, 1e-12) * std::abs(target);
+  double g = rate;
+  double below = 0.0, above = std::numeric_limits<double>::infinity();  // rates with S < and > target
+  double g_prev = 0.0, s_prev = 0.0;
+  for (int k = 0; k <= kMaxRateIterations; ++k) {
+    const NewtonOutcome out = try_implicit_step(t0, t1, g);
+    if (out != NewtonOutcome::converged) return out;
+    const double value = trial_controlled_scalar();
+    if (std::abs(value - target) <= tol) {
+      rate = g;
+      controlled_value_ = value;
+      return NewtonOutcome::converged;
     }
+    if (value < target) below = std::max(below, g);
+    else above = std::min(above, g);
+    // The slope: a secant through the last two rates, at the first the stress as if
+    // proportional to the rate.
+    const double slope = k == 0 ? value / g : (value - s_prev) / (g - g_prev);
+    double next_g = slope > 0.0 ? g + (target - value) / slope : (value < target ? 1.5 * g : g / 1.5);
+    next_g = std::clamp(next_g, g / 1.5, 1.5 * g);
+    if (!(next_g > below && next_g < above))
+      next_g = std::isfinite(above) && below > 0.0 ? 0.5 * (below + above) : (value < target ? 1.5 * g : g / 1.5);
+    g_prev = g;
+    s_prev = value;
+    g = next_g;
+  }
+  return NewtonOutcome::not_converged;
+}
+
+bool Simulation::advance_implicit(double t0, double t1) {
+  const Segment& seg = protocol_[seg_];
+  const bool ctl = controlled();
+  newton_failed_ = false;
+  double rate = rate_;
+  for (int attempt = 0;; ++attempt) {
+    const NewtonOutcome out = ctl ? solve_controlled_step(t0, t1, rate) : try_implicit_step(t0, t1, rate);
     if (out == NewtonOutcome::converged) break;
     if (out == NewtonOutcome::left_list && attempt == 0) {
       rebuild();  // a list for the current positions, then again
@@ -326,7 +382,12 @@ bool Simulation::advance_implicit(double t0, double t1) {
   std::swap(p_, trial_);
   std::swap(history_, trial_springs_);
   flow_ = trial_flow_;
-  CellState cell = deformation_->cell_at(seg.cell_strain(t1));
+  if (ctl) {
+    rate_ = rate;
+    clock_time_ += t1 - t0;
+    clock_strain_ += rate * (t1 - t0);
+  }
+  CellState cell = deformation_->cell_at(ctl ? clock_strain_ : seg.cell_strain(t1));
   box_ = cell.box;
   const bool remap = !(cell.epoch == epoch_);
   if (remap || nl_.needs_rebuild(box_, p_.position)) {

@@ -284,7 +284,9 @@ double Simulation::implicit_dt(double h) const {
 
 void Simulation::initial_forces() {
   if (s_.integrator == Integrator::verlet) evaluate_forces(0.0);
-  else settle(implicit_dt(s_.dt));
+  // With exact springs the state's velocities balance its own contact forces (as after
+  // every step), and a stress-controlled run's rate gives the target exactly.
+  else settle(s_.overdamped.exact_springs ? 0.0 : implicit_dt(s_.dt));
 }
 
 void Simulation::solve_velocities(const Box& box, const ImposedFlow& flow, Particles& p, const ContactHistory& h,
@@ -526,7 +528,7 @@ void Simulation::step_overdamped() {
 }
 
 bool Simulation::advance_overdamped(double t0, double t1) {
-  if (s_.overdamped.exact_springs && s_.overdamped.implicit_springs && s_.interactions.contacts && !controlled())
+  if (s_.overdamped.exact_springs && s_.overdamped.implicit_springs && s_.interactions.contacts)
     return advance_implicit(t0, t1);
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;

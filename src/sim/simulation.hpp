@@ -171,6 +171,8 @@ class Simulation {
   static constexpr int kMaxNewtonIterations = 25;
   // Halvings of a Newton step that does not lower the residual.
   static constexpr int kMaxLineSearchHalvings = 4;
+  // Stress control with exact springs: secant iterations on the rate a step may take.
+  static constexpr int kMaxRateIterations = 12;
 
  private:
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
@@ -200,8 +202,17 @@ class Simulation {
   enum class NewtonOutcome { converged, left_list, not_converged };
   // Newton iterations for the step of length h from the current state, the hydrodynamics
   // at geometry (gbox, g); on convergence trial_ and trial_springs_ hold the step's end.
+  // `next` is the flow at the step's end, `affine` the affine map over the step and M the
+  // drift's factor on the velocities relative to gflow (the midpoint's half affine step).
   NewtonOutcome solve_implicit_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, double h,
-                                    double t0, double t1);
+                                    const ImposedFlow& next, const Mat3& affine, const Mat3& M);
+  // One attempt at the step from segment time t0 to t1 (stress control: at `rate`).
+  NewtonOutcome try_implicit_step(double t0, double t1, double rate);
+  // Stress control: the rate (from `rate` on) whose step ends at the target; on convergence
+  // `rate` holds it and trial_ the step's end.
+  NewtonOutcome solve_controlled_step(double t0, double t1, double& rate);
+  // The controlled scalar of the stress at the trial's end (what measure() gives after it).
+  double trial_controlled_scalar();
   // The step's end from the current state with velocities u relative to gflow at g (springs
   // grown at g's geometry, positions carried by the exact affine map `affine` plus h M u,
   // springs capped at the Coulomb limit of the end's overlap): trial_, trial_springs_
