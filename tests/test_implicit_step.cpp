@@ -105,16 +105,23 @@ TEST(ImplicitStep, APairLeavingTheLubricationRangeMovesAffinelyAfterwards) {
 }
 
 namespace {
+// The inertialess integrator with exact springs at the paper's stiffness (k_n = 50,000),
+// frictionless, in shear (eta_f 0.1, a 0.5 and lubrication as in the paper).
+SimulationSettings exact_shear(double rate, double dt, OverdampedScheme scheme, double tolerance) {
+  SimulationSettings s = model_settings(FlowKind::shear, rate, dt);
+  s.integrator = Integrator::overdamped;
+  s.overdamped.scheme = scheme;
+  s.overdamped.tolerance = tolerance;
+  s.overdamped.exact_springs = true;
+  s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+  return s;
+}
+
 // Mean Newton iterations (linear solves) per step over steps 21-40 of shear at the paper's
 // stiffness and rate (dt = 1, strain 1e-3 per step) of a dense frictionless packing
 // (N = 100, phi = 0.55); every step must reach the tolerance.
 double mean_newton_iterations(OverdampedScheme scheme) {
-  SimulationSettings s = model_settings(FlowKind::shear, 0.001, 1.0);
-  s.integrator = Integrator::overdamped;
-  s.overdamped.scheme = scheme;
-  s.overdamped.tolerance = 1e-8;
-  s.overdamped.exact_springs = true;
-  s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+  const SimulationSettings s = exact_shear(0.001, 1.0, scheme, 1e-8);
   const PackingResult init = packing(100, 0.55, 1);
   Simulation sim(s, init.particles, init.box);
   int solves = 0;
@@ -148,13 +155,8 @@ struct RunEnd {
 // Shear at the paper's stiffness and rate of a dense frictionless packing (N = 100,
 // phi = 0.55) to strain 0.02 at `strain_step` per step, without sub-steps.
 RunEnd dense_shear(double strain_step, OverdampedScheme scheme) {
-  SimulationSettings s = model_settings(FlowKind::shear, 0.001, strain_step / 0.001);
-  s.integrator = Integrator::overdamped;
-  s.overdamped.scheme = scheme;
-  s.overdamped.tolerance = 1e-10;
-  s.overdamped.exact_springs = true;
+  SimulationSettings s = exact_shear(0.001, strain_step / 0.001, scheme, 1e-10);
   s.overdamped.max_displacement = 0.0;
-  s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
   const PackingResult init = packing(100, 0.55, 1);
   Simulation sim(s, init.particles, init.box);
   const long steps = std::lround(0.02 / strain_step);
@@ -197,12 +199,7 @@ TEST(ImplicitStep, StressControlHoldsItsTargetAtEveryStepAtThePapersStiffness) {
   // drifted to 1.6-2.4x the target by strain 0.5 at this stiffness (issue text); here
   // N = 100, phi = 0.50, mu = 0, the paper's eta_f, a and k_n, sigma_xy = 0.01.
   for (OverdampedScheme scheme : {OverdampedScheme::midpoint, OverdampedScheme::euler}) {
-    SimulationSettings s = model_settings(FlowKind::shear, 0.01, 0.1);
-    s.integrator = Integrator::overdamped;
-    s.overdamped.scheme = scheme;
-    s.overdamped.tolerance = 1e-8;
-    s.overdamped.exact_springs = true;
-    s.interactions.contact = {50000.0, 50000.0 * 2 / 7.0, 0.0};
+    SimulationSettings s = exact_shear(0.01, 0.1, scheme, 1e-8);
     s.control.control = FlowControl::stress;
     s.control.value = 0.01;
     s.control.flow = s.flow;
