@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "io/config.hpp"
+#include "core/constants.hpp"
 #include "sim/derived.hpp"
 
 using namespace rheodem;
@@ -221,4 +222,21 @@ TEST(Config, ExactSpringsRefusePressureControlAtTheSpringsLine) {
   EXPECT_EQ(error_of("[run]\nintegrator = \"overdamped\"\n[flow]\ncontrol = \"stress\"\nstress = 0.1\n"
                      "[overdamped]\nsprings = \"exact\"\n"),
             "");
+}
+
+TEST(Config, LinearisedSpringsAreRefusedWhereTheirOverlapErrorExceedsTenLoads) {
+  // The paper's k_n, eta_f, a and rate at 1e-3 strain per step: (g dt)^2 / (3 pi eta_f a g /
+  // k_n) = 1e-6 / (3 pi 1e-9) = 106.
+  const Config c = parse_config("[run]\nintegrator = \"overdamped\"\n", "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  EXPECT_NEAR(d.linearised_overlap_error, 1e-6 / (3 * kPi * 1e-9), 1e-6);
+  ASSERT_EQ(d.problems.size(), 1u);
+  EXPECT_HAS(d.problems[0], "overdamped.springs = \"exact\"");
+  // Exact springs, or a step below sqrt(3 pi 1e-9 * 10) = 3.1e-4 strain, are accepted.
+  EXPECT_TRUE(derive(parse_config("[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\n",
+                                  "case.toml", {}))
+                  .problems.empty());
+  EXPECT_TRUE(derive(parse_config("[run]\nintegrator = \"overdamped\"\n[overdamped]\nstrain_step = 2.5e-4\n",
+                                  "case.toml", {}))
+                  .problems.empty());
 }

@@ -72,6 +72,18 @@ DerivedNumbers derive(const Config& c) {
              "dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
+    const bool linearised = c.contacts.enabled && c.overdamped.springs == "implicit";
+    if (linearised) d.linearised_overlap_error = std::pow(g * d.dt, 2) / (3.0 * kPi * d.viscous_rate);
+    if (linearised && !c.run.allow_unresolved_dt && d.linearised_overlap_error > kMaxLinearisedOverlapError) {
+      msg.str("");
+      msg << "overdamped.springs = \"implicit\" (linearised) at eta_f a g / k_n = " << d.viscous_rate << " and "
+          << g * d.dt << " strain per step: a loaded contact's overlap is off by about (g dt)^2 a, "
+          << d.linearised_overlap_error
+          << " times its equilibrium overlap, so contact forces are that many times their load. Use "
+             "overdamped.springs = \"exact\" (README: frictionless runs), overdamped.strain_step <= "
+          << std::sqrt(3.0 * kPi * d.viscous_rate) << ", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
     return d;
   }
   if (!c.run.allow_unresolved_dt) {
@@ -122,6 +134,9 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
       << "\n"
       << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
       << "  steps per unit strain                     = " << d.steps_per_strain << "\n";
+    if (d.linearised_overlap_error > 0.0)
+      s << "  linearised springs' overlap error         = " << d.linearised_overlap_error
+        << " equilibrium overlaps (refused above " << kMaxLinearisedOverlapError << ")\n";
     if (c.flow.control != "rate")
       s << "  control: " << c.flow.control << " held at "
         << (c.flow.control == "stress" ? c.flow.stress : c.flow.pressure)

@@ -17,6 +17,7 @@ struct DerivedNumbers {
   bool overdamped = false;     // run.integrator = "overdamped": no inertia, St and t_c play no part
   double viscous_rate = 0.0;   // eta_f a g / k_n (the overdamped model's stiffness number)
   double relaxation_time = 0.0;  // 6 pi eta_f a / k_n: a small sphere on a normal spring, Stokes drag alone
+  double linearised_overlap_error = 0.0;  // overdamped, implicit springs: (g dt)^2 / (3 pi eta_f a g / k_n)
   double dt = 0.0;             // the time step used
   double contact_steps = 0.0;  // contact_time / dt
   double damping_steps = 0.0;  // damping_time / dt
@@ -35,6 +36,13 @@ inline constexpr double kMinDampingSteps = 1.0;
 // by a third at 20 and beyond, where the tangential springs oscillate into sliding
 // (no overlap grows, so nothing else would stop such a run).
 inline constexpr double kMaxExplicitRelaxationSteps = 5.0;
+// The inertialess integrator with linearised implicit springs is refused where a loaded
+// contact's overlap error over a step, about (g dt)^2 a (the exact affine drift and the
+// pair's turning, which the linear law leaves out), exceeds this many times its equilibrium
+// overlap 3 pi eta_f a^2 g / k_n: the ratio is (g dt)^2 / (3 pi eta_f a g / k_n), 106 at the
+// paper's parameters and 1e-3 strain per step (tests/test_implicit_step.cpp measures
+// 105-2900 times the load there, and 0.07-1.1 at a ratio of 1).
+inline constexpr double kMaxLinearisedOverlapError = 10.0;
 
 DerivedNumbers derive(const Config& c);
 

@@ -1,0 +1,63 @@
+#!/usr/bin/python3
+"""The exact implicit springs against velocity-Verlet (validation/exact_springs.sh).
+
+Per integrator: steady eta/eta_f over each run's window, per seed (with its block error),
+the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
+units of the combined error (z), and the wall time per unit strain (mean over seeds, one
+core per run). Markdown to stdout.
+
+Usage: exact_springs_table.py RESULTS_DIR
+"""
+import json
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from rheodem.stats import ensemble  # noqa: E402
+
+KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("exact", "overdamped, exact springs"),
+         ("linearised", "overdamped, linearised springs")]
+
+
+def runs(results, kind):
+    """(seed, eta mean, eta block error, seconds per unit strain) of each finished run."""
+    out = []
+    d = os.path.join(results, kind)
+    for name in sorted(os.listdir(d)) if os.path.isdir(d) else []:
+        try:
+            with open(os.path.join(d, name, "summary.json")) as f:
+                s = json.load(f)
+        except (OSError, ValueError):
+            continue
+        if s["run"].get("stop") != "completed":
+            continue
+        eta = s["steady"]["averages"]["eta_rel"]
+        cost = s["run"]["wall_seconds"] / s["run"]["final_strain"]
+        out.append((s["parameters"]["seed"], eta["mean"], eta["sem"], cost))
+    return out
+
+
+def main(results):
+    table = {k: runs(results, k) for k, _ in KINDS}
+    ref = ensemble([r[1] for r in table["verlet"]])
+    print("| integrator | seeds: eta/eta_f (block error) | mean +- seed s.e. | vs Verlet | z | s per unit strain |")
+    print("|---|---|---|---|---|---|")
+    for kind, label in KINDS:
+        rows = table[kind]
+        if not rows:
+            print(f"| {label} | (no finished run) | | | | |")
+            continue
+        e = ensemble([r[1] for r in rows])
+        seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
+        diff = z = ""
+        if kind != "verlet" and ref["n"] > 0:
+            diff = f"{100 * (e['mean'] / ref['mean'] - 1):+.1f} %"
+            combined = math.hypot(e["sem"], ref["sem"])
+            z = f"{(e['mean'] - ref['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
+        cost = sum(r[3] for r in rows) / len(rows)
+        print(f"| {label} | {seeds} | {e['mean']:.3g} +- {e['sem']:.2g} | {diff} | {z} | {cost:.3g} |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
