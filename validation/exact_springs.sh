@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
 # The exact implicit springs against velocity-Verlet at the paper's parameters (k_n 50,000,
 # rate 0.001: eta_f a g / k_n = 1e-9; Verlet at St = 2.5e-3), and the linearised springs
-# beside them: steady eta/eta_f in shear, phi = 0.45, mu = 0, seeds 1-3. Reduced cost
+# beside them: steady eta/eta_f in shear and uniaxial extension, phi = 0.45, mu = 0, seeds 1-3. Reduced cost
 # (validation/exact_springs/base.toml): N = 500, strain 2, window 1-2.
 # Usage: validation/exact_springs.sh [BINARY]   (finished runs are skipped)
 set -uo pipefail  # a failed run must not stop the others: sweeps report it, the table shows it
 root="$(cd "$(dirname "$0")/.." && pwd)"
 bin="${1:-$root/build/rheodem}"
-for kind in exact linearised verlet; do
+for kind in exact linearised verlet exact_uniaxial linearised_uniaxial verlet_uniaxial; do
   "$bin" sweep "$root/validation/exact_springs/$kind.toml"
 done
 /usr/bin/python3 "$root/validation/exact_springs_table.py" "$root/results/validation/exact_springs" \

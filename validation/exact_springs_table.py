@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The exact implicit springs against velocity-Verlet (validation/exact_springs.sh).
 
-Per integrator: steady eta/eta_f over each run's window, per seed (with its block error),
+Per flow (shear; uniaxial extension, the sweeps named *_uniaxial) and integrator: steady eta/eta_f over each run's window, per seed (with its block error),
 the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
 units of the combined error (z), and the wall time per unit strain (mean over seeds, one
 core per run). Markdown to stdout.
@@ -39,24 +39,29 @@ def runs(results, kind):
 
 
 def main(results):
-    table = {k: runs(results, k) for k, _ in KINDS}
-    ref = ensemble([r[1] for r in table["verlet"]])
-    print("| integrator | seeds: eta/eta_f (block error) | mean +- seed s.e. | vs Verlet | z | s per unit strain |")
-    print("|---|---|---|---|---|---|")
-    for kind, label in KINDS:
-        rows = table[kind]
-        if not rows:
-            print(f"| {label} | (no finished run) | | | | |")
+    for flow, suffix in (("shear", ""), ("uniaxial extension", "_uniaxial")):
+        table = {k: runs(results, k + suffix) for k, _ in KINDS}
+        if not any(table.values()):
             continue
-        e = ensemble([r[1] for r in rows])
-        seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
-        diff = z = ""
-        if kind != "verlet" and ref["n"] > 0:
-            diff = f"{100 * (e['mean'] / ref['mean'] - 1):+.1f} %"
-            combined = math.hypot(e["sem"], ref["sem"])
-            z = f"{(e['mean'] - ref['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
-        cost = sum(r[3] for r in rows) / len(rows)
-        print(f"| {label} | {seeds} | {e['mean']:.3g} +- {e['sem']:.2g} | {diff} | {z} | {cost:.3g} |")
+        ref = ensemble([r[1] for r in table["verlet"]])
+        print(f"### {flow}\n")
+        print("| integrator | seeds: eta/eta_f (block error) | mean +- seed s.e. | vs Verlet | z | s per unit strain |")
+        print("|---|---|---|---|---|---|")
+        for kind, label in KINDS:
+            rows = table[kind]
+            if not rows:
+                print(f"| {label} | (no finished run) | | | | |")
+                continue
+            e = ensemble([r[1] for r in rows])
+            seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
+            diff = z = ""
+            if kind != "verlet" and ref["n"] > 0:
+                diff = f"{100 * (e['mean'] / ref['mean'] - 1):+.1f} %"
+                combined = math.hypot(e["sem"], ref["sem"])
+                z = f"{(e['mean'] - ref['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
+            cost = sum(r[3] for r in rows) / len(rows)
+            print(f"| {label} | {seeds} | {e['mean']:.3g} +- {e['sem']:.2g} | {diff} | {z} | {cost:.3g} |")
+        print()
 
 
 if __name__ == "__main__":
