@@ -13,6 +13,7 @@
 #include "io/config.hpp"
 #include "io/dump.hpp"
 #include "sim/runner.hpp"
+#include "resume_support.hpp"
 #include "test_support.hpp"
 
 using namespace rheodem;
@@ -37,16 +38,7 @@ Config small_config(const fs::path& dir, double strain) {
 TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
   const fs::path base = fs::temp_directory_path() / "rheodem_test_resume";
   fs::remove_all(base);
-  RunOptions quiet;
-  quiet.verbosity = 0;
-  omp_set_num_threads(2);
-  ASSERT_EQ(run(small_config(base / "full", 0.02), quiet), kExitOk);
-  omp_set_num_threads(1);
-  ASSERT_EQ(run(small_config(base / "split", 0.011), quiet), kExitOk);
-  omp_set_num_threads(2);
-  RunOptions resume = quiet;
-  resume.resume = true;
-  ASSERT_EQ(run(small_config(base / "split", 0.02), resume), kExitOk);
+  ASSERT_TRUE(rheodem::fixtures::run_full_and_resumed(base, small_config, 0.011, 0.02, {2, 1, 2}));
 
   const std::string full = read_text(base / "full" / "timeseries.csv");
   EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 8);
@@ -79,6 +71,9 @@ TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
   // Resuming with different physics is refused.
   Config other = small_config(base / "split", 0.03);
   other.contacts.mu = 0.5;
+  RunOptions resume;
+  resume.verbosity = 0;
+  resume.resume = true;
   EXPECT_THROW(run(other, resume), std::runtime_error);
   fs::remove_all(base);
 }
@@ -130,5 +125,32 @@ TEST(Runner, AnExtensionalRunThatWouldCollapseTheCellIsRefusedOrEndedThere) {
   EXPECT_GT(limit, 0.0);
   EXPECT_LT(limit, 2.5);
   EXPECT_LE(j["run"]["final_strain"].get<double>(), limit);
+  fs::remove_all(base);
+}
+
+TEST(Runner, AnExactSpringsStressControlledRunResumesBitIdenticallyAndReportsItsNewtonSolves) {
+  // The paper's stiffness and eta_f, frictionless, sigma_xy held at 0.01: each step's rate
+  // comes from secant iterations that start afresh every step, so a resumed run takes the
+  // same iterates as an uninterrupted one.
+  auto config = [](const fs::path& dir, double strain) {
+    return parse_config("[system]\nN = 100\nphi = 0.50\nseed = 3\n"
+                        "[contacts]\nmu = 0.0\n"
+                        "[flow]\ncontrol = \"stress\"\nstress = 0.01\n"
+                        "[run]\nintegrator = \"overdamped\"\nwindow = [0.01, 0.02]\n"
+                        "[overdamped]\nsprings = \"exact\"\n"
+                        "[output]\ninterval = 0.002\ncheckpoint_interval = 0.005\ndump_interval = 0\n",
+                        "test.toml",
+                        {"output.dir=\"" + dir.string() + "\"", "run.strain=" + std::to_string(strain)});
+  };
+  const fs::path base = fs::temp_directory_path() / "rheodem_test_exact_resume";
+  fs::remove_all(base);
+  ASSERT_TRUE(rheodem::fixtures::run_full_and_resumed(base, config, 0.011, 0.02));
+  const std::string full = read_text(base / "full" / "timeseries.csv");
+  EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 8);
+  EXPECT_EQ(full, read_text(base / "split" / "timeseries.csv"));
+  const nlohmann::json s = nlohmann::json::parse(read_text(base / "full" / "summary.json"));
+  const auto& fb = s["run"]["force_balance"];
+  EXPECT_GE(fb["newton_solves_per_step_mean"].get<double>(), 1.0);
+  EXPECT_GE(fb["newton_solves_per_step_max"].get<int>(), 1);
   fs::remove_all(base);
 }

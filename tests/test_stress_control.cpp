@@ -18,6 +18,7 @@
 #include "io/config.hpp"
 #include "sim/derived.hpp"
 #include "sim/runner.hpp"
+#include "resume_support.hpp"
 #include "test_support.hpp"
 
 using namespace rheodem;
@@ -233,14 +234,7 @@ Config stress_config(const fs::path& dir, double strain) {
 TEST(StressControl, RunnerResumeIsBitIdenticalAndTheSummaryReportsTheMeasuredRate) {
   const fs::path base = fs::temp_directory_path() / "rheodem_test_stress_resume";
   fs::remove_all(base);
-  RunOptions quiet;
-  quiet.verbosity = 0;
-  omp_set_num_threads(2);
-  ASSERT_EQ(run(stress_config(base / "full", 0.03), quiet), kExitOk);
-  ASSERT_EQ(run(stress_config(base / "split", 0.013), quiet), kExitOk);
-  RunOptions resume = quiet;
-  resume.resume = true;
-  ASSERT_EQ(run(stress_config(base / "split", 0.03), resume), kExitOk);
+  ASSERT_TRUE(rheodem::fixtures::run_full_and_resumed(base, stress_config, 0.013, 0.03, {2, 2, 2}));
   const std::string full = read_text(base / "full" / "timeseries.csv");
   EXPECT_EQ(full, read_text(base / "split" / "timeseries.csv"));
   EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 14);

@@ -122,6 +122,10 @@ void write_summary(const std::string& path, const RunRecord& r) {
                                  {"relative_residual_max", r.solver_residual_max},
                                  {"substeps_per_step_mean", r.substeps_mean},
                                  {"substeps_per_step_max", r.substeps_max}};
+  if (c.run.integrator == "overdamped" && r.solves > 0 && c.overdamped.springs == "exact") {
+    j["run"]["force_balance"]["newton_solves_per_step_mean"] = r.newton_solves_mean;
+    j["run"]["force_balance"]["newton_solves_per_step_max"] = r.newton_solves_max;
+  }
   // Peak resident memory of the process so far (Linux reports ru_maxrss in KiB).
   rusage usage{};
   if (getrusage(RUSAGE_SELF, &usage) == 0) {

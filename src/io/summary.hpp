@@ -35,6 +35,8 @@ struct RunRecord {
   double solver_residual_max = 0.0;
   double substeps_mean = 0.0;  // sub-steps per step (overdamped.max_displacement)
   int substeps_max = 0;
+  double newton_solves_mean = 0.0;  // exact springs: linear solves per step (Newton iterations)
+  int newton_solves_max = 0;
 };
 
 void write_summary(const std::string& path, const RunRecord& r);

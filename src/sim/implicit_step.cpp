@@ -273,6 +273,7 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
                               : solver_->solve_to(J, coupling, misfit, du, target, k > 0);
     report.iterations += r.iterations;
     report.shift = std::max(report.shift, r.shift);
+    ++newton_solves_;
     if (!r.ok) {
       last_solve_ = r;
       check_solve();

@@ -319,7 +319,8 @@ int run(const Config& c, const RunOptions& opt) {
                                                    : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
   long solves = 0, iterations = 0, substeps = 0;
-  int max_iterations = 0, max_substeps = 0;
+  int max_iterations = 0, max_substeps = 0, max_newton = 0;
+  long newton = 0;
   double max_residual = 0.0;
   int status = kExitOk;
   std::string stop_reason = "completed";
@@ -337,6 +338,8 @@ int run(const Config& c, const RunOptions& opt) {
         max_residual = std::max(max_residual, sr.residual);
         substeps += sim->last_substeps();
         max_substeps = std::max(max_substeps, sim->last_substeps());
+        newton += sim->last_newton_solves();
+        max_newton = std::max(max_newton, sim->last_newton_solves());
       }
       const long step = sim->steps();
       const double strain = sim->strain(), dstrain = per_step();
@@ -402,6 +405,8 @@ int run(const Config& c, const RunOptions& opt) {
   rec.solver_residual_max = max_residual;
   rec.substeps_mean = solves > 0 ? double(substeps) / double(solves) : 0.0;
   rec.substeps_max = max_substeps;
+  rec.newton_solves_mean = solves > 0 ? double(newton) / double(solves) : 0.0;
+  rec.newton_solves_max = max_newton;
   rec.initial_overlap = initial_overlap;
   rec.initial_state = opt.resume ? "checkpoint" : initial_origin;
   rec.stop_reason = stop_reason;

@@ -501,6 +501,7 @@ void Simulation::step_overdamped() {
   }
   double t = start;
   int taken = 0, halvings = 0;
+  newton_solves_ = 0;
   while (t < end) {
     const int n = std::max(substeps(end - t), 1 << halvings);
     const double t1 = n == 1 ? end : t + (end - t) / n;

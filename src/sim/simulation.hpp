@@ -164,6 +164,9 @@ class Simulation {
   // Exact implicit springs: the force-balance residual (relative to |F_E| + |F_c|) of each
   // Newton iterate of the last step, the converged one last.
   const std::vector<double>& last_newton_residuals() const { return newton_residuals_; }
+  // Exact implicit springs: the linear solves of the last step's Newton iterations, over
+  // all its sub-steps, trial rates and attempts (0 otherwise).
+  int last_newton_solves() const { return newton_solves_; }
   // Sub-steps the last overdamped step took (1: none; scheme.hpp).
   int last_substeps() const { return last_substeps_; }
   static constexpr int kMaxSubsteps = 1000;
@@ -281,6 +284,7 @@ class Simulation {
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   std::vector<double> newton_residuals_;
+  int newton_solves_ = 0;
   int last_substeps_ = 1;
   bool kick_pending_ = false;  // the last step's second half-kick is still to be done
   // Stress control: the clock (time, strain), the last step's dt, the rate of the current
