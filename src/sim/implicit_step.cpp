@@ -388,13 +388,7 @@ bool Simulation::advance_implicit(double t0, double t1) {
     clock_time_ += t1 - t0;
     clock_strain_ += rate * (t1 - t0);
   }
-  CellState cell = deformation_->cell_at(ctl ? clock_strain_ : seg.cell_strain(t1));
-  box_ = cell.box;
-  const bool remap = !(cell.epoch == epoch_);
-  if (remap || nl_.needs_rebuild(box_, p_.position)) {
-    epoch_ = cell.epoch;
-    rebuild(remap);
-  }
+  enter_cell(ctl ? clock_strain_ : seg.cell_strain(t1));
   // The state's velocities are those of the step: they balance its contact forces.
   evaluate_forces(0.0);
   mark_sliding_contacts(box_, p_, nl_.pairs(), s_.interactions.contact, history_);

@@ -423,13 +423,7 @@ void Simulation::step_verlet(bool defer_last_kick) {
     ++step_;
     flow_ = next;
   }
-  CellState cell = deformation_->cell_at(seg.cell_strain(segment_time(step_)));
-  box_ = cell.box;
-  const bool remap = !(cell.epoch == epoch_);
-  if (remap || nl_.needs_rebuild(box_, p_.position)) {
-    epoch_ = cell.epoch;
-    rebuild(remap);
-  }
+  enter_cell(seg.cell_strain(segment_time(step_)));
   evaluate_forces(s_.dt);
   if (defer_last_kick && !seg.oscillatory) kick_pending_ = true;
   else kick(p_, half, flow_.gradient, x0);
@@ -581,15 +575,19 @@ bool Simulation::advance_overdamped(double t0, double t1) {
     clock_time_ += h;
     clock_strain_ += step_strain;
   }
-  CellState cell = deformation_->cell_at(ctl ? clock_strain_ : seg.cell_strain(t1));
+  enter_cell(ctl ? clock_strain_ : seg.cell_strain(t1));
+  settle(implicit_dt(h));
+  return true;
+}
+
+void Simulation::enter_cell(double cell_strain) {
+  CellState cell = deformation_->cell_at(cell_strain);
   box_ = cell.box;
   const bool remap = !(cell.epoch == epoch_);
   if (remap || nl_.needs_rebuild(box_, p_.position)) {
     epoch_ = cell.epoch;
     rebuild(remap);
   }
-  settle(implicit_dt(h));
-  return true;
 }
 
 Sample Simulation::measure() const {

@@ -181,6 +181,9 @@ class Simulation {
   Simulation(const SimulationSettings& s, const SimulationSnapshot& start, bool fresh_list);
   // `remap`: the cell's basis changed, so particles may lie a few cells out of the new one.
   void rebuild(bool remap = false);
+  // A step's end: the cell of the deformation law at this cell strain, and a new neighbour
+  // list if the basis changed (a remap) or the particles left the list's reach.
+  void enter_cell(double cell_strain);
   void evaluate_forces(double spring_dt);
   // Forces (and, without inertia, velocities) of the current state, springs not advanced.
   void initial_forces();
