@@ -72,7 +72,7 @@ std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p,
   for (int i = 0; i < int(p.size()); ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
-      const Vec3 r = p.position[i] - (p.position[j] + box.shift(list.image[q]));
+      const Vec3 r = listed_pair_separation(box, p, list, i, q);
       const double dist = norm(r);
       const double delta = p.radius[i] + p.radius[j] - dist;
       const Vec3& u = springs.spring[q];
@@ -181,8 +181,6 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
   newton_residuals_.clear();
   Eigen::VectorXd Ru, balance;
   double scale = 0.0;
-  // The step's end at velocities v, and the residual of its force balance (false: the end
-  // left the list's reach or a force is not finite).
   // The Euler scheme's lubrication resists the pair's normal motion over the step, the
   // change of its separation over h (a secant), not the normal part of its velocities at g:
   // those see a pair turning at constant separation approach at h |U_t|^2 / 2r, a load
@@ -192,6 +190,8 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
   std::vector<NormalLubrication> secant;
   if (!midpoint && s_.interactions.lubrication)
     secant = normal_lubrication(gbox, g, nl_.pairs(), s_.interactions.lub);
+  // The step's end at velocities v, and the residual of its force balance (false: the end
+  // left the list's reach or a force is not finite).
   auto evaluate = [&](const Eigen::VectorXd& v, double& residual) {
     if (!trial_step(gbox, hflow, g, v, M, h, affine, next)) return false;
     Eigen::VectorXd Fc = gather_forces(trial_);
