@@ -210,3 +210,91 @@ TEST(ResistanceMatrix, CholmodAndPcgAgreeAndTheAnalysisIsReusedWhileThePatternHo
   EXPECT_FALSE(r3.analysed);
   EXPECT_LT((1.5 * x3 - x1).norm(), 1e-10 * x1.norm());
 }
+
+TEST(ResistanceMatrix, SlidingContactStiffnessIsMinusTheDerivativeOfTheEndOfStepContactLaw) {
+  // A contact at the Coulomb limit over a step h: the spring grows with the slip at the
+  // start, the pair moves by h (U1 - U2), and the law caps the spring at the end's overlap.
+  // For velocity changes with no normal relative motion (the coupling to the overlap, kept
+  // apart by the exact step, vanishes there) the force and torques change by minus the
+  // matrix add_contact_stiffness builds: h k_t rho across the force's direction (its turn),
+  // none along it. Central differences; the matrix drops the turning of the forces with
+  // the normal, relative size (k_n delta / r) / (k_t rho) = 2e-5 at this overlap (and 1e-8
+  // at the paper's loads), so 1e-3 is a bound a wrong factor of the turn (50 %) fails.
+  const ContactParams cp{50000.0, 50000.0 * 2 / 7.0, 1.0};
+  const double a1 = 0.7, a2 = 0.5, delta = 1e-5, h = 1e-3;
+  const Vec3 n = Vec3{1.0, 2.0, 2.0} / 3.0;
+  const Vec3 t0 = Vec3{2.0, -1.0, 0.0} / std::sqrt(5.0);  // tangential, n . t0 = 0
+  const Vec3 spring0 = (0.995 * cp.mu * cp.k_n * delta / cp.k_t) * t0;
+  Eigen::Matrix<double, 12, 1> V0;
+  V0 << 0.2, -0.1, 0.05, 0.3, 0.1, -0.2, -0.1, 0.3, 0.0, -0.1, 0.2, 0.1;
+  V0 *= 0.01;
+  for (int x = 0; x < 3; ++x) V0(x) += 0.02 * t0[x];  // a slip along the spring: it slides
+  {
+    const Vec3 rel = Vec3{V0(0), V0(1), V0(2)} - Vec3{V0(6), V0(7), V0(8)};  // and keeps its overlap
+    for (int x = 0; x < 3; ++x) V0(x) -= dot(rel, n) * n[x];
+  }
+  const Vec3 r0 = (a1 + a2 - delta) * n;
+  auto part = [](const Eigen::Matrix<double, 12, 1>& V, int k) { return Vec3{V(k), V(k + 1), V(k + 2)}; };
+  // The grown spring and the end's force and torques (rows F1, G1, F2, G2) at velocities V.
+  auto law = [&](const Eigen::Matrix<double, 12, 1>& V, Vec3& grown, Vec3& r_end) {
+    const Vec3 slip = contact_slip(part(V, 0), part(V, 6), part(V, 3), part(V, 9), a1, a2, n);
+    grown = project_spring(spring0, n) + h * (slip - dot(slip, n) * n);
+    r_end = r0 + h * (part(V, 0) - part(V, 6));
+    PairKinematics k;
+    k.r = r_end;
+    k.a1 = a1;
+    k.a2 = a2;
+    const ContactResult c = contact_force(k, grown, 0.0, cp);
+    Eigen::Matrix<double, 12, 1> f;
+    for (int x = 0; x < 3; ++x) {
+      f(x) = c.force.force1[x];
+      f(3 + x) = c.force.torque1[x];
+      f(6 + x) = -c.force.force1[x];
+      f(9 + x) = c.force.torque2[x];
+    }
+    return f;
+  };
+  Vec3 grown, r_end;
+  law(V0, grown, r_end);
+  // The matrix at the step's end for the base velocities.
+  Particles p;
+  p.add(0.5 * r_end, a1, 0, 1.0);
+  p.add(-0.5 * r_end, a2, 1, 1.0);
+  const Box box = Box::triclinic(20, 20, 20);
+  NeighbourList nl(0.05, 0.1);
+  nl.build(box, p.position, p.radius);
+  ASSERT_EQ(nl.pairs().size(), 1);
+  ContactHistory capped, uncapped;
+  capped.resize(1);
+  uncapped.resize(1);
+  uncapped.spring[0] = grown;
+  uncapped.touching[0] = 1;
+  PairKinematics k;
+  k.r = r_end;
+  k.a1 = a1;
+  k.a2 = a2;
+  const ContactResult end = contact_force(k, grown, 0.0, cp);
+  ASSERT_TRUE(end.sliding);
+  capped.spring[0] = end.spring;
+  BlockMatrix m;
+  m.n = 2;
+  m.diagonal.assign(2, Block6::Zero());
+  pair_blocks(nl.pairs(), 2, m);
+  add_contact_stiffness(m, nullptr, nullptr, box, p, nl.pairs(), capped, h, cp, &uncapped);
+  const Eigen::MatrixXd K = Eigen::MatrixXd(symmetric_from_lower(lower_triangle(m)));
+  const Vec3 ne = r_end / norm(r_end);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    Eigen::Matrix<double, 12, 1> v;
+    for (int q = 0; q < 12; ++q) v(q) = g(rng);
+    const Vec3 rel = part(v, 0) - part(v, 6);  // remove the normal relative motion
+    for (int x = 0; x < 3; ++x) v(x) -= 0.5 * dot(rel, ne) * ne[x], v(6 + x) += 0.5 * dot(rel, ne) * ne[x];
+    const double eps = 1e-5;
+    Vec3 gs, rs;
+    const Eigen::Matrix<double, 12, 1> fd = -(law(V0 + eps * v, gs, rs) - law(V0 - eps * v, gs, rs)) / (2 * eps);
+    const Eigen::VectorXd Kv = K * Eigen::VectorXd(v);
+    EXPECT_LT((fd - Kv).norm(), 1e-3 * fd.norm()) << "trial " << trial << "\nfd " << fd.transpose()
+                                                   << "\nKv " << Kv.transpose();
+  }
+}
