@@ -27,6 +27,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)  # CRC-32 of checkpoints
 # SuiteSparse CHOLMOD (Debian's libsuitesparse-dev ships no CMake package for it).
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
@@ -82,6 +83,8 @@ add_library(rheodem_core
   src/io/timeseries.cpp
   src/io/dump.cpp
   src/io/checkpoint.cpp
+  src/io/output_file.cpp
+  src/io/run_directory.cpp
   src/io/summary.cpp
   src/sim/derived.cpp
   src/sim/initial_cell.cpp
@@ -99,7 +102,7 @@ target_include_directories(rheodem_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_include_directories(rheodem_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
 add_dependencies(rheodem_core rheodem_revision)
 target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE rheodem_warnings
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ${CHOLMOD_LIBRARY})
+                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB ${CHOLMOD_LIBRARY})
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)

@@ -26,6 +26,7 @@ set(RHEODEM_TEST_SOURCES
   test_natural_log.cpp
   test_parallel.cpp
   test_implicit_step.cpp
+  test_output_files.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -42,3 +43,7 @@ set_tests_properties(cli_interrupt_resume PROPERTIES TIMEOUT 300)
 add_test(NAME cli_sweep
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_sweep.sh $<TARGET_FILE:rheodem>)
 set_tests_properties(cli_sweep PROPERTIES TIMEOUT 300)
+
+add_test(NAME cli_faults
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh $<TARGET_FILE:rheodem>)
+set_tests_properties(cli_faults PROPERTIES TIMEOUT 300)

@@ -44,6 +44,19 @@ TEST(Runner, ResumeIsBitIdenticalToAnUninterruptedRun) {
   EXPECT_GT(std::count(full.begin(), full.end(), '\n'), 8);
   EXPECT_EQ(full, read_text(base / "split" / "timeseries.csv"));
   EXPECT_EQ(read_text(base / "full" / "trajectory.lammpstrj"), read_text(base / "split" / "trajectory.lammpstrj"));
+  // The resumed run's summary keeps both sessions, whose steps join up to the final step;
+  // its totals are over both.
+  const nlohmann::json split = nlohmann::json::parse(read_text(base / "split" / "summary.json"));
+  const auto& sessions = split["run"]["sessions"];
+  ASSERT_EQ(sessions.size(), 2u);
+  EXPECT_EQ(sessions[0]["first_step"].get<long>(), 0);
+  EXPECT_EQ(sessions[0]["stop"].get<std::string>(), "completed");
+  EXPECT_EQ(sessions[1]["first_step"].get<long>(), sessions[0]["last_step"].get<long>());
+  EXPECT_EQ(sessions[1]["last_step"].get<long>(), split["run"]["final_step"].get<long>());
+  EXPECT_EQ(split["run"]["steps"].get<long>(), split["run"]["final_step"].get<long>());
+  EXPECT_DOUBLE_EQ(split["run"]["wall_seconds"].get<double>(),
+                   sessions[0]["wall_seconds"].get<double>() + sessions[1]["wall_seconds"].get<double>());
+  EXPECT_EQ(split["run"]["initial_state"].get<std::string>(), "packing");
   const Config c = small_config(base / "full", 0.02);
   const DerivedNumbers d = derive(c);
   const std::string sig = trajectory_signature(c, d.dt);
@@ -96,6 +109,8 @@ TEST(Runner, AnInitialStateFileStartsARunAndMustMatchTheConfiguration) {
   quiet.verbosity = 0;
   EXPECT_EQ(run(c, quiet), kExitOk);
   c.system.phi = 0.5;
+  EXPECT_THROW(run(c, quiet), ConfigError);
+  quiet.overwrite = true;  // the state is refused before the directory is looked at
   EXPECT_THROW(run(c, quiet), ConfigError);
   fs::remove_all(base);
 }

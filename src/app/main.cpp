@@ -2,6 +2,9 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <csignal>
+#include <new>
+
 #include <cerrno>
 #include <cstring>
 #include <cmath>
@@ -10,6 +13,8 @@
 #include <vector>
 
 #include "io/config.hpp"
+#include "io/output_file.hpp"
+#include "io/run_directory.hpp"
 #include "sim/derived.hpp"
 #include "sim/initial_cell.hpp"
 #include "sim/simulation.hpp"
@@ -29,6 +34,15 @@ int guarded(F&& command) {
   } catch (const ConfigError& e) {
     std::fprintf(stderr, "rheodem: %s\n", e.what());
     return kExitConfig;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "rheodem: output error: %s\n", e.what());
+    return kExitOutput;
+  } catch (const RunDirectoryError& e) {
+    std::fprintf(stderr, "rheodem: %s\n", e.what());
+    return kExitDirectory;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "rheodem: error: out of memory\n");
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "rheodem: error: %s\n", e.what());
     return 1;
@@ -37,12 +51,15 @@ int guarded(F&& command) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A file-size limit (ulimit -f) then fails the write, which is reported, instead of
+  // killing the process mid-row.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"rheodem: rheology of dense non-Brownian suspensions (lubrication + frictional contacts)"};
   app.require_subcommand(1);
 
   std::string config_path;
   std::vector<std::string> overrides;
-  bool quiet = false, verbose = false, resume = false;
+  bool quiet = false, verbose = false, resume = false, overwrite = false;
   int threads = -1;
   std::string state_out;
 
@@ -55,6 +72,8 @@ int main(int argc, char** argv) {
   CLI::App* run_cmd = app.add_subcommand("run", "run a simulation");
   add_common(run_cmd);
   run_cmd->add_flag("--resume", resume, "continue from the output directory's checkpoint");
+  run_cmd->add_flag("--overwrite", overwrite, "replace the results of an earlier run in the output directory")
+      ->excludes("--resume");
   run_cmd->add_option("-j,--threads", threads, "OpenMP threads (same as --set run.threads=N)");
   CLI::App* init_cmd = app.add_subcommand("init", "write a relaxed random initial state");
   add_common(init_cmd);
@@ -87,7 +106,12 @@ int main(int argc, char** argv) {
   render_cmd->footer("Options after DIR are passed on: --colour contacts|pressure, --every K, --size PX, --no-movie, -o OUT");
   render_cmd->prefix_command();  // everything after DIR goes to the Python side, in order
 
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints the message (or the help, code 0)
+    return code == 0 ? kExitOk : kExitConfig;
+  }
   if (*plot_cmd || *fit_cmd || *render_cmd) {
     const std::string script = std::string(RHEODEM_PYTHON_DIR) + "/rheodem/cli.py";
     std::vector<std::string> args = {"/usr/bin/python3", script,
@@ -117,9 +141,12 @@ int main(int argc, char** argv) {
           return kExitOk;
         }
         for (const SweepRun& r : runs) {
-          const Config c = load_config(spec.base, r.overrides);
-          const char* state[] = {"new", "resumable", "finished"};
-          std::printf("%-40s %-10s%s\n", r.name.c_str(), state[int(directory_state(dirs[r.index], c.run.strain))],
+          std::vector<std::string> ov = r.overrides;
+          ov.push_back("output.dir=" + toml_string(dirs[r.index]));
+          const Config c = load_config(spec.base, ov);
+          const char* state[] = {"new", "new (replaces a failed run)", "resumable", "finished",
+                                 "REFUSED: holds a run of another configuration"};
+          std::printf("%-40s %-10s%s\n", r.name.c_str(), state[int(directory_state(dirs[r.index], c))],
                       r.depends_on >= 0 ? (" (starts from " + runs[r.depends_on].name + ")").c_str() : "");
         }
         std::printf("%zu runs in %s, %d at a time with %d threads each\n", runs.size(), spec.output.c_str(),
@@ -140,6 +167,7 @@ int main(int argc, char** argv) {
       const DerivedNumbers d = derive(c);
       std::printf("%s", describe(d, c).c_str());
       if (!d.problems.empty()) throw ConfigError(d.problems);
+      check_initial_state(c);
       if ((c.flow.type != "shear" || !c.protocol.empty()) && c.system.initial_state.empty()) {
         const double limit = fresh_box_limit(c);
         const Box b = initial_packing_box(c);
@@ -165,8 +193,10 @@ int main(int argc, char** argv) {
                   c.system.N, c.system.phi, s.max_overlap, state_out.c_str());
       return kExitOk;
     }
+    end_with_parent_sweep();
     RunOptions o;
     o.resume = resume;
+    o.overwrite = overwrite;
     o.verbosity = verbosity;
     return run(c, o);
   });

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <cstdlib>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -22,10 +25,20 @@ namespace {
 // relaxation (above random close packing ~0.65 it keeps finite overlaps).
 constexpr double kMaxPackingFraction = 0.70;
 
+// The shortest decimal that reads back as the same double (0.7000001, not 0.7).
+std::string exact_number(double v) {
+  char buf[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
 std::string quote(const toml::node& n) {
   std::ostringstream s;
-  if (auto str = n.as_string()) s << '"' << str->get() << '"';
-  else if (auto f = n.as_floating_point()) s << f->get();
+  if (auto str = n.as_string()) s << toml_string(str->get());
+  else if (auto f = n.as_floating_point()) s << exact_number(f->get());
   else if (auto i = n.as_integer()) s << i->get();
   else if (auto b = n.as_boolean()) s << (b->get() ? "true" : "false");
   else if (n.is_array()) s << toml::json_formatter{*n.as_array()};
@@ -643,6 +656,10 @@ Config read(Reader& r, const std::string& name) {
             "the relaxation iteration limit");
 
   r.string("output", "dir", c.output.dir);
+  // Unset: a directory of the configuration's own, so two configurations never share one.
+  if (c.output.dir.empty())
+    c.output.dir = name == "(defaults)" ? std::string("results/defaults")
+                                        : "results/" + std::filesystem::path(name).stem().string();
   r.positive("output", "interval", c.output.interval, "the strain between time-series rows");
   r.non_negative("output", "dump_interval", c.output.dump_interval,
                  "the strain between trajectory frames (0: none)");
@@ -680,13 +697,44 @@ Config parse_config(const std::string& text, const std::string& name,
   return read(r, name);
 }
 
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (char ch : s) {
+    const auto u = static_cast<unsigned char>(ch);
+    switch (ch) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      case '\r': out += "\\r"; break;
+      default:
+        if (u < 0x20 || u == 0x7f) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", unsigned(u));
+          out += buf;
+        } else {
+          out += ch;
+        }
+    }
+  }
+  return out + "\"";
+}
+
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
   if (path.empty()) return parse_config("", "(defaults)", overrides);
-  std::ifstream in(path);
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw ConfigError({path + ": is a directory; expected a configuration file (TOML)"});
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError({path + ": cannot open the configuration file"});
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_config(ss.str(), path, overrides);
+  // Read at most one byte past the limit: a device or a huge file is refused, not slurped.
+  std::string text(kMaxConfigBytes + 1, '\0');
+  in.read(text.data(), std::streamsize(text.size()));
+  text.resize(std::size_t(in.gcount()));
+  if (text.size() > kMaxConfigBytes)
+    throw ConfigError({path + ": larger than " + std::to_string(kMaxConfigBytes >> 20) +
+                       " MiB; not a configuration file"});
+  return parse_config(text, path, overrides);
 }
 
 std::string to_toml(const Config& c) {

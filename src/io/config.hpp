@@ -124,7 +124,7 @@ struct Config {
   } init;
 
   struct Output {
-    std::string dir = "results/run";
+    std::string dir;  // unset: results/<the configuration file's stem> (results/defaults without one)
     double interval = 0.01;            // strain between time-series rows
     double dump_interval = 0.0;        // strain between trajectory frames (0: none)
     double checkpoint_interval = 0.5;  // strain between checkpoints (0: only at the end)
@@ -159,12 +159,18 @@ class ConfigError : public std::runtime_error {
 };
 
 // Reads a file (empty path: defaults only) and applies overrides "section.key=value".
-// Throws ConfigError listing every problem found.
+// Throws ConfigError listing every problem found. A directory, or a file larger than
+// kMaxConfigBytes, is refused before it is read.
+inline constexpr std::size_t kMaxConfigBytes = std::size_t(1) << 20;
 Config load_config(const std::string& path, const std::vector<std::string>& overrides);
 
 // The same from TOML text (for tests); `name` stands in for the file name.
 Config parse_config(const std::string& text, const std::string& name,
                     const std::vector<std::string>& overrides);
+
+// A TOML literal of a string, escaped so that it reads back as exactly that string (for
+// `--set key=value` arguments built from paths and sweep values).
+std::string toml_string(const std::string& s);
 
 // A TOML rendering of every field, as resolved (written next to the results).
 std::string to_toml(const Config& c);

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
+
+#include "io/output_file.hpp"
 
 namespace rheodem {
 
@@ -140,15 +143,31 @@ DumpFrame read_dump(const std::string& path, double density) {
   return f;
 }
 
+std::string dump_frame(long timestep, const Box& box, const Particles& p, int precision) {
+  std::ostringstream out;
+  write_dump_frame(out, timestep, box, p, precision);
+  return out.str();
+}
+
 void truncate_dump(const std::string& path, long last_step) {
   std::ifstream in(path);
   if (!in) return;
   std::ostringstream keep;
   std::string line;
   bool expect_step = false;
+  int line_no = 0;
   while (std::getline(in, line)) {
+    ++line_no;
     if (expect_step) {
-      if (std::stol(line) > last_step) break;
+      char* end = nullptr;
+      const long step = std::strtol(line.c_str(), &end, 10);
+      if (end == line.c_str() || *end != '\0') {
+        // A frame torn by a kill: nothing after it was written.
+        if (in.eof()) break;
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected a timestep, found '" +
+                                 line.substr(0, 80) + "'");
+      }
+      if (step > last_step) break;
       expect_step = false;
       keep << "ITEM: TIMESTEP\n";
     }
@@ -159,8 +178,7 @@ void truncate_dump(const std::string& path, long last_step) {
     keep << line << '\n';
   }
   in.close();
-  std::ofstream out(path, std::ios::trunc);
-  out << keep.str();
+  replace_file(path, keep.str());
 }
 
 }  // namespace rheodem

@@ -14,6 +14,8 @@ namespace rheodem {
 
 void write_dump_frame(std::ostream& out, long timestep, const Box& box, const Particles& p,
                       int precision = 10);
+// The same frame as text.
+std::string dump_frame(long timestep, const Box& box, const Particles& p, int precision = 10);
 
 struct DumpFrame {
   long timestep = 0;
@@ -24,7 +26,8 @@ struct DumpFrame {
 // Reads the first frame of a dump; every problem names the file and line.
 DumpFrame read_dump(const std::string& path, double density);
 
-// Keeps the frames of a trajectory file up to `last_step` (for resumed runs).
+// Keeps the frames of a trajectory file up to `last_step` (for resumed runs), replacing
+// the file atomically; a frame torn at the end of the file is dropped.
 void truncate_dump(const std::string& path, long last_step);
 
 }  // namespace rheodem

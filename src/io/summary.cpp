@@ -1,6 +1,7 @@
 #include "io/summary.hpp"
 
 #include <cmath>
+#include <ctime>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -8,12 +9,58 @@
 
 #include <sys/resource.h>
 
+#include "io/output_file.hpp"
 #include "io/timeseries.hpp"
 #include "observables/window_average.hpp"
 
 #include "rheodem_revision.hpp"  // RHEODEM_GIT_REVISION (generated in the build tree, cmake/revision.cmake)
 
 namespace rheodem {
+
+std::string rheodem_revision() { return RHEODEM_GIT_REVISION; }
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+RunHistory read_run_history(const std::string& summary_path) {
+  RunHistory h;
+  std::ifstream in(summary_path);
+  if (!in) return h;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    const auto& run = j.at("run");
+    h.initial_state = run.value("initial_state", std::string());
+    h.initial_overlap = run.value("initial_max_overlap", 0.0);
+    if (run.contains("sessions"))
+      for (const auto& s : run["sessions"]) {
+        SessionRecord r;
+        r.started = s.value("started", std::string());
+        r.revision = s.value("revision", std::string());
+        r.first_step = s.value("first_step", 0L);
+        r.last_step = s.value("last_step", 0L);
+        r.wall_seconds = s.value("wall_seconds", 0.0);
+        r.threads = s.value("threads", 1);
+        r.stop = s.value("stop", std::string());
+        h.sessions.push_back(r);
+      }
+    else  // a summary of an earlier rheodem: one session, as it recorded it
+      h.sessions.push_back({"", j.value("rheodem_revision", std::string()),
+                            run.value("final_step", 0L) - run.value("steps_this_session", 0L),
+                            run.value("final_step", 0L), run.value("wall_seconds", 0.0), run.value("threads", 1),
+                            run.value("stop", std::string())});
+    h.found = true;
+  } catch (const std::exception&) {
+    // A damaged summary: the history before this session is unknown.
+    h = RunHistory{};
+  }
+  return h;
+}
 
 void write_summary(const std::string& path, const RunRecord& r) {
   using nlohmann::json;
@@ -96,13 +143,32 @@ void write_summary(const std::string& path, const RunRecord& r) {
                  {"averages", avg}};
   if (!w.complete)
     j["steady"]["warning"] = "the run did not reach the end of the averaging window";
+  double wall_total = 0.0, thread_seconds = 0.0;
+  long steps_total = 0;
+  json sessions = json::array();
+  for (const SessionRecord& s : r.sessions) {
+    wall_total += s.wall_seconds;
+    thread_seconds += s.wall_seconds * s.threads;
+    steps_total += s.last_step - s.first_step;
+    sessions.push_back({{"started", s.started},
+                        {"revision", s.revision},
+                        {"first_step", s.first_step},
+                        {"last_step", s.last_step},
+                        {"wall_seconds", s.wall_seconds},
+                        {"threads", s.threads},
+                        {"stop", s.stop}});
+  }
   j["run"] = {{"stop", r.stop_reason},
               {"final_step", r.final_step},
               {"final_strain", r.final_strain},
               {"initial_state", r.initial_state},
               {"initial_max_overlap", r.initial_overlap},
+              {"trajectory_signature", r.signature},
               {"steps_this_session", r.steps_run},
-              {"wall_seconds", r.wall_seconds},
+              {"wall_seconds_this_session", r.wall_seconds},
+              {"steps", steps_total},
+              {"wall_seconds", wall_total},
+              {"sessions", sessions},
               {"threads", r.threads},
               {"thread_pinning", r.thread_pinning},
               {"neighbour_builds", r.neighbour_builds},
@@ -111,10 +177,9 @@ void write_summary(const std::string& path, const RunRecord& r) {
                               {r.lattice(1, 0), r.lattice(1, 1), r.lattice(1, 2)},
                               {r.lattice(2, 0), r.lattice(2, 1), r.lattice(2, 2)}}},
               {"particle_steps_per_second",
-               r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds : 0.0},
+               wall_total > 0 ? double(steps_total) * r.particles / wall_total : 0.0},
               {"particle_steps_per_second_per_thread",
-               r.wall_seconds > 0 ? double(r.steps_run) * r.particles / r.wall_seconds / r.threads
-                                  : 0.0}};
+               thread_seconds > 0 ? double(steps_total) * r.particles / thread_seconds : 0.0}};
   if (c.run.integrator == "overdamped" && r.solves > 0)
     j["run"]["force_balance"] = {{"steps", r.solves},
                                  {"iterations_mean", r.solver_iterations_mean},
@@ -133,9 +198,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
     j["run"]["peak_rss_bytes"] = bytes;
     j["run"]["peak_rss_bytes_per_particle"] = r.particles > 0 ? bytes / r.particles : 0.0;
   }
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(path + ": cannot write the summary");
-  out << j.dump(2) << '\n';
+  replace_file(path, j.dump(2) + "\n");
 }
 
 }  // namespace rheodem

@@ -1,5 +1,6 @@
 // The run summary (JSON): parameters, derived numbers, steady averages over the
-// strain window, and cost (wall time, particle-steps per second).
+// strain window, and cost (wall time, particle-steps per second), with the history of
+// the sessions that made the run (a resumed run adds one; totals are over all of them).
 #pragma once
 
 #include <string>
@@ -9,6 +10,34 @@
 #include "sim/derived.hpp"
 
 namespace rheodem {
+
+// The stop of a session whose summary was written at a checkpoint, before its end.
+inline constexpr const char* kInProgress = "in progress";
+
+// The commit this rheodem was built from.
+std::string rheodem_revision();
+
+// One process's share of a run.
+struct SessionRecord {
+  std::string started;   // UTC, ISO 8601
+  std::string revision;  // the rheodem commit
+  long first_step = 0, last_step = 0;
+  double wall_seconds = 0.0;
+  int threads = 1;
+  std::string stop;  // why it ended ("in progress" in a summary written at a checkpoint)
+};
+
+// What a run's earlier summary says about its history (empty when there is none).
+struct RunHistory {
+  std::vector<SessionRecord> sessions;
+  std::string initial_state;
+  double initial_overlap = 0.0;
+  bool found = false;
+};
+RunHistory read_run_history(const std::string& summary_path);
+
+// The current UTC time, ISO 8601.
+std::string utc_now();
 
 struct RunRecord {
   const Config* config = nullptr;
@@ -25,6 +54,8 @@ struct RunRecord {
   double initial_overlap = 0.0;
   std::string initial_state;
   std::string stop_reason;
+  std::string signature;                // the trajectory's (sim/runner.hpp): the run's identity
+  std::vector<SessionRecord> sessions;  // every session, this one last
   double box_limit_strain = 0.0;       // strain at which the cell gets too thin (inf: never)
   double strain_rate_magnitude = 0.0;  // abs(E) = sqrt(2 E:E)
   Mat3 lattice;                        // the cell at the end
@@ -39,6 +70,7 @@ struct RunRecord {
   int newton_solves_max = 0;
 };
 
+// Replaces the summary atomically; throws OutputError when it cannot be written.
 void write_summary(const std::string& path, const RunRecord& r);
 
 }  // namespace rheodem

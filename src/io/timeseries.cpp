@@ -1,6 +1,9 @@
 #include "io/timeseries.hpp"
 
+#include <cstdlib>
+
 #include <cstdio>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -27,13 +30,80 @@ std::vector<std::string> make_columns() {
   return c;
 }
 
-std::vector<double> parse_row(const std::string& line, std::size_t columns) {
+// Parses one row; false when it is not `columns` numbers separated by commas.
+bool parse_row(const std::string& line, std::size_t columns, std::vector<double>& row) {
+  row.clear();
+  const char* p = line.c_str();
+  const char* end = p + line.size();
+  while (p < end) {
+    char* next = nullptr;
+    const double v = std::strtod(p, &next);  // (subnormals read back as written)
+    if (next == p) return false;
+    row.push_back(v);
+    p = next;
+    if (p == end) break;
+    if (*p != ',') return false;
+    ++p;
+    if (p == end) return false;
+  }
+  return row.size() == columns;
+}
+
+std::string header_line() {
+  std::string header;
+  for (const auto& c : timeseries_columns()) header += (header.empty() ? "" : ",") + c;
+  return header;
+}
+
+std::string format_row(const std::vector<double>& row) {
+  std::string out;
+  char buf[32];
+  for (std::size_t k = 0; k < row.size(); ++k) {
+    if (k == 0) std::snprintf(buf, sizeof buf, "%ld", long(row[k]));
+    else std::snprintf(buf, sizeof buf, ",%.17g", row[k]);
+    out += buf;
+  }
+  out += '\n';
+  return out;
+}
+
+// The rows of a series; a last line without its newline that does not parse (a torn
+// write) is reported through `torn` instead of failing.
+std::vector<std::vector<double>> read_rows(const std::string& path, std::string* torn) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open the time series");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  std::size_t at = text.find('\n');
+  if (at == std::string::npos || text.compare(0, at, header_line()) != 0)
+    throw std::runtime_error(path + ": line 1: unexpected time-series header (not a rheodem time series, or of another version)");
+  std::vector<std::vector<double>> rows;
   std::vector<double> row;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) row.push_back(std::stod(cell));
-  if (row.size() != columns) throw std::runtime_error("malformed time-series row: " + line);
-  return row;
+  int line_no = 1;
+  for (std::size_t begin = at + 1; begin < text.size();) {
+    ++line_no;
+    std::size_t stop = text.find('\n', begin);
+    const bool complete = stop != std::string::npos;
+    if (!complete) stop = text.size();
+    const std::string line = text.substr(begin, stop - begin);
+    begin = stop + 1;
+    if (line.empty()) continue;
+    if (parse_row(line, timeseries_columns().size(), row)) {
+      if (complete) {
+        rows.push_back(row);
+        continue;
+      }
+    }
+    if (!complete && torn) {
+      *torn = path + ": line " + std::to_string(line_no) + ": dropped a torn last row (" +
+              std::to_string(line.size()) + " characters without a newline)";
+      break;
+    }
+    throw std::runtime_error(path + ": line " + std::to_string(line_no) + ": malformed time-series row: " +
+                             line.substr(0, 120));
+  }
+  return rows;
 }
 }  // namespace
 
@@ -75,45 +145,32 @@ std::vector<double> timeseries_row(const Sample& s) {
   return row;
 }
 
-std::vector<std::vector<double>> read_timeseries(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the time series");
-  std::string header;
-  std::getline(in, header);
-  std::string expected;
-  for (const auto& c : timeseries_columns()) expected += (expected.empty() ? "" : ",") + c;
-  if (header != expected) throw std::runtime_error(path + ": unexpected time-series header");
-  std::vector<std::vector<double>> rows;
-  std::string line;
-  while (std::getline(in, line))
-    if (!line.empty()) rows.push_back(parse_row(line, timeseries_columns().size()));
-  return rows;
+std::vector<std::vector<double>> read_timeseries(const std::string& path) { return read_rows(path, nullptr); }
+
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path) : out_(path, /*truncate=*/true) {
+  out_.write(header_line() + "\n");
 }
 
-TimeSeriesWriter::TimeSeriesWriter(const std::string& path, long resume_step,
-                                   std::vector<std::vector<double>>* kept) {
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path, long resume_step, long expected_rows,
+                                   std::vector<std::vector<double>>* kept, std::string* note) {
+  std::string torn;
   std::vector<std::vector<double>> rows;
-  if (resume_step >= 0) {
-    for (auto& r : read_timeseries(path))
-      if (long(r[0]) <= resume_step) rows.push_back(std::move(r));
-  }
-  out_.open(path, std::ios::trunc);
-  if (!out_) throw std::runtime_error(path + ": cannot write the time series");
-  std::string header;
-  for (const auto& c : timeseries_columns()) header += (header.empty() ? "" : ",") + c;
-  out_ << header << '\n';
-  for (const auto& r : rows) write(r);
+  for (auto& r : read_rows(path, &torn))
+    if (long(r[0]) <= resume_step) rows.push_back(std::move(r));
+  if (expected_rows >= 0 && long(rows.size()) != expected_rows)
+    throw std::runtime_error(path + ": holds " + std::to_string(rows.size()) + " rows up to step " +
+                             std::to_string(resume_step) + ", but the checkpoint was written after " +
+                             std::to_string(expected_rows) + ": " +
+                             (long(rows.size()) < expected_rows ? "rows were lost" : "rows are duplicated") +
+                             " (the file was replaced or edited); restore it or rerun");
+  std::string text = header_line() + "\n";
+  for (const auto& r : rows) text += format_row(r);
+  replace_file(path, text);
+  out_ = AppendFile(path, /*truncate=*/false);
+  if (note) *note = torn;
   if (kept) *kept = std::move(rows);
 }
 
-void TimeSeriesWriter::write(const std::vector<double>& row) {
-  char buf[32];
-  for (std::size_t k = 0; k < row.size(); ++k) {
-    if (k == 0) std::snprintf(buf, sizeof buf, "%ld", long(row[k]));
-    else std::snprintf(buf, sizeof buf, ",%.17g", row[k]);
-    out_ << buf;
-  }
-  out_ << '\n';
-}
+void TimeSeriesWriter::write(const std::vector<double>& row) { out_.write(format_row(row)); }
 
 }  // namespace rheodem

@@ -14,6 +14,8 @@
 #include "init/packing.hpp"
 #include "io/checkpoint.hpp"
 #include "io/dump.hpp"
+#include "io/output_file.hpp"
+#include "io/run_directory.hpp"
 #include "io/summary.hpp"
 #include "io/timeseries.hpp"
 #include "sim/initial_cell.hpp"
@@ -31,6 +33,32 @@ namespace fs = std::filesystem;
 namespace {
 std::atomic<int> g_signal{0};
 extern "C" void on_signal(int sig) { g_signal.store(sig); }
+
+// While a run holds its directory, SIGINT, SIGTERM and SIGHUP stop it at the end of the
+// step with a checkpoint (or, during the packing, before anything is written).
+class SignalScope {
+ public:
+  SignalScope() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &sa, &old_[k]);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+  ~SignalScope() {
+    for (int k = 0; k < 3; ++k) sigaction(kSignals[k], &old_[k], nullptr);
+  }
+
+ private:
+  static constexpr int kSignals[3] = {SIGINT, SIGTERM, SIGHUP};
+  struct sigaction old_[3] {};
+};
+
+// A signal that arrived while the packing ran.
+struct PackingInterrupted {
+  int signal;
+};
 
 std::string hexfloat(double v) {
   char buf[64];
@@ -94,21 +122,65 @@ std::string trajectory_signature(const Config& c, double dt) {
   return s.str();
 }
 
+namespace {
+// A state given as system.initial_state must be the system the configuration describes:
+// its number of particles, volume fraction, smaller radius and radius ratio, so that the
+// summary's parameters are true of the run.
+void check_state_matches(const Particles& p, double volume, const Config& c) {
+  const std::string& path = c.system.initial_state;
+  std::vector<std::string> problems;
+  std::ostringstream m;
+  m.precision(17);
+  if (int(p.size()) != c.system.N)
+    problems.push_back(path + ": holds " + std::to_string(p.size()) + " particles but system.N = " +
+                       std::to_string(c.system.N));
+  if (p.size() > 0) {
+    const double phi = solid_volume(p) / volume;
+    if (!(std::abs(phi - c.system.phi) <= 1e-9 * c.system.phi)) {
+      m << path << ": volume fraction " << phi << " differs from system.phi = " << c.system.phi;
+      problems.push_back(m.str());
+      m.str("");
+    }
+    const auto [lo, hi] = std::minmax_element(p.radius.begin(), p.radius.end());
+    if (!(std::abs(*lo - c.system.radius) <= 1e-9 * c.system.radius)) {
+      m << path << ": smallest radius " << *lo << " differs from system.radius = " << c.system.radius;
+      problems.push_back(m.str());
+      m.str("");
+    }
+    // A monodisperse state matches radius_ratio = 1 only.
+    if (!(std::abs(*hi / *lo - c.system.radius_ratio) <= 1e-9 * c.system.radius_ratio)) {
+      m << path << ": radius ratio " << *hi / *lo << " differs from system.radius_ratio = "
+        << c.system.radius_ratio;
+      problems.push_back(m.str());
+      m.str("");
+    }
+  }
+  if (!problems.empty()) throw ConfigError(problems);
+}
+}  // namespace
+
+void check_initial_state(const Config& c) {
+  if (c.system.initial_state.empty()) return;
+  try {
+    if (is_checkpoint(c.system.initial_state)) {
+      const SimulationSnapshot prev = read_checkpoint(c.system.initial_state, "");
+      check_state_matches(prev.particles, std::abs(determinant(prev.lattice)), c);
+    } else {
+      const DumpFrame f = read_dump(c.system.initial_state, c.system.density);
+      check_state_matches(f.particles, f.box.volume(), c);
+    }
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError({std::string("system.initial_state: ") + e.what()});
+  }
+}
+
 InitialState make_initial_state(const Config& c, int verbosity) {
   InitialState s;
   if (!c.system.initial_state.empty()) {
+    check_initial_state(c);
     DumpFrame f = read_dump(c.system.initial_state, c.system.density);
-    const double phi = solid_volume(f.particles) / f.box.volume();
-    if (int(f.particles.size()) != c.system.N)
-      throw ConfigError({c.system.initial_state + ": holds " + std::to_string(f.particles.size()) +
-                         " particles but system.N = " + std::to_string(c.system.N)});
-    if (std::abs(phi - c.system.phi) > 1e-9 * c.system.phi) {
-      std::ostringstream m;
-      m.precision(12);
-      m << c.system.initial_state << ": volume fraction " << phi << " differs from system.phi = "
-        << c.system.phi;
-      throw ConfigError({m.str()});
-    }
     for (auto& v : f.particles.velocity) v = Vec3{};
     for (auto& w : f.particles.angular_velocity) w = Vec3{};
     s.particles = std::move(f.particles);
@@ -130,6 +202,7 @@ InitialState make_initial_state(const Config& c, int verbosity) {
     std::fprintf(stderr, "placing %d spheres at phi = %g (seed %llu) and relaxing overlaps\n",
                  spec.n, spec.phi, (unsigned long long)spec.seed);
   auto progress = [&](int it, double overlap) {
+    if (const int sig = g_signal.load()) throw PackingInterrupted{sig};
     if (verbosity > 1) std::fprintf(stderr, "  relaxation iteration %d: largest overlap %.3g\n", it, overlap);
   };
   PackingResult r = random_packing(spec, progress);
@@ -147,10 +220,10 @@ InitialState make_initial_state(const Config& c, int verbosity) {
 
 void write_initial_state(const std::string& path, const InitialState& s) {
   const fs::path p(path);
-  if (p.has_parent_path()) fs::create_directories(p.parent_path());
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(path + ": cannot write the state file");
-  write_dump_frame(out, 0, s.box, s.particles, 17);
+  std::error_code ec;
+  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+  if (ec) throw OutputError(p.parent_path().string() + ": cannot create the directory: " + ec.message());
+  replace_file(path, dump_frame(0, s.box, s.particles, 17));
 }
 
 int run(const Config& c, const RunOptions& opt) {
@@ -167,10 +240,22 @@ int run(const Config& c, const RunOptions& opt) {
   if (opt.verbosity > 0) std::fprintf(stderr, "threads: %d, %s\n", threads, pinning.description().c_str());
 
   const fs::path dir(c.output.dir);
-  fs::create_directories(dir);
-  {
-    std::ofstream cfg(dir / "config.toml");
-    cfg << "# resolved configuration of this run (from " << c.source << ")\n" << to_toml(c);
+  // Held until the run returns: a second process on this directory is refused.
+  if (!opt.resume) check_initial_state(c);
+  const DirectoryLock lock(dir.string());
+  g_signal.store(0);
+  const SignalScope signals;
+  // A new run refuses a directory with results, before anything is written; with
+  // --overwrite they are removed once the run is known to start (below).
+  if (!opt.resume && !opt.overwrite) {
+    const std::vector<std::string> found = run_results(dir.string());
+    if (!found.empty()) {
+      std::string list;
+      for (const auto& f : found) list += (list.empty() ? "" : ", ") + f;
+      throw RunDirectoryError(dir.string() + " holds another run's results (" + list +
+                              "): continue it with --resume, choose another output.dir, or replace them "
+                              "with --overwrite");
+    }
   }
   const std::string ckpt = (dir / "checkpoint.bin").string();
   const std::string series = (dir / "timeseries.csv").string();
@@ -208,8 +293,13 @@ int run(const Config& c, const RunOptions& opt) {
   std::vector<std::vector<double>> rows;
   double initial_overlap = 0.0;
   std::string initial_origin;
+  long checkpoint_rows = -1;
+  RunHistory history;
   if (opt.resume) {
-    const SimulationSnapshot snap = read_checkpoint(ckpt, signature);
+    const SimulationSnapshot snap = read_checkpoint(ckpt, signature, &checkpoint_rows);
+    history = read_run_history((dir / "summary.json").string());
+    initial_origin = history.found ? history.initial_state : "checkpoint (no earlier summary)";
+    initial_overlap = history.initial_overlap;
     sim = std::make_unique<Simulation>(settings, snap);
     if (opt.verbosity > 0)
       std::fprintf(stderr, "resuming %s at step %ld (strain %.6g)\n", ckpt.c_str(), sim->steps(),
@@ -217,16 +307,20 @@ int run(const Config& c, const RunOptions& opt) {
   } else if (!c.system.initial_state.empty() && is_checkpoint(c.system.initial_state)) {
     // A new flow from another run's final state (e.g. biaxial after uniaxial).
     const SimulationSnapshot prev = read_checkpoint(c.system.initial_state, "");
-    if (int(prev.particles.size()) != c.system.N)
-      throw ConfigError({c.system.initial_state + ": holds " + std::to_string(prev.particles.size()) +
-                         " particles but system.N = " + std::to_string(c.system.N)});
     sim = std::make_unique<Simulation>(Simulation::continue_in_new_flow(settings, prev));
     initial_origin = c.system.initial_state;
     if (opt.verbosity > 0)
       std::fprintf(stderr, "continuing the state of %s (%zu contacts) in %s flow from strain 0\n",
                    c.system.initial_state.c_str(), prev.contacts.size(), c.flow.type.c_str());
   } else {
-    InitialState init = make_initial_state(c, opt.verbosity);
+    InitialState init;
+    try {
+      init = make_initial_state(c, opt.verbosity);
+    } catch (const PackingInterrupted& e) {
+      std::fprintf(stderr, "rheodem: stopped by signal %d while placing the particles; nothing was saved "
+                           "(no step had run): start the run again\n", e.signal);
+      return kExitInterrupted;
+    }
     initial_overlap = init.max_overlap;
     initial_origin = init.origin;
     sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
@@ -251,8 +345,35 @@ int run(const Config& c, const RunOptions& opt) {
   } else if (opt.verbosity > 0 && (settings.flow != FlowKind::shear || !c.protocol.empty())) {
     std::fprintf(stderr, "cell: stays wider than %g over the whole run\n", min_width);
   }
-  TimeSeriesWriter ts(series, opt.resume ? sim->steps() : -1, &rows);
-  std::ofstream dump;
+  // Stress control near the box limit: no step may carry the cell past it (a step's strain is
+  // at most about kMaxStepGrowth strain steps).
+  const bool limit_ends = by_strain && end_strain < c.run.strain;
+  auto more = [&] {
+    if (!by_strain) return sim->steps() < total;
+    if (limit_ends) return sim->strain() + kMaxStepGrowth * c.overdamped.strain_step <= end_strain;
+    return sim->strain() < end_strain;
+  };
+  // A resumed run that has nothing left to do leaves its files as they are (unless its
+  // last session ended before writing its final summary: that one is completed below).
+  const bool unfinished_summary = history.sessions.empty() || history.sessions.back().stop == kInProgress;
+  if (opt.resume && !more() && !unfinished_summary) {
+    std::printf("%s: the run is already finished (step %ld, strain %.6g); nothing to do\n", dir.c_str(),
+                sim->steps(), sim->strain());
+    return kExitOk;
+  }
+  if (!opt.resume) remove_run_results(dir.string());
+  replace_file((dir / "config.toml").string(),
+               "# resolved configuration of this run (from " + c.source + ")\n" + to_toml(c));
+  std::unique_ptr<TimeSeriesWriter> ts_owner;
+  if (opt.resume) {
+    std::string torn;
+    ts_owner = std::make_unique<TimeSeriesWriter>(series, sim->steps(), checkpoint_rows, &rows, &torn);
+    if (!torn.empty()) std::fprintf(stderr, "rheodem: %s\n", torn.c_str());
+  } else {
+    ts_owner = std::make_unique<TimeSeriesWriter>(series);
+  }
+  TimeSeriesWriter& ts = *ts_owner;
+  AppendFile dump;
   // Rows, frames and checkpoints fall where the strain coordinate crosses multiples of
   // their intervals (whole numbers of steps when the interval is; any rate per segment).
   struct Every {
@@ -272,19 +393,11 @@ int run(const Config& c, const RunOptions& opt) {
   auto per_step = [&] {
     return by_strain ? c.overdamped.strain_step : sim->protocol()[sim->segment()].rate * d.dt;
   };
-  // Stress control near the box limit: no step may carry the cell past it (a step's strain is
-  // at most about kMaxStepGrowth strain steps).
-  const bool limit_ends = by_strain && end_strain < c.run.strain;
-  auto more = [&] {
-    if (!by_strain) return sim->steps() < total;
-    if (limit_ends) return sim->strain() + kMaxStepGrowth * c.overdamped.strain_step <= end_strain;
-    return sim->strain() < end_strain;
-  };
   for (Every* e : {&every_row, &every_dump, &every_ckpt}) e->start(sim->strain(), per_step());
   const bool dumping = c.output.dump_interval > 0.0;
   if (dumping) {
     if (opt.resume) truncate_dump(dumpfile, sim->steps());
-    dump.open(dumpfile, opt.resume ? std::ios::app : std::ios::trunc);
+    dump = AppendFile(dumpfile, /*truncate=*/!opt.resume);
   }
   const long first = sim->steps();
   const int n = int(sim->particles().size());
@@ -292,131 +405,150 @@ int run(const Config& c, const RunOptions& opt) {
   auto record = [&] {
     const Sample s = sim->measure();
     rows.push_back(timeseries_row(s));
-    ts.write(rows.back());
-    ts.flush();  // rows are rare; keep the file current for anyone watching it
+    ts.write(rows.back());  // straight to the file: current for anyone watching it
     if (opt.verbosity > 1)
       std::fprintf(stderr, "  step %ld strain %.5f eta/eta_f %.6g P %.4g Z %.3f\n", s.step, s.strain,
                    s.flow.viscosity, s.flow.pressure, s.contacts.mean_contacts);
   };
   if (!opt.resume) record();
-  if (dumping && !opt.resume) write_dump_frame(dump, sim->steps(), sim->box(), sim->particles());
-
-  g_signal.store(0);
-  auto old_int = std::signal(SIGINT, on_signal);
-  auto old_term = std::signal(SIGTERM, on_signal);
-  struct Restore {
-    void (*i)(int);
-    void (*t)(int);
-    ~Restore() {
-      std::signal(SIGINT, i);
-      std::signal(SIGTERM, t);
-    }
-  } restore{old_int, old_term};
+  if (dumping && !opt.resume) dump.write(dump_frame(sim->steps(), sim->box(), sim->particles()));
 
   Progress progress(opt.verbosity > 0, first, by_strain ? -1 : total, sim->strain());
   const double total_strain = by_strain            ? end_strain
                               : c.protocol.empty() ? double(total) * c.flow.rate * d.dt
                                                    : std::min(c.run.strain, limit);
   const auto wall_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count(); };
   long solves = 0, iterations = 0, substeps = 0;
   int max_iterations = 0, max_substeps = 0, max_newton = 0;
   long newton = 0;
   double max_residual = 0.0;
   int status = kExitOk;
   std::string stop_reason = "completed";
-  try {
-    while (more()) {
-      // Each step leaves its last half-kick to the next one (one pass over the particles
-      // instead of three) unless the state is looked at in between: every look below, and
-      // the end of the loop, finish the step first.
-      sim->step(/*defer_last_kick=*/true);
-      if (settings.integrator == Integrator::overdamped) {
-        const SolveReport& sr = sim->last_solve();
-        ++solves;
-        iterations += sr.iterations;
-        max_iterations = std::max(max_iterations, sr.iterations);
-        max_residual = std::max(max_residual, sr.residual);
-        substeps += sim->last_substeps();
-        max_substeps = std::max(max_substeps, sim->last_substeps());
-        newton += sim->last_newton_solves();
-        max_newton = std::max(max_newton, sim->last_newton_solves());
-      }
-      const long step = sim->steps();
-      const double strain = sim->strain(), dstrain = per_step();
-      if (every_row.due(strain, dstrain)) {
-        sim->finish_step();
-        record();
-        progress.update(step, strain, total_strain, rows.back()[timeseries_column("eta_rel")], n);
-      }
-      if (every_dump.due(strain, dstrain)) {
-        sim->finish_step();
-        write_dump_frame(dump, step, sim->box(), sim->particles());
-      }
-      if (every_ckpt.due(strain, dstrain)) {
-        sim->finish_step();
-        ts.flush();
-        if (dump.is_open()) dump.flush();
-        write_checkpoint(ckpt, sim->snapshot(), signature);
-      }
-      if (const int sig = g_signal.load()) {
-        sim->finish_step();
-        ts.flush();
-        write_checkpoint(ckpt, sim->snapshot(), signature);
-        std::fprintf(stderr,
-                     "rheodem: stopped by signal %d at step %ld (strain %.6g); checkpoint %s\n"
-                     "  continue with: rheodem run <config> --resume\n",
-                     sig, step, sim->strain(), ckpt.c_str());
-        status = kExitInterrupted;
-        stop_reason = "interrupted";
-        break;
-      }
-    }
-    sim->finish_step();
-  } catch (const SimulationError& e) {
-    const std::string fail = (dir / "failure.chk").string();
-    sim->finish_step();  // (a no-op: a failed step has already done the kick the step before deferred)
-    write_checkpoint(fail, sim->snapshot(), signature);
-    std::fprintf(stderr, "rheodem: %s\n  state at the failure saved in %s\n", e.what(), fail.c_str());
-    status = kExitPhysics;
-    stop_reason = std::string("failed: ") + e.what();
-  }
-  // A protocol's end need not fall on the row grid: its final state is a row too.
-  if (status == kExitOk && !c.protocol.empty() && sim->steps() >= total && !rows.empty() &&
-      long(rows.back()[0]) != sim->steps())
-    record();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  if (status == kExitOk && !stop_at_limit.empty() && !more()) stop_reason = stop_at_limit;
-  ts.flush();
-  if (status == kExitOk) write_checkpoint(ckpt, sim->snapshot(), signature);
 
-  RunRecord rec;
-  rec.config = &c;
-  rec.derived = &d;
-  rec.rows = &rows;
-  rec.wall_seconds = wall;
-  rec.steps_run = sim->steps() - first;
-  rec.particles = n;
-  rec.threads = threads;
-  rec.thread_pinning = pinning.description();
-  rec.neighbour_builds = sim->neighbour_builds();
-  rec.solves = solves;
-  rec.solver_iterations_mean = solves > 0 ? double(iterations) / double(solves) : 0.0;
-  rec.solver_iterations_max = max_iterations;
-  rec.solver_residual_max = max_residual;
-  rec.substeps_mean = solves > 0 ? double(substeps) / double(solves) : 0.0;
-  rec.substeps_max = max_substeps;
-  rec.newton_solves_mean = solves > 0 ? double(newton) / double(solves) : 0.0;
-  rec.newton_solves_max = max_newton;
-  rec.initial_overlap = initial_overlap;
-  rec.initial_state = opt.resume ? "checkpoint" : initial_origin;
-  rec.stop_reason = stop_reason;
-  rec.final_step = sim->steps();
-  rec.final_strain = sim->strain();
-  rec.box_limit_strain = limit;
-  rec.strain_rate_magnitude = sim->nominal_flow().strain_rate_magnitude();
-  rec.lattice = sim->box().lattice();
-  const std::string summary = (dir / "summary.json").string();
-  write_summary(summary, rec);
+  // The sessions before this one: one that ended without its final summary (killed)
+  // is closed at the checkpoint this session resumes from.
+  std::vector<SessionRecord> sessions = history.sessions;
+  if (opt.resume && !sessions.empty() && sessions.back().stop == kInProgress) {
+    sessions.back().last_step = first;
+    sessions.back().stop = "ended without its final summary (killed or crashed); resumed from its checkpoint at step " +
+                           std::to_string(first);
+  }
+  const SessionRecord this_session{utc_now(), rheodem_revision(), first, first, 0.0, threads, kInProgress};
+  auto summarise = [&](const std::string& stop) {
+    RunRecord rec;
+    rec.config = &c;
+    rec.derived = &d;
+    rec.rows = &rows;
+    rec.wall_seconds = elapsed();
+    rec.steps_run = sim->steps() - first;
+    rec.particles = n;
+    rec.threads = threads;
+    rec.thread_pinning = pinning.description();
+    rec.neighbour_builds = sim->neighbour_builds();
+    rec.solves = solves;
+    rec.solver_iterations_mean = solves > 0 ? double(iterations) / double(solves) : 0.0;
+    rec.solver_iterations_max = max_iterations;
+    rec.solver_residual_max = max_residual;
+    rec.substeps_mean = solves > 0 ? double(substeps) / double(solves) : 0.0;
+    rec.substeps_max = max_substeps;
+    rec.newton_solves_mean = solves > 0 ? double(newton) / double(solves) : 0.0;
+    rec.newton_solves_max = max_newton;
+    rec.initial_overlap = initial_overlap;
+    rec.initial_state = initial_origin;
+    rec.stop_reason = stop;
+    rec.signature = signature;
+    rec.sessions = sessions;
+    rec.sessions.push_back(this_session);
+    rec.sessions.back().last_step = sim->steps();
+    rec.sessions.back().wall_seconds = rec.wall_seconds;
+    rec.sessions.back().stop = stop;
+    rec.final_step = sim->steps();
+    rec.final_strain = sim->strain();
+    rec.box_limit_strain = limit;
+    rec.strain_rate_magnitude = sim->nominal_flow().strain_rate_magnitude();
+    rec.lattice = sim->box().lattice();
+    write_summary((dir / "summary.json").string(), rec);
+    return rec;
+  };
+  // Every row and frame up to here is made durable before the checkpoint that counts them,
+  // so the files on disk always cover what the last checkpoint does.
+  long checkpoint_step = opt.resume ? first : -1;
+  auto checkpoint = [&](const std::string& path) {
+    ts.sync();
+    if (dump.is_open()) dump.sync();
+    write_checkpoint(path, sim->snapshot(), signature, long(rows.size()));
+    if (path == ckpt) checkpoint_step = sim->steps();
+  };
+  try {
+    try {
+      while (more()) {
+        // Each step leaves its last half-kick to the next one (one pass over the particles
+        // instead of three) unless the state is looked at in between: every look below, and
+        // the end of the loop, finish the step first.
+        sim->step(/*defer_last_kick=*/true);
+        if (settings.integrator == Integrator::overdamped) {
+          const SolveReport& sr = sim->last_solve();
+          ++solves;
+          iterations += sr.iterations;
+          max_iterations = std::max(max_iterations, sr.iterations);
+          max_residual = std::max(max_residual, sr.residual);
+          substeps += sim->last_substeps();
+          max_substeps = std::max(max_substeps, sim->last_substeps());
+          newton += sim->last_newton_solves();
+          max_newton = std::max(max_newton, sim->last_newton_solves());
+        }
+        const long step = sim->steps();
+        const double strain = sim->strain(), dstrain = per_step();
+        if (every_row.due(strain, dstrain)) {
+          sim->finish_step();
+          record();
+          progress.update(step, strain, total_strain, rows.back()[timeseries_column("eta_rel")], n);
+        }
+        if (every_dump.due(strain, dstrain)) {
+          sim->finish_step();
+          dump.write(dump_frame(step, sim->box(), sim->particles()));
+        }
+        if (every_ckpt.due(strain, dstrain)) {
+          sim->finish_step();
+          checkpoint(ckpt);
+          summarise(kInProgress);
+        }
+        if (const int sig = g_signal.load()) {
+          sim->finish_step();
+          checkpoint(ckpt);
+          std::fprintf(stderr,
+                       "rheodem: stopped by signal %d at step %ld (strain %.6g); checkpoint %s\n"
+                       "  continue with: rheodem run <config> --resume\n",
+                       sig, step, sim->strain(), ckpt.c_str());
+          status = kExitInterrupted;
+          stop_reason = "interrupted";
+          break;
+        }
+      }
+      sim->finish_step();
+    } catch (const SimulationError& e) {
+      const std::string fail = (dir / "failure.chk").string();
+      sim->finish_step();  // (a no-op: a failed step has already done the kick the step before deferred)
+      checkpoint(fail);
+      std::fprintf(stderr, "rheodem: %s\n  state at the failure saved in %s\n", e.what(), fail.c_str());
+      status = kExitPhysics;
+      stop_reason = std::string("failed: ") + e.what();
+    }
+    // A protocol's end need not fall on the row grid: its final state is a row too.
+    if (status == kExitOk && !c.protocol.empty() && sim->steps() >= total && !rows.empty() &&
+        long(rows.back()[0]) != sim->steps())
+      record();
+    if (status == kExitOk && !stop_at_limit.empty() && !more()) stop_reason = stop_at_limit;
+    if (status == kExitOk) checkpoint(ckpt);
+  } catch (const OutputError& e) {
+    throw OutputError(std::string(e.what()) + "\n  the run stopped at step " + std::to_string(sim->steps()) +
+                      (checkpoint_step >= 0 ? "; --resume continues it from its checkpoint at step " +
+                                                  std::to_string(checkpoint_step) + " once its output can be written"
+                                            : "; it had written no checkpoint"));
+  }
+  const double wall = elapsed();
+  const RunRecord rec = summarise(stop_reason);
   if (opt.verbosity > 0)
     std::fprintf(stderr, "rheodem: %s after %ld steps in %s (%.3g particle-steps/s on %d threads)\n",
                  stop_reason.c_str(), rec.steps_run, Progress::format_seconds(wall).c_str(),

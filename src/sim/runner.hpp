@@ -13,6 +13,7 @@ namespace rheodem {
 
 struct RunOptions {
   bool resume = false;
+  bool overwrite = false;  // replace the results of an earlier run in the output directory
   int verbosity = 1;  // 0 quiet, 1 progress, 2 verbose (every output row)
 };
 
@@ -20,10 +21,17 @@ struct RunOptions {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitConfig = 2;
 inline constexpr int kExitPhysics = 3;
+inline constexpr int kExitOutput = 4;     // an output could not be written (io/output_file.hpp)
+inline constexpr int kExitDirectory = 5;  // the output directory is busy or holds another run
 inline constexpr int kExitInterrupted = 130;
 
 // Parameters that fix the trajectory; a checkpoint only resumes under the same ones.
 std::string trajectory_signature(const Config& c, double dt);
+
+// Reads the state named by system.initial_state (a dump or a checkpoint) and throws
+// ConfigError unless it holds the configured N, phi, radius and radius ratio (or cannot
+// be read). Nothing to check without one.
+void check_initial_state(const Config& c);
 
 // Builds (or reads) the initial state described by the configuration.
 struct InitialState {

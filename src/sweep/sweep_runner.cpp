@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,7 +21,10 @@
 #include <sstream>
 
 #include "io/config.hpp"
+#include "io/output_file.hpp"
+#include "io/run_directory.hpp"
 #include "sim/derived.hpp"
+#include "sim/runner.hpp"
 #include "sweep/results_table.hpp"
 
 extern char** environ;
@@ -30,6 +34,8 @@ namespace rheodem {
 namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
+
+constexpr const char* kSweepPid = "RHEODEM_SWEEP_PID";
 
 std::atomic<int> g_signal{0};
 void on_signal(int s) { g_signal = s; }
@@ -92,12 +98,15 @@ const char* state_name(RunState s) {
     case RunState::done: return "done";
     case RunState::failed: return "failed";
     case RunState::skipped: return "skipped (finished earlier)";
+    case RunState::refused: return "refused";
   }
   return "?";
 }
 
 struct Job {
   SweepRun run;
+  std::vector<std::string> overrides;  // the grid's, its directory and the state it starts from
+  Config config;                       // resolved from them
   std::string dir;
   bool mine = false;
   RunState state = RunState::pending;
@@ -122,6 +131,7 @@ void write_status(const std::string& path, const SweepSpec& spec, const std::vec
     for (const auto& [k, v] : job.run.point) p[k] = v;
     json r = {{"name", job.run.name}, {"directory", job.dir}, {"state", state_name(job.state)},
               {"point", p}, {"wall_seconds", job.wall}};
+    if (job.state == RunState::refused) r["message"] = job.message;
     if (job.state == RunState::failed) {
       r["exit_code"] = job.exit_code;
       r["message"] = job.message;
@@ -129,14 +139,21 @@ void write_status(const std::string& path, const SweepSpec& spec, const std::vec
     runs.push_back(r);
   }
   j["runs"] = runs;
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << '\n';
-  }
-  fs::rename(tmp, path);
+  replace_file(path, j.dump(1) + "\n");
 }
 }  // namespace
+
+void end_with_parent_sweep() {
+  const char* v = std::getenv(kSweepPid);
+  if (!v || !*v) return;
+  const long sweep = std::strtol(v, nullptr, 10);
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // The sweep may have died before the line above: then this run is an orphan already.
+  if (long(::getppid()) != sweep) {
+    std::fprintf(stderr, "rheodem: the sweep (pid %ld) that started this run has ended; not starting\n", sweep);
+    std::exit(kExitInterrupted);
+  }
+}
 
 bool summary_finished(const json& s, double requested_strain) {
   const std::string stop = s.at("run").at("stop").get<std::string>();
@@ -149,17 +166,25 @@ bool summary_finished(const json& s, double requested_strain) {
   return (stop == "completed" && std::max(reached, planned) >= requested_strain * (1 - 1e-9)) || at_limit;
 }
 
-DirectoryState directory_state(const std::string& dir, double requested_strain) {
+DirectoryState directory_state(const std::string& dir, const Config& c) {
   const fs::path d(dir);
   std::ifstream in(d / "summary.json");
   if (in) {
     try {
-      if (summary_finished(json::parse(in), requested_strain)) return DirectoryState::finished;
+      const json s = json::parse(in);
+      // The run's identity: the trajectory it follows (summaries of earlier rheodems,
+      // without one, are taken as the same run).
+      const std::string stored = s.at("run").value("trajectory_signature", std::string());
+      if (!stored.empty() && stored != trajectory_signature(c, derive(c).dt)) return DirectoryState::other;
+      if (summary_finished(s, c.run.strain)) return DirectoryState::finished;
+    } catch (const ConfigError&) {
+      throw;
     } catch (const std::exception&) {
       // An unreadable summary: fall through to the checkpoint.
     }
   }
-  return fs::exists(d / "checkpoint.bin") ? DirectoryState::resumable : DirectoryState::empty;
+  if (fs::exists(d / "checkpoint.bin")) return DirectoryState::resumable;
+  return run_results(dir).empty() ? DirectoryState::empty : DirectoryState::leftovers;
 }
 
 int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
@@ -176,27 +201,41 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
           .string();
 
   std::vector<Job> jobs;
-  for (const SweepRun& r : expand_sweep(spec)) {
+  const std::vector<SweepRun> expanded = expand_sweep(spec);
+  auto dir_of = [&](const SweepRun& r) { return (fs::path(spec.output) / r.name).string(); };
+  for (const SweepRun& r : expanded) {
     Job j;
     j.run = r;
-    j.dir = (fs::path(spec.output) / r.name).string();
+    j.dir = dir_of(r);
     j.mine = r.group % ranks == rank;
+    // Every value reaches the run as a TOML literal (paths and grid values are data, never
+    // spliced into syntax).
+    j.overrides = r.overrides;
+    j.overrides.push_back("output.dir=" + toml_string(j.dir));
+    if (r.depends_on >= 0)
+      j.overrides.push_back("system.initial_state=" +
+                            toml_string((fs::path(dir_of(expanded[r.depends_on])) / "checkpoint.bin").string()));
     try {
-      std::vector<std::string> ov = r.overrides;
-      ov.push_back("output.dir=\"" + j.dir + "\"");
-      const Config c = load_config(spec.base, ov);
-      const DerivedNumbers d = derive(c);
-      j.strain = c.run.strain;
-      j.cost = double(c.system.N) * double(d.steps_per_strain) * c.run.strain;
+      j.config = load_config(spec.base, j.overrides);
+      const DerivedNumbers d = derive(j.config);
+      j.strain = j.config.run.strain;
+      j.cost = double(j.config.system.N) * double(d.steps_per_strain) * j.config.run.strain;
+      const DirectoryState ds = directory_state(j.dir, j.config);
+      if (ds == DirectoryState::finished) j.state = RunState::skipped;
+      if (ds == DirectoryState::other) {
+        j.state = RunState::refused;
+        j.message = j.dir + " holds a run of another configuration (the base file or the grid changed): "
+                    "move it away or delete it to rerun";
+      }
     } catch (const ConfigError& e) {
       j.state = RunState::failed;
       j.exit_code = 2;
       for (const auto& m : e.messages()) j.message += (j.message.empty() ? "" : "; ") + m;
     }
-    if (j.state != RunState::failed && directory_state(j.dir, j.strain) == DirectoryState::finished)
-      j.state = RunState::skipped;
     jobs.push_back(std::move(j));
   }
+  // The runs' processes learn the sweep's pid, so they stop when it dies (end_with_parent_sweep).
+  ::setenv(kSweepPid, std::to_string(long(::getpid())).c_str(), 1);
 
   struct sigaction sa{};
   sa.sa_handler = on_signal;
@@ -235,29 +274,33 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     for (const Job& j : jobs) mine += j.mine;
     std::fprintf(stderr, "sweep: %s | %d done, %d running, %d failed, %d to go of %d%s | %s\n",
                  event.c_str(), count(RunState::done) + count(RunState::skipped), count(RunState::running),
-                 count(RunState::failed), count(RunState::pending) + count(RunState::waiting), mine,
+                 count(RunState::failed) + count(RunState::refused), count(RunState::pending) + count(RunState::waiting), mine,
                  ranks > 1 ? (" (rank " + std::to_string(rank) + " of " + std::to_string(ranks) + ")").c_str() : "",
                  eta.c_str());
   };
 
   auto start = [&](Job& j) {
+    if (const long holder = directory_holder(j.dir)) {
+      j.state = RunState::refused;
+      j.message = j.dir + " is in use by another process (pid " + std::to_string(holder) +
+                  "): another sweep or run is working on it";
+      progress(j.run.name + " refused (in use)");
+      return;
+    }
     fs::create_directories(j.dir);
     std::vector<std::string> args = {exe, "run"};
     if (!spec.base.empty()) args.push_back(spec.base);
-    for (const auto& o : j.run.overrides) {
+    for (const auto& o : j.overrides) {
       args.push_back("--set");
       args.push_back(o);
-    }
-    args.push_back("--set");
-    args.push_back("output.dir=\"" + j.dir + "\"");
-    if (j.run.depends_on >= 0) {
-      args.push_back("--set");
-      args.push_back("system.initial_state=\"" + (fs::path(jobs[j.run.depends_on].dir) / "checkpoint.bin").string() + "\"");
     }
     args.push_back("-j");
     args.push_back(std::to_string(spec.threads_per_run));
     args.push_back("-q");
-    if (directory_state(j.dir, j.strain) == DirectoryState::resumable) args.push_back("--resume");
+    // A checkpoint is resumed; what a failed or unfinished run left without one is replaced.
+    const DirectoryState ds = directory_state(j.dir, j.config);
+    if (ds == DirectoryState::resumable) args.push_back("--resume");
+    if (ds == DirectoryState::leftovers) args.push_back("--overwrite");
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -297,7 +340,7 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
       if (!j.mine || (j.state != RunState::pending && j.state != RunState::waiting)) continue;
       if (j.run.depends_on >= 0) {
         const Job& dep = jobs[j.run.depends_on];
-        if (dep.state == RunState::failed) {
+        if (dep.state == RunState::failed || dep.state == RunState::refused) {
           j.state = RunState::failed;
           j.exit_code = -1;
           j.message = "the run it starts from (" + dep.run.name + ") failed";
@@ -333,7 +376,7 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
       j.pid = -1;
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       j.exit_code = code;
-      if (code == 0 && directory_state(j.dir, j.strain) == DirectoryState::finished) {
+      if (code == 0 && directory_state(j.dir, j.config) == DirectoryState::finished) {
         j.state = RunState::done;
         done_cost += j.cost;
         progress("finished " + j.run.name + " in " + duration_text(j.wall));
@@ -365,9 +408,11 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     for (const Job& j : jobs)
       if (j.mine && j.state == RunState::failed)
         std::fprintf(stderr, "sweep: FAILED %s (exit %d): %s\n", j.run.name.c_str(), j.exit_code, j.message.c_str());
+      else if (j.mine && j.state == RunState::refused)
+        std::fprintf(stderr, "sweep: REFUSED %s: %s\n", j.run.name.c_str(), j.message.c_str());
   }
   if (interrupted) return 130;
-  return count(RunState::failed) > 0 ? 1 : 0;
+  return count(RunState::failed) + count(RunState::refused) > 0 ? 1 : 0;
 }
 
 }  // namespace rheodem

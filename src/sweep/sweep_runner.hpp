@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "io/config.hpp"
 #include "sweep/sweep_spec.hpp"
 
 namespace rheodem {
@@ -24,14 +25,21 @@ struct SweepOptions {
   int rank = -1, ranks = -1;  // -1: from the environment (OMPI_/PMI_/SLURM_ variables)
 };
 
-enum class RunState { pending, waiting, running, done, failed, skipped };
+enum class RunState { pending, waiting, running, done, failed, skipped, refused };
 
-// What a run directory holds: a finished run, a resumable one, or nothing usable.
-enum class DirectoryState { empty, resumable, finished };
-DirectoryState directory_state(const std::string& dir, double requested_strain);
+// What a run directory holds for the run configured by `c`: nothing; the leftovers of a
+// failed or unfinished run without a checkpoint; a resumable run; a finished one; or the
+// results of another configuration (another trajectory signature), never to be reused.
+enum class DirectoryState { empty, leftovers, resumable, finished, other };
+DirectoryState directory_state(const std::string& dir, const Config& c);
 
 // True if a run's summary says it completed `requested_strain` or ended at its box limit.
 bool summary_finished(const nlohmann::json& summary, double requested_strain);
+
+// In a run started by a sweep (RHEODEM_SWEEP_PID names it): the run gets SIGTERM (so it
+// checkpoints and stops) when the sweep dies, however it dies; a run whose sweep has
+// already gone exits at once. Elsewhere it does nothing.
+void end_with_parent_sweep();
 
 // Returns 0 when every run of this process finished, 1 if some failed, 130 if interrupted.
 int run_sweep(const SweepSpec& spec, const SweepOptions& options);

@@ -15,6 +15,10 @@ namespace rheodem {
 namespace {
 namespace fs = std::filesystem;
 
+// Values per grid axis, and runs per sweep, that a sweep file may ask for.
+constexpr long kMaxAxisValues = 100000;
+constexpr double kMaxRuns = 1e6;
+
 std::string where(const std::string& file, const toml::source_region& r) {
   return file + ":" + std::to_string(r.begin.line);
 }
@@ -28,21 +32,12 @@ std::string number_literal(double v) {
   return s;
 }
 
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
 // TOML literal of a scalar node, or empty if it is not a scalar.
 std::string literal(const toml::node& n) {
   if (auto v = n.as_floating_point()) return number_literal(v->get());
   if (auto v = n.as_integer()) return std::to_string(v->get());
   if (auto v = n.as_boolean()) return v->get() ? "true" : "false";
-  if (auto v = n.as_string()) return quote(v->get());
+  if (auto v = n.as_string()) return toml_string(v->get());
   return {};
 }
 
@@ -83,6 +78,11 @@ std::vector<std::string> range_values(const toml::table& t, const std::string& a
       errors.push_back(at + ": grid." + key + ": expected from <= to and a positive step");
       return out;
     }
+    if ((b - a) / s >= kMaxAxisValues) {
+      errors.push_back(at + ": grid." + key + ": the range has more than " + std::to_string(kMaxAxisValues) +
+                       " values");
+      return out;
+    }
     for (long long v = a; v <= b; v += s) out.push_back(std::to_string(v));
     return out;
   }
@@ -92,8 +92,14 @@ std::vector<std::string> range_values(const toml::table& t, const std::string& a
     errors.push_back(at + ": grid." + key + ": expected from <= to and a positive step");
     return out;
   }
-  const long count = long(std::floor((b - a) / s + 1e-9)) + 1;
-  if (count > 100000) {
+  const double span = std::floor((b - a) / s + 1e-9) + 1.0;
+  if (!(span <= double(kMaxAxisValues))) {
+    errors.push_back(at + ": grid." + key + ": the range has more than " + std::to_string(kMaxAxisValues) +
+                     " values");
+    return out;
+  }
+  const long count = long(span);
+  if (count > kMaxAxisValues) {
     errors.push_back(at + ": grid." + key + ": the range has " + std::to_string(count) + " values");
     return out;
   }
@@ -129,6 +135,12 @@ std::string axis_token(const std::string& key, const std::string& literal) {
   token += value;
   for (char& c : token)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' || c == '_')) c = '-';
+  // Never ".", "..", a hidden name or an empty one: a run's directory stays inside the sweep's.
+  for (char& c : token) {
+    if (c != '.') break;
+    c = '-';
+  }
+  if (token.empty()) token = "-";
   return token;
 }
 
@@ -222,6 +234,11 @@ SweepSpec load_sweep(const std::string& path) {
   for (const auto& a : s.axes)
     if (a.key == "output.dir")
       errors.push_back(path + ": grid.output.dir: run directories are named by the sweep");
+  double runs_asked = 1.0;
+  for (const auto& a : s.axes) runs_asked *= double(a.values.size());
+  if (runs_asked > kMaxRuns)
+    errors.push_back(path + ": the grid has " + std::to_string(long(runs_asked)) + " runs, more than " +
+                     std::to_string(long(kMaxRuns)));
   // Every run's configuration must load: check the first and the last point now, so a
   // typo in a key fails before any run starts (each run is checked again when it runs).
   if (errors.empty()) {
