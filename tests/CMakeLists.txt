@@ -27,12 +27,13 @@ set(RHEODEM_TEST_SOURCES
   test_parallel.cpp
   test_implicit_step.cpp
   test_output_files.cpp
+  test_hostile_input.cpp
 )
 foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE rheodem_core rheodem_warnings GTest::gtest_main
-                        Eigen3::Eigen nlohmann_json::nlohmann_json)
+                        Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 

@@ -276,7 +276,7 @@ cycles = 3
                    "boundaries = \"kraynik-reinelt\"\n"),
       "after a shear (non-diagonal) segment");
   has(config_error("[run]\nstrain = 4\n[[protocol]]\nflow = \"shear\"\nstrain = 1\n"),
-      "p.toml:2: run.strain = 4.000000 disagrees with the protocol's total strain");
+      "p.toml:2: run.strain = 4 disagrees with the protocol's total strain");
   has(config_error("[flow]\ntype = \"planar\"\n[[protocol]]\nflow = \"shear\"\nstrain = 1\n"),
       "disagrees with the first protocol segment's flow");
   has(config_error("[[protocol]]\nflow = \"elongation\"\nstrain = 1\n"), "p.toml:2: protocol segment 1: flow = \"elongation\"");

@@ -166,21 +166,15 @@ int main(int argc, char** argv) {
     if (*check_cmd) {
       const DerivedNumbers d = derive(c);
       std::printf("%s", describe(d, c).c_str());
-      if (!d.problems.empty()) throw ConfigError(d.problems);
-      check_initial_state(c);
+      std::printf("  memory (estimate)                         = %.3g GB\n", memory_estimate_bytes(c) / 1e9);
+      validate_run(c, false);  // refuses exactly what `run` refuses
       if ((c.flow.type != "shear" || !c.protocol.empty()) && c.system.initial_state.empty()) {
         const double limit = fresh_box_limit(c);
-        const Box b = initial_packing_box(c);
-        std::printf("  starting cell: %s; ", describe_cell(b).c_str());
-        if (std::isfinite(limit)) {
-          std::printf("it gets thinner than 2 list ranges at strain %.4g (run.strain = %g)\n", limit,
-                      c.run.strain);
-          if (limit == 0.0 || !c.run.end_at_box_limit)
-            throw ConfigError({"the cell would get too thin for the requested strain: shorten run.strain, "
-                               "choose system.box, use more particles, use Kraynik-Reinelt boundaries (flow.boundaries), "
-                               "or set run.end_at_box_limit = true"});
-          std::printf("  the run will end at strain %.4g (run.end_at_box_limit)\n", limit);
-        } else
+        std::printf("  starting cell: %s; ", describe_cell(initial_packing_box(c)).c_str());
+        if (std::isfinite(limit))
+          std::printf("it gets thinner than 2 list ranges at strain %.4g (run.strain = %g): the run will end there "
+                      "(run.end_at_box_limit)\n", limit, c.run.strain);
+        else
           std::printf("it stays wide enough up to run.strain = %g\n", c.run.strain);
       }
       std::printf("configuration is valid\n");

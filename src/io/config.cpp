@@ -25,16 +25,6 @@ namespace {
 // relaxation (above random close packing ~0.65 it keeps finite overlaps).
 constexpr double kMaxPackingFraction = 0.70;
 
-// The shortest decimal that reads back as the same double (0.7000001, not 0.7).
-std::string exact_number(double v) {
-  char buf[40];
-  for (int digits = 1; digits <= 17; ++digits) {
-    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
 std::string quote(const toml::node& n) {
   std::ostringstream s;
   if (auto str = n.as_string()) s << toml_string(str->get());
@@ -410,8 +400,8 @@ void read_protocol(Reader& r, Config& c) {
   double total = 0.0;
   for (const auto& seg : c.protocol) total += seg.strain;
   if (auto f = r.find("run", "strain"); f && std::abs(c.run.strain - total) > 1e-9 * total)
-    r.error(f->second + ": run.strain = " + std::to_string(c.run.strain) +
-            " disagrees with the protocol's total strain " + std::to_string(total) + " (leave run.strain out)");
+    r.error(f->second + ": run.strain = " + exact_number(c.run.strain) +
+            " disagrees with the protocol's total strain " + exact_number(total) + " (leave run.strain out)");
   c.run.strain = total;
   if (auto f = r.find("flow", "type"); f && c.flow.type != c.protocol.front().flow)
     r.error(f->second + ": flow.type = \"" + c.flow.type + "\" disagrees with the first protocol segment's flow \"" +
@@ -565,8 +555,8 @@ Config read(Reader& r, const std::string& name) {
   r.positive("lubrication", "h_cut", c.lubrication.h_cut, "the cutoff gap in units of a");
   r.positive("lubrication", "h_min", c.lubrication.h_min, "the regularisation gap in units of a");
   if (c.lubrication.h_min >= c.lubrication.h_cut)
-    r.error("lubrication.h_min = " + std::to_string(c.lubrication.h_min) +
-            ": expected a gap below lubrication.h_cut = " + std::to_string(c.lubrication.h_cut));
+    r.error("lubrication.h_min = " + exact_number(c.lubrication.h_min) +
+            ": expected a gap below lubrication.h_cut = " + exact_number(c.lubrication.h_cut));
 
   r.string("run", "integrator", c.run.integrator, {"verlet", "overdamped"});
   r.positive("run", "strain", c.run.strain, "the total strain");
@@ -695,6 +685,15 @@ Config parse_config(const std::string& text, const std::string& name,
   if (!errors.empty()) throw ConfigError(errors);
   Reader r(std::move(file), name, std::move(ov));
   return read(r, name);
+}
+
+std::string exact_number(double v) {
+  char buf[40];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
 }
 
 std::string toml_string(const std::string& s) {

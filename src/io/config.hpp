@@ -168,6 +168,10 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
 Config parse_config(const std::string& text, const std::string& name,
                     const std::vector<std::string>& overrides);
 
+// The shortest decimal that reads back as the same double (0.7000001, not 0.7): how
+// values are echoed in messages.
+std::string exact_number(double v);
+
 // A TOML literal of a string, escaped so that it reads back as exactly that string (for
 // `--set key=value` arguments built from paths and sweep values).
 std::string toml_string(const std::string& s);

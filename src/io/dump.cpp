@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -62,8 +65,13 @@ namespace {
 }  // namespace
 
 DumpFrame read_dump(const std::string& path, double density) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + (std::filesystem::exists(path, ec) ? ": not a regular file; expected a state file (LAMMPS dump)"
+                                                                      : ": no such state file"));
+  const auto file_size = std::filesystem::file_size(path, ec);
   std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the state file");
+  if (!in || ec) throw std::runtime_error(path + ": cannot open the state file");
   DumpFrame f;
   std::string line;
   int ln = 0;
@@ -73,15 +81,29 @@ DumpFrame read_dump(const std::string& path, double density) {
     return line;
   };
   if (next("the header").rfind("ITEM: TIMESTEP", 0) != 0) fail(path, ln, "expected 'ITEM: TIMESTEP'");
-  f.timestep = std::stol(next("the timestep"));
+  {
+    const std::string t = next("the timestep");
+    char* end = nullptr;
+    errno = 0;
+    f.timestep = std::strtol(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || errno == ERANGE) fail(path, ln, "expected the timestep (an integer), got '" + t.substr(0, 80) + "'");
+  }
   if (next("the atom count") != "ITEM: NUMBER OF ATOMS") fail(path, ln, "expected 'ITEM: NUMBER OF ATOMS'");
   long n = 0;
-  try {
-    n = std::stol(next("the atom count"));
-  } catch (const std::exception&) {
-    fail(path, ln, "expected the number of atoms, got '" + line + "'");
+  {
+    const std::string t = next("the atom count");
+    char* end = nullptr;
+    errno = 0;
+    n = std::strtol(t.c_str(), &end, 10);
+    if (end == t.c_str() || *end != '\0' || errno == ERANGE)
+      fail(path, ln, "expected the number of atoms, got '" + t.substr(0, 80) + "'");
   }
   if (n <= 0) fail(path, ln, "expected a positive number of atoms");
+  // An atom's line holds 12 numbers: at least 24 characters. A count the file cannot hold
+  // is refused before anything is allocated for it.
+  if (double(n) > double(file_size) / 24.0)
+    fail(path, ln, std::to_string(n) + " atoms claimed, but a file of " + std::to_string(file_size) +
+                       " bytes holds at most " + std::to_string(file_size / 24));
   const std::string bounds = next("the box bounds");
   if (bounds.rfind("ITEM: BOX BOUNDS", 0) != 0) fail(path, ln, "expected 'ITEM: BOX BOUNDS'");
   Vec3 lowest;  // the file's lowest cell corner
@@ -92,8 +114,13 @@ DumpFrame read_dump(const std::string& path, double density) {
       ss >> h(0, k) >> h(1, k) >> h(2, k) >> lowest[k];
       if (!ss) fail(path, ln, "expected a lattice vector and an origin coordinate (ax ay az ox)");
     }
-    if (!(determinant(h) > 0.0)) fail(path, ln, "the lattice vectors must span a positive volume");
-    f.box = Box(h);
+    if (!(determinant(h) > 0.0) || !std::isfinite(determinant(h)))
+      fail(path, ln, "the lattice vectors must span a positive, finite volume");
+    try {
+      f.box = Box(h);
+    } catch (const std::exception& e) {
+      fail(path, ln, std::string("these lattice vectors make no cell: ") + e.what());
+    }
   } else {
     const bool tilted = bounds.find("xy xz yz") != std::string::npos;
     double b[3][3] = {};
@@ -103,12 +130,21 @@ DumpFrame read_dump(const std::string& path, double density) {
       if (tilted) ss >> b[k][2];
       if (!ss) fail(path, ln, "expected box bounds (lo hi" + std::string(tilted ? " tilt)" : ")"));
     }
+    for (const auto& row : b)
+      for (double v : row)
+        if (!std::isfinite(v)) fail(path, ln, "box bounds and tilts must be finite numbers");
     const double xy = b[0][2], xz = b[1][2], yz = b[2][2];
+    if (!(b[0][1] > b[0][0] && b[1][1] > b[1][0] && b[2][1] > b[2][0]))
+      fail(path, ln, "every box bound needs hi > lo");
     const double xlo = b[0][0] - std::min({0.0, xy, xz, xy + xz});
     const double xhi = b[0][1] - std::max({0.0, xy, xz, xy + xz});
     const double ylo = b[1][0] - std::min(0.0, yz);
     const double yhi = b[1][1] - std::max(0.0, yz);
-    f.box = Box::triclinic(xhi - xlo, yhi - ylo, b[2][1] - b[2][0], xy, xz, yz);
+    try {
+      f.box = Box::triclinic(xhi - xlo, yhi - ylo, b[2][1] - b[2][0], xy, xz, yz);
+    } catch (const std::exception& e) {
+      fail(path, ln, std::string("these bounds and tilts make no cell: ") + e.what());
+    }
     lowest = {xlo, ylo, b[2][0]};
   }
   const std::string atoms = next("the atom columns");
@@ -130,9 +166,20 @@ DumpFrame read_dump(const std::string& path, double density) {
     if (id < 1 || id > n) fail(path, ln, "atom id " + std::to_string(id) + " outside 1.." + std::to_string(n));
     if (seen[id - 1]++) fail(path, ln, "atom id " + std::to_string(id) + " appears twice");
     if (type != 1 && type != 2) fail(path, ln, "atom type must be 1 (small) or 2 (large)");
-    if (!(v[0] > 0.0)) fail(path, ln, "radius must be positive");
+    if (!(v[0] > 0.0) || !std::isfinite(v[0])) fail(path, ln, "radius must be a positive finite number");
+    for (double x : v)
+      if (!std::isfinite(x)) fail(path, ln, "positions and velocities must be finite numbers");
     rows[id - 1] = v;
     types[id - 1] = type;
+  }
+  // One frame only: a trajectory's later frames would otherwise be ignored without a word.
+  while (std::getline(in, line)) {
+    ++ln;
+    if (line.empty()) continue;
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0)
+      fail(path, ln, "a second frame begins here: a state file holds one frame (write one with `rheodem init`, "
+                     "or cut the frame you want out of the trajectory)");
+    fail(path, ln, "unexpected text after the last atom: '" + line.substr(0, 80) + "'");
   }
   for (long i = 0; i < n; ++i) {
     const auto& v = rows[i];

@@ -23,7 +23,9 @@ struct DumpFrame {
   Particles particles;
 };
 
-// Reads the first frame of a dump; every problem names the file and line.
+// Reads a one-frame dump (a state file); every problem names the file and line: a
+// file that is not regular, an atom count the file cannot hold, a non-finite number,
+// a second frame.
 DumpFrame read_dump(const std::string& path, double density);
 
 // Keeps the frames of a trajectory file up to `last_step` (for resumed runs), replacing

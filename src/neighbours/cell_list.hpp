@@ -21,10 +21,12 @@ struct CellList {
 
 // Number of cells along each lattice vector for a given interaction range: the
 // largest count whose cells are at least `range` thick (0 if the cell is thinner
-// than `range` in some direction).
-std::array<int, 3> cell_counts(const Box& box, double range);
+// than `range` in some direction), thickened evenly until there are at most
+// `max_cells` of them.
+std::array<int, 3> cell_counts(const Box& box, double range, double max_cells = 1e18);
 
-// Positions must be inside the cell (fractional coordinates in [0,1)).
+// Positions must be inside the cell (fractional coordinates in [0,1)). At most
+// max(10^5, 64 N) cells.
 CellList bin_particles(const Box& box, const std::vector<Vec3>& x, double range);
 
 }  // namespace rheodem

@@ -10,6 +10,63 @@
 
 namespace rheodem {
 
+namespace {
+// Extreme but finite inputs (a rate of 1e-300, a viscosity of 1e300) must not make a
+// step count overflow, a step infinite, or a run of zero steps: every number a run
+// depends on is finite and in range, or the configuration is refused.
+void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_per_strain) {
+  std::ostringstream m;
+  m.precision(17);
+  auto problem = [&] {
+    d.problems.push_back(m.str());
+    m.str("");
+  };
+  if (!(g > 0.0) || !std::isfinite(g)) {
+    m << "the strain rate " << g << " is not a positive finite number";
+    problem();
+  }
+  if (!(d.dt > 0.0) || !std::isfinite(d.dt)) {
+    m << "the time step dt = " << d.dt << " that follows from the configuration is not a positive finite number "
+      << "(check flow.rate, fluid.eta_f, contacts.k_n, system.radius and system.density)";
+    problem();
+    return;
+  }
+  if (!(steps_per_strain >= 1.0)) {
+    m << "one time step carries a strain of " << g * d.dt << ", more than 1: run.dt or the rate is far too large";
+    problem();
+  }
+  const double total = std::max(steps_per_strain * c.run.strain, 0.0);
+  if (total < 0.5) {
+    m << "run.strain = " << c.run.strain << " is less than the strain of one time step (" << g * d.dt
+      << "): the run would take no step";
+    problem();
+  }
+  // Frames and checkpoints more often than once a step would come every step.
+  const double per_step = g * d.dt;
+  const std::pair<const char*, double> intervals[] = {{"output.dump_interval", c.output.dump_interval},
+                                                      {"output.checkpoint_interval", c.output.checkpoint_interval}};
+  for (const auto& [name, interval] : intervals)
+    if (interval > 0.0 && interval < (1.0 - 1e-9) * per_step) {
+      m << name << " = " << interval << " is shorter than the strain of one time step (" << per_step
+        << "): use 0 (none) or at least " << per_step;
+      problem();
+    }
+  if (!(total < kMaxSteps)) {
+    m << "the run would take " << total << " steps (" << steps_per_strain << " per unit strain), more than "
+      << kMaxSteps << ": check flow.rate, run.strain, run.dt and the time scales below";
+    problem();
+  }
+  const double checked[] = {d.stokes, d.rate_hat, d.viscous_rate};
+  const char* names[] = {"the Stokes number rho g a^2 / eta_f", "the stiffness-scaled rate",
+                         "eta_f a g / k_n"};
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(checked[k])) {
+      m << names[k] << " = " << checked[k] << " is not finite (the inputs are too extreme for double precision)";
+      problem();
+    }
+}
+}  // namespace
+
 DerivedNumbers derive(const Config& c) {
   DerivedNumbers d;
   const double a = c.system.radius;
@@ -25,7 +82,9 @@ DerivedNumbers derive(const Config& c) {
   const double m = rho * 4.0 / 3.0 * kPi * a * a * a;
   const double m_eff = 0.5 * m;
   const double inf = std::numeric_limits<double>::infinity();
-  d.contact_time = c.contacts.enabled ? kPi * std::sqrt(m_eff / c.contacts.k_n) : inf;
+  // The stiffer spring sets the contact time (the tangential one only if k_t > k_n).
+  const double k_max = std::max(c.contacts.k_n, c.contacts.kt_over_kn * c.contacts.k_n);
+  d.contact_time = c.contacts.enabled ? kPi * std::sqrt(m_eff / k_max) : inf;
   const double gamma_n = c.contacts.enabled ? c.contacts.dashpot_n : 0.0;
   const double gamma_t = c.contacts.enabled ? c.contacts.dashpot_t : 0.0;
   if (c.lubrication.enabled) {
@@ -55,12 +114,26 @@ DerivedNumbers derive(const Config& c) {
       raw = c.overdamped.strain_step / g;
       if (explicit_springs) raw = std::min(raw, c.overdamped.explicit_fraction * d.relaxation_time);
     }
-    const double per_interval = std::ceil(c.output.interval / (g * raw) - 1e-9);
+    const double per_interval = std::max(1.0, std::ceil(c.output.interval / (g * raw) - 1e-9));
     d.dt = c.output.interval / (g * per_interval);
+    // An interval shorter than one step would shorten the step to fit it: refuse instead.
+    if (per_interval == 1.0 && std::isfinite(raw) && c.output.interval < (1.0 - 1e-9) * g * raw) {
+      std::ostringstream note;
+      note.precision(17);
+      note << "output.interval = " << c.output.interval << " is shorter than the strain of one time step ("
+           << g * raw << "): the step would be shortened " << g * raw / c.output.interval
+           << " times to fit it. Use output.interval >= " << g * raw << ", or set run.dt";
+      d.problems.push_back(note.str());
+    }
   }
   d.contact_steps = d.contact_time / d.dt;
   d.damping_steps = d.damping_time / d.dt;
-  d.steps_per_strain = long(std::llround(1.0 / (g * d.dt)));
+  const double steps_per_strain = 1.0 / (g * d.dt);
+  d.steps_per_strain = std::isfinite(steps_per_strain) && steps_per_strain < kMaxSteps
+                           ? long(std::llround(steps_per_strain))
+                           : -1;
+  sanity_checks(d, c, g, steps_per_strain);
+  if (!d.problems.empty() && !std::isfinite(d.dt)) return d;
 
   std::ostringstream msg;
   if (d.overdamped) {

@@ -44,6 +44,12 @@ inline constexpr double kMaxExplicitRelaxationSteps = 5.0;
 // 105-2900 times the load there, and 0.07-1.1 at a ratio of 1).
 inline constexpr double kMaxLinearisedOverlapError = 10.0;
 
+// The most time steps a run may take (a step count stays far inside a long).
+inline constexpr double kMaxSteps = 1e13;
+
+// The derived numbers; anything that makes the run impossible (a step count that would
+// overflow, a step that is not finite, an output interval shorter than a step, or one
+// of the limits above) is listed in `problems`.
 DerivedNumbers derive(const Config& c);
 
 // Human-readable summary of the derived numbers (printed at start).

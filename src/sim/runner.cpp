@@ -11,6 +11,8 @@
 #include <limits>
 #include <sstream>
 
+#include <unistd.h>
+
 #include "init/packing.hpp"
 #include "io/checkpoint.hpp"
 #include "io/dump.hpp"
@@ -226,10 +228,66 @@ void write_initial_state(const std::string& path, const InitialState& s) {
   replace_file(path, dump_frame(0, s.box, s.particles, 17));
 }
 
+double memory_estimate_bytes(const Config& c) {
+  // Peak resident memory per particle at large N (bench/README.md: ~0.93 KB for
+  // velocity-Verlet at N = 50,000; ~8 KB for the inertialess integrator with pcg at
+  // N = 8000), doubled for margin, and 40 KB for CHOLMOD's factor, on top of the program.
+  double per_particle = 2e3;
+  if (c.run.integrator == "overdamped") per_particle = c.overdamped.solver == "cholmod" ? 4e4 : 1.6e4;
+  return 64e6 + per_particle * double(c.system.N);
+}
+
+DerivedNumbers validate_run(const Config& c, bool resume) {
+  DerivedNumbers d = derive(c);
+  std::vector<std::string> problems = d.problems;
+  const double need = memory_estimate_bytes(c);
+  const double have = double(sysconf(_SC_PHYS_PAGES)) * double(sysconf(_SC_PAGE_SIZE));
+  if (have > 0.0 && need > have) {
+    std::ostringstream m;
+    m << "system.N = " << c.system.N << " would need about " << need / 1e9 << " GB of memory; this machine has "
+      << have / 1e9 << " GB";
+    problems.push_back(m.str());
+  }
+  if (problems.empty() && !resume) try {
+    check_initial_state(c);
+    if (c.system.initial_state.empty()) {
+      // A fresh packing's cell must hold the neighbour list from the start (any flow) and,
+      // deforming, until run.strain (or end there when told to).
+      const Box start = initial_packing_box(c);
+      const double min_width = minimum_cell_width(list_range(c));
+      double narrowest = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) narrowest = std::min(narrowest, start.plane_width(k));
+      std::ostringstream m;
+      m.precision(6);
+      if (!(narrowest >= min_width)) {
+        m << "the starting cell (" << describe_cell(start) << ") is thinner than " << min_width
+          << " (2 neighbour-list ranges): use more particles (system.N) or a less elongated cell (system.box)";
+        problems.push_back(m.str());
+      } else {
+        const double limit = fresh_box_limit(c);
+        if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) {
+          m << "the cell's smallest width reaches " << min_width << " (2 neighbour-list ranges) at strain " << limit
+            << ", before run.strain = " << c.run.strain
+            << ": shorten run.strain, start from a longer cell (system.box), use more particles, use "
+               "Kraynik-Reinelt boundaries (flow.boundaries), or set run.end_at_box_limit = true to end there";
+          problems.push_back(m.str());
+        }
+      }
+    }
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    // The geometry of extreme but finite inputs (phi = 1e-320: an infinite cell).
+    problems.push_back(std::string("the starting cell of system.N = ") + std::to_string(c.system.N) +
+                       " spheres at system.phi = " + exact_number(c.system.phi) + " cannot be built: " + e.what());
+  }
+  if (!problems.empty()) throw ConfigError(problems);
+  return d;
+}
+
 int run(const Config& c, const RunOptions& opt) {
-  const DerivedNumbers d = derive(c);
-  if (opt.verbosity > 0) std::fprintf(stderr, "%s", describe(d, c).c_str());
-  if (!d.problems.empty()) throw ConfigError(d.problems);
+  if (opt.verbosity > 0) std::fprintf(stderr, "%s", describe(derive(c), c).c_str());
+  const DerivedNumbers d = validate_run(c, opt.resume);
 #ifdef _OPENMP
   if (c.run.threads > 0) omp_set_num_threads(c.run.threads);
   const int threads = omp_get_max_threads();
@@ -241,7 +299,6 @@ int run(const Config& c, const RunOptions& opt) {
 
   const fs::path dir(c.output.dir);
   // Held until the run returns: a second process on this directory is refused.
-  if (!opt.resume) check_initial_state(c);
   const DirectoryLock lock(dir.string());
   g_signal.store(0);
   const SignalScope signals;
@@ -281,9 +338,7 @@ int run(const Config& c, const RunOptions& opt) {
                        "run.end_at_box_limit = true to end there"});
   };
   if (!opt.resume && c.system.initial_state.empty()) {
-    const Box start = initial_packing_box(c);
-    const double limit = fresh_box_limit(c);
-    if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) refuse(limit);
+    const Box start = initial_packing_box(c);  // (its width was checked by validate_run)
     if (opt.verbosity > 0 && settings.flow != FlowKind::shear)
       std::fprintf(stderr, "cell at strain 0: %s (system.box = %s, flow.boundaries = %s)\n",
                    describe_cell(start).c_str(), c.system.box.c_str(), boundaries_name(settings.boundaries));

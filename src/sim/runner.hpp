@@ -33,6 +33,16 @@ std::string trajectory_signature(const Config& c, double dt);
 // be read). Nothing to check without one.
 void check_initial_state(const Config& c);
 
+// The peak memory a run of this configuration is estimated to need, in bytes.
+double memory_estimate_bytes(const Config& c);
+
+// Everything `run` refuses before it starts, in one place, so that `check` refuses
+// exactly what `run` does: the derived numbers' problems (sim/derived.hpp), more memory
+// than the machine has, an initial state that is not the configured system, and a fresh
+// packing's cell too thin for the neighbour list at the start or before run.strain.
+// Throws ConfigError listing them; returns the derived numbers.
+DerivedNumbers validate_run(const Config& c, bool resume);
+
 // Builds (or reads) the initial state described by the configuration.
 struct InitialState {
   Particles particles;
