@@ -12,11 +12,35 @@ import numpy as np
 
 
 def read_timeseries(path):
-    """The time series as a dict of numpy arrays, one per column."""
+    """The time series as a dict of numpy arrays, one per column.
+
+    A last row without its newline that does not parse (a run killed mid-row) is left out
+    with a warning, as `rheodem run --resume` does; any other malformed row raises
+    ValueError naming the file and line.
+    """
     with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        rows = [[float(v) for v in r] for r in reader if r]
+        text = f.read()
+    lines = text.split("\n")
+    if not lines[0]:
+        raise ValueError(f"{path}:1: empty file, expected the time-series header")
+    header = next(csv.reader([lines[0]]))
+    torn_possible = not text.endswith("\n")
+    rows = []
+    for number, line in enumerate(lines[1:], start=2):
+        if not line:
+            continue
+        cells = line.split(",")
+        try:
+            row = [float(v) for v in cells]
+        except ValueError:
+            row = None
+        if row is None or len(row) != len(header):
+            if torn_possible and number == len(lines):
+                print(f"warning: {path}:{number}: left out a torn last row", file=sys.stderr)
+                break
+            raise ValueError(f"{path}:{number}: malformed time-series row ({len(cells)} fields, "
+                             f"{len(header)} expected): {line[:80]}")
+        rows.append(row)
     data = np.array(rows, dtype=float).reshape(-1, len(header))
     return {name: data[:, k] for k, name in enumerate(header)}
 

@@ -205,7 +205,31 @@ expect_rc 1 "$rc" "a sweep over runs of a changed configuration"
 case "$msg" in *"REFUSED mu0"*"another configuration"*) ;; *) fail "changed-base message: $msg";; esac
 echo "sweeps: children die with a SIGKILLed sweep; a changed base config is refused"
 
-# 8. The command line: usage errors exit 2; a directory is not a configuration.
+# 8. A signal during the packing says nothing was saved; a packing that cannot relax is a
+# physics failure (exit 3) with its state in failure.chk.
+exec_pack() { exec "$bin" run c.toml -q -j 1 --set system.N=40000 --set 'output.dir="pack"'; }
+exec_pack 2>pack.err &
+pid=$!
+sleep 0.5
+kill -INT "$pid"
+set +e
+wait "$pid"
+rc=$?
+set -e
+expect_rc 130 "$rc" "SIGINT during the packing"
+grep -q "while placing the particles; nothing was saved" pack.err || fail "packing signal message: $(cat pack.err)"
+[ -z "$(ls pack)" ] || fail "a run stopped in its packing left files: $(ls pack)"
+set +e
+msg=$(run --set system.N=100 --set system.phi=0.69 --set init.max_iterations=50 --set 'output.dir="jam"' 2>&1)
+rc=$?
+set -e
+expect_rc 3 "$rc" "an initial state with overlaps"
+[ -f jam/failure.chk ] || fail "no failure.chk for the initial overlaps"
+case "$msg" in *"initial state (packing) fails before the first step"*) ;; *) fail "initial overlap message: $msg";; esac
+echo "packing: a signal in it saves nothing and says so; unrelaxable overlaps exit 3 with failure.chk"
+
+# 9. The command line: usage errors exit 2; a directory is not a configuration; check
+# refuses what run refuses (here a cell too small for two particles).
 set +e
 "$bin" run --no-such-option >/dev/null 2>&1
 rc=$?
@@ -214,4 +238,11 @@ rc_dir=$?
 set -e
 expect_rc 2 "$rc" "an unknown option"
 expect_rc 2 "$rc_dir" "a directory as the configuration"
+for cmd in check run; do
+  set +e
+  "$bin" $cmd c.toml -q --set system.N=2 --set 'output.dir="two_particles"' >/dev/null 2>&1
+  rc=$?
+  set -e
+  expect_rc 2 "$rc" "$cmd with N = 2"
+done
 echo "cli faults: passed"

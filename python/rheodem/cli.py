@@ -72,5 +72,16 @@ def main(argv=None):
     return 0
 
 
+def guarded(argv=None):
+    """main(), with damaged or missing inputs reported in one line instead of a traceback."""
+    try:
+        return main(argv)
+    except (OSError, ValueError, KeyError, IndexError) as e:  # json.JSONDecodeError is a ValueError
+        command = (argv or sys.argv[1:] or ["rheodem"])[0]
+        detail = f"missing field {e}" if isinstance(e, KeyError) else str(e)
+        print(f"rheodem {command}: {detail}", file=sys.stderr)
+        return 1
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(guarded())

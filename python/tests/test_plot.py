@@ -85,3 +85,35 @@ class ProtocolPlotTest(unittest.TestCase):
             self.assertAlmostEqual(eta[5], 300.0, places=9)
             self.assertAlmostEqual(eta[30], -600.0, places=9)
             self.assertEqual(len(rheodem_plot.plot_run(d)), 3)
+
+
+class DamagedSeries(unittest.TestCase):
+    """A row torn by a kill is left out; any other damage is named by file and line, and
+    `rheodem plot` reports it in one line instead of a traceback."""
+
+    def test_torn_last_row_is_left_out(self):
+        with tempfile.TemporaryDirectory() as d:
+            write_run(d, n=5)
+            path = os.path.join(d, "timeseries.csv")
+            with open(path, "a") as f:
+                f.write("5,0.5,50")  # no newline: cut mid-row
+            ts = rheodem_plot.read_timeseries(path)
+            self.assertEqual(len(ts["step"]), 5)
+
+    def test_malformed_row_is_located(self):
+        with tempfile.TemporaryDirectory() as d:
+            write_run(d, n=5)
+            path = os.path.join(d, "timeseries.csv")
+            with open(path, "a") as f:
+                f.write("5,zz\n6,0.6\n")
+            with self.assertRaisesRegex(ValueError, r"timeseries.csv:7: malformed time-series row"):
+                rheodem_plot.read_timeseries(path)
+            from rheodem import cli
+            import contextlib
+            import io
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err):
+                code = cli.guarded(["plot", d])
+            self.assertEqual(code, 1)
+            self.assertIn("rheodem plot:", err.getvalue())
+            self.assertIn("timeseries.csv:7", err.getvalue())

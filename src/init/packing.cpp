@@ -139,7 +139,7 @@ PackingResult random_packing(const PackingSpec& spec,
         break;
       energy_checkpoint = of.energy;
     }
-    if (progress && it % 500 == 0) progress(it, of.max_overlap);
+    if (progress && it % 10 == 0) progress(it, of.max_overlap);
   }
   wrap_particles(out.box, Mat3::zero(), p);
   out.iterations = it;

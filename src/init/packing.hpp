@@ -34,7 +34,8 @@ struct PackingResult {
   bool converged = false;     // overlap tolerance reached (false: at a jammed minimum or limit)
 };
 
-// `progress(iteration, max_overlap)` is called every few hundred iterations when set.
+// `progress(iteration, max_overlap)` is called every ten iterations when set (it may throw
+// to stop the relaxation).
 PackingResult random_packing(const PackingSpec& spec,
                              const std::function<void(int, double)>& progress = {});
 

@@ -205,7 +205,7 @@ InitialState make_initial_state(const Config& c, int verbosity) {
                  spec.n, spec.phi, (unsigned long long)spec.seed);
   auto progress = [&](int it, double overlap) {
     if (const int sig = g_signal.load()) throw PackingInterrupted{sig};
-    if (verbosity > 1) std::fprintf(stderr, "  relaxation iteration %d: largest overlap %.3g\n", it, overlap);
+    if (verbosity > 1 && it % 500 == 0) std::fprintf(stderr, "  relaxation iteration %d: largest overlap %.3g\n", it, overlap);
   };
   PackingResult r = random_packing(spec, progress);
   if (verbosity > 0)
@@ -378,7 +378,25 @@ int run(const Config& c, const RunOptions& opt) {
     }
     initial_overlap = init.max_overlap;
     initial_origin = init.origin;
-    sim = std::make_unique<Simulation>(settings, std::move(init.particles), init.box);
+    try {
+      sim = std::make_unique<Simulation>(settings, init.particles, init.box);
+    } catch (const SimulationError& e) {
+      // The initial state itself fails (overlaps a packing could not relax): a physics
+      // failure like any other, with the state saved for a look.
+      SimulationSnapshot s;
+      s.particles = init.particles;
+      s.lattice = s.initial_lattice = s.reference_lattice = init.box.lattice();
+      s.reference_positions = init.particles.position;
+      remove_run_results(dir.string());
+      const std::string fail = (dir / "failure.chk").string();
+      write_checkpoint(fail, s, signature);
+      std::fprintf(stderr,
+                   "rheodem: the initial state (%s) fails before the first step: %s\n"
+                   "  (largest overlap %.6g of the smaller radius after the packing; a packing that cannot relax "
+                   "needs a lower system.phi or more init.max_iterations)\n  state saved in %s\n",
+                   initial_origin.c_str(), e.what(), init.max_overlap, fail.c_str());
+      return kExitPhysics;
+    }
   }
   // A stress-controlled run's strain per step follows the solved rate: it runs until its
   // strain reaches run.strain (the last step may pass it by less than one step's strain).

@@ -1,10 +1,13 @@
 #include "sweep/results_table.hpp"
 
+#include "io/output_file.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -49,7 +52,7 @@ std::string csv_field(const std::string& s) {
 
 void write_csv(const std::string& path, const std::vector<std::string>& cols,
                const std::vector<std::map<std::string, Cell>>& rows) {
-  std::ofstream out(path + ".tmp");
+  std::ostringstream out;
   for (std::size_t k = 0; k < cols.size(); ++k) out << (k ? "," : "") << csv_field(cols[k]);
   out << '\n';
   for (const auto& r : rows) {
@@ -59,8 +62,7 @@ void write_csv(const std::string& path, const std::vector<std::string>& cols,
     }
     out << '\n';
   }
-  out.close();
-  fs::rename(path + ".tmp", path);
+  replace_file(path, out.str());
 }
 
 void write_json(const std::string& path, const std::vector<std::map<std::string, Cell>>& rows) {
@@ -73,10 +75,7 @@ void write_json(const std::string& path, const std::vector<std::map<std::string,
     }
     arr.push_back(o);
   }
-  std::ofstream out(path + ".tmp");
-  out << arr.dump(1) << '\n';
-  out.close();
-  fs::rename(path + ".tmp", path);
+  replace_file(path, arr.dump(1) + "\n");
 }
 
 void add_column(std::vector<std::string>& cols, std::set<std::string>& seen, const std::string& c) {

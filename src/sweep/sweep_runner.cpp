@@ -306,10 +306,9 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     argv.push_back(nullptr);
     const std::string log = (fs::path(j.dir) / "log.txt").string();
     {
-      std::ofstream l(log, std::ios::app);
-      l << "# sweep: ";
-      for (const auto& a : args) l << a << ' ';
-      l << '\n';
+      std::string line = "# sweep: ";
+      for (const auto& a : args) line += a + ' ';
+      AppendFile(log, /*truncate=*/false).write(line + '\n');
     }
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
