@@ -203,7 +203,42 @@ rc=$?
 set -e
 expect_rc 1 "$rc" "a sweep over runs of a changed configuration"
 case "$msg" in *"REFUSED mu0"*"another configuration"*) ;; *) fail "changed-base message: $msg";; esac
-echo "sweeps: children die with a SIGKILLed sweep; a changed base config is refused"
+# A run already working in a sweep run's directory (here started by hand) is detected.
+sed -i 's/^k_n = 2500.0/k_n = 2000.0/' base.toml
+rm -rf sweep/mu1
+exec_hand() { exec "$bin" run base.toml -q -j 1 --set contacts.mu=1.0 --set 'output.dir="sweep/mu1"'; }
+exec_hand 2>/dev/null &
+hand=$!
+for _ in $(seq 1 100); do [ -f sweep/mu1/.lock ] && break; sleep 0.01; done
+set +e
+msg=$("$bin" sweep s.toml 2>&1)
+rc=$?
+set -e
+kill -INT "$hand"
+wait "$hand" 2>/dev/null || true
+expect_rc 1 "$rc" "a sweep beside a run in one of its directories"
+case "$msg" in *"REFUSED mu1"*"in use by another process (pid $hand)"*) ;; *) fail "busy sweep run message: $msg";; esac
+# Hostile grid values: a value that names the parent directory, quotes and backslashes in
+# a path. Names stay inside the sweep, values arrive exactly (as data), and nothing
+# outside the sweep's directory changes.
+cp base.toml base.keep
+cat > h.toml <<'TOML'
+base = "base.toml"
+output = "hostile"
+[grid]
+"system.initial_state" = ["..", 'q"uo\te']
+TOML
+dry=$("$bin" sweep h.toml -n)
+case "$dry" in *"hostile/.."*) fail "a run directory escapes the sweep: $dry";; esac
+set +e
+"$bin" sweep h.toml -q 2>/dev/null
+rc=$?
+set -e
+expect_rc 1 "$rc" "a sweep of missing state files"
+cmp -s base.toml base.keep || fail "a hostile sweep changed its base configuration"
+[ -d hostile/-- ] || fail "the '..' run has no directory of its own: $(ls hostile)"
+grep -qF 'q"uo\te: no such state file' hostile/q--uo--te/log.txt || fail "the quoted path did not arrive intact: $(cat hostile/*/log.txt)"
+echo "sweeps: children die with a SIGKILLed sweep; a changed base config and a busy run are refused; hostile values stay data"
 
 # 8. A signal during the packing says nothing was saved; a packing that cannot relax is a
 # physics failure (exit 3) with its state in failure.chk.

@@ -53,6 +53,16 @@ TEST(Config, FileValuesAndOverridesApply) {
   EXPECT_EQ(c.run.dt, 1e-4);
 }
 
+TEST(Config, EachConfigurationHasItsOwnDefaultOutputDirectory) {
+  EXPECT_EQ(parse_config("", "cases/phi055_mu1.toml", {}).output.dir, "results/phi055_mu1");
+  EXPECT_EQ(parse_config("", "(defaults)", {}).output.dir, "results/defaults");
+  EXPECT_EQ(parse_config("[output]\ndir = \"here\"\n", "cases/a.toml", {}).output.dir, "here");
+}
+
+TEST(Config, ValuesAreEchoedWithAllTheirDigits) {
+  EXPECT_HAS(error_of("[system]\nphi = 0.7000001\n"), "system.phi = 0.7000001:");
+}
+
 TEST(Config, UnknownKeyNamesFileLineAndSuggests) {
   const std::string m = error_of("[system]\nN = 100\nphy = 0.5\n");
   EXPECT_HAS(m, "case.toml:3");

@@ -112,6 +112,20 @@ TEST(Runner, AnInitialStateFileStartsARunAndMustMatchTheConfiguration) {
   EXPECT_THROW(run(c, quiet), ConfigError);
   quiet.overwrite = true;  // the state is refused before the directory is looked at
   EXPECT_THROW(run(c, quiet), ConfigError);
+  // Another run's checkpoint as the initial state is checked the same way: its N, phi,
+  // smaller radius and radius ratio must be the configuration's.
+  Config from_checkpoint = small_config(base / "next", 0.004);
+  from_checkpoint.system.initial_state = (base / "run" / "checkpoint.bin").string();
+  EXPECT_NO_THROW(check_initial_state(from_checkpoint));
+  for (const char* wrong : {"system.phi=0.5", "system.radius_ratio=1.2", "system.radius=0.4"}) {
+    Config w = parse_config(to_toml(from_checkpoint), "next.toml", {wrong});
+    try {
+      check_initial_state(w);
+      ADD_FAILURE() << wrong << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("differs from system."), std::string::npos) << e.what();
+    }
+  }
   fs::remove_all(base);
 }
 

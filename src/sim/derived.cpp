@@ -15,8 +15,7 @@ namespace {
 // step count overflow, a step infinite, or a run of zero steps: every number a run
 // depends on is finite and in range, or the configuration is refused.
 void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_per_strain) {
-  std::ostringstream m;
-  m.precision(17);
+  std::ostringstream m;  // inputs are echoed with all their digits (exact_number), the rest to 6
   auto problem = [&] {
     d.problems.push_back(m.str());
     m.str("");
@@ -26,7 +25,7 @@ void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_pe
     problem();
   }
   if (!(d.dt > 0.0) || !std::isfinite(d.dt)) {
-    m << "the time step dt = " << d.dt << " that follows from the configuration is not a positive finite number "
+    m << "the time step dt = " << exact_number(d.dt) << " that follows from the configuration is not a positive finite number "
       << "(check flow.rate, fluid.eta_f, contacts.k_n, system.radius and system.density)";
     problem();
     return;
@@ -37,7 +36,7 @@ void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_pe
   }
   const double total = std::max(steps_per_strain * c.run.strain, 0.0);
   if (total < 0.5) {
-    m << "run.strain = " << c.run.strain << " is less than the strain of one time step (" << g * d.dt
+    m << "run.strain = " << exact_number(c.run.strain) << " is less than the strain of one time step (" << g * d.dt
       << "): the run would take no step";
     problem();
   }
@@ -47,8 +46,8 @@ void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_pe
                                                       {"output.checkpoint_interval", c.output.checkpoint_interval}};
   for (const auto& [name, interval] : intervals)
     if (interval > 0.0 && interval < (1.0 - 1e-9) * per_step) {
-      m << name << " = " << interval << " is shorter than the strain of one time step (" << per_step
-        << "): use 0 (none) or at least " << per_step;
+      m << name << " = " << exact_number(interval) << " is shorter than the strain of one time step (" << per_step
+        << "): use 0 (none) or at least " << exact_number(per_step);
       problem();
     }
   if (!(total < kMaxSteps)) {
@@ -119,10 +118,9 @@ DerivedNumbers derive(const Config& c) {
     // An interval shorter than one step would shorten the step to fit it: refuse instead.
     if (per_interval == 1.0 && std::isfinite(raw) && c.output.interval < (1.0 - 1e-9) * g * raw) {
       std::ostringstream note;
-      note.precision(17);
-      note << "output.interval = " << c.output.interval << " is shorter than the strain of one time step ("
+      note << "output.interval = " << exact_number(c.output.interval) << " is shorter than the strain of one time step ("
            << g * raw << "): the step would be shortened " << g * raw / c.output.interval
-           << " times to fit it. Use output.interval >= " << g * raw << ", or set run.dt";
+           << " times to fit it. Use output.interval >= " << exact_number(g * raw) << ", or set run.dt";
       d.problems.push_back(note.str());
     }
   }
@@ -139,7 +137,7 @@ DerivedNumbers derive(const Config& c) {
   if (d.overdamped) {
     // Without inertia the mass sets no time scale: only explicit springs limit the step.
     if (explicit_springs && !c.run.allow_unresolved_dt && d.dt > kMaxExplicitRelaxationSteps * d.relaxation_time) {
-      msg << "run.dt = " << d.dt << " exceeds " << kMaxExplicitRelaxationSteps
+      msg << "run.dt = " << exact_number(d.dt) << " exceeds " << kMaxExplicitRelaxationSteps
           << " x 6 pi eta_f a / k_n = " << kMaxExplicitRelaxationSteps * d.relaxation_time
           << ": explicit contact springs are unstable there. Use overdamped.springs = \"implicit\", a smaller "
              "dt or \"auto\", or set run.allow_unresolved_dt = true";
@@ -162,14 +160,14 @@ DerivedNumbers derive(const Config& c) {
   if (!c.run.allow_unresolved_dt) {
     if (d.contact_steps < kMinContactSteps) {
       msg.str("");
-      msg << "run.dt = " << d.dt << " does not resolve the contact time " << d.contact_time
+      msg << "run.dt = " << exact_number(d.dt) << " does not resolve the contact time " << d.contact_time
           << " (" << d.contact_steps << " steps per contact; at least " << kMinContactSteps
           << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
     if (d.damping_steps < kMinDampingSteps) {
       msg.str("");
-      msg << "run.dt = " << d.dt << " exceeds the lubrication damping time " << d.damping_time
+      msg << "run.dt = " << exact_number(d.dt) << " exceeds the lubrication damping time " << d.damping_time
           << " (m_eff / (eta_f XA11(h_min))); explicit integration is unstable there. Use a "
              "smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
@@ -179,13 +177,13 @@ DerivedNumbers derive(const Config& c) {
     if (d.stokes > c.limits.max_stokes) {
       msg.str("");
       msg << "Stokes number St = rho g a^2 / eta_f = " << d.stokes << " exceeds limits.max_stokes = "
-          << c.limits.max_stokes << ": inertia would no longer be negligible";
+          << exact_number(c.limits.max_stokes) << ": inertia would no longer be negligible";
       d.problems.push_back(msg.str());
     }
     if (c.contacts.enabled && d.rate_hat > c.limits.max_rate_hat) {
       msg.str("");
       msg << "stiffness-scaled rate 2 g a / sqrt(k_n/(2 rho a)) = " << d.rate_hat
-          << " exceeds limits.max_rate_hat = " << c.limits.max_rate_hat
+          << " exceeds limits.max_rate_hat = " << exact_number(c.limits.max_rate_hat)
           << ": particles would be too soft for the hard-sphere limit";
       d.problems.push_back(msg.str());
     }
