@@ -6,6 +6,7 @@
 # byte, to an uninterrupted run's. Each case prints what it checked; any difference fails.
 set -euo pipefail
 bin="$1"
+here="$(cd "$(dirname "$0")" && pwd)"
 work="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$work"' EXIT
 cd "$work"
@@ -14,24 +15,10 @@ fail() { echo "FAIL: $*"; exit 1; }
 expect_rc() {  # expected, actual, what
   [ "$2" -eq "$1" ] || fail "$3: exit $2, expected $1"
 }
-cat > c.toml <<'TOML'
-[system]
-N = 200
-phi = 0.55
-[contacts]
-k_n = 2000.0
-[flow]
-rate = 0.05
-[limits]
-enforce = false
-[run]
-strain = 2.0
-window = [1.0, 2.0]
-[output]
-interval = 0.02
-dump_interval = 0.25
-checkpoint_interval = 0.1
-TOML
+# The shared small run, with rows, frames and checkpoints often enough to be hit.
+sed -e 's/^interval = .*/interval = 0.02/' -e 's/^checkpoint_interval = .*/checkpoint_interval = 0.1/' \
+  "$here/data/small_run.toml" > c.toml
+printf 'dump_interval = 0.25\n' >> c.toml
 run() { "$bin" run c.toml -q -j 1 "$@"; }
 bg() { exec "$bin" run c.toml -q -j 1 "$@"; }  # run in the background as `bg ... &`: $! is rheodem
 same_as_reference() {  # dir, what [files, default: the series, the checkpoint and the trajectory]

@@ -4,25 +4,10 @@
 # for byte, to an uninterrupted run. Also: a bad configuration exits 2 naming the file.
 set -euo pipefail
 bin="$1"
+here="$(cd "$(dirname "$0")" && pwd)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-cat > "$work/c.toml" <<'TOML'
-[system]
-N = 200
-phi = 0.55
-[contacts]
-k_n = 2000.0
-[flow]
-rate = 0.05
-[limits]
-enforce = false
-[run]
-strain = 2.0
-window = [1.0, 2.0]
-[output]
-interval = 0.05
-checkpoint_interval = 0.7
-TOML
+cp "$here/data/small_run.toml" "$work/c.toml"
 # Runs CONFIG uninterrupted into DIR_full, and again into DIR_cut interrupted by SIGINT once
 # ROWS rows are written, then resumes it; the two must agree byte for byte.
 interrupt_and_resume() {  # config, name, rows

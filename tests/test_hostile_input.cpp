@@ -41,6 +41,23 @@ std::vector<std::pair<std::string, bool>> numeric_keys() {
   return keys;
 }
 
+// The text with 1 to `max_edits` random edits: a character inserted, a run of up to
+// `max_cut` deleted, one replaced, or a piece of up to `max_copy` duplicated elsewhere.
+std::string mutate(std::string text, const std::string& alphabet, std::mt19937_64& rng, int max_edits,
+                   std::size_t max_cut, std::size_t max_copy) {
+  const int edits = 1 + int(rng() % max_edits);
+  for (int e = 0; e < edits && !text.empty(); ++e) {
+    const std::size_t at = rng() % text.size();
+    switch (rng() % 4) {
+      case 0: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+      case 1: text.erase(at, 1 + rng() % max_cut); break;
+      case 2: text[at] = alphabet[rng() % alphabet.size()]; break;
+      default: text.insert(at, text.substr(rng() % text.size(), rng() % max_copy)); break;
+    }
+  }
+  return text;
+}
+
 // A usable run: a positive finite step, a step count per strain that fits, finite time scales.
 void expect_usable(const DerivedNumbers& d, const std::string& what) {
   EXPECT_TRUE(std::isfinite(d.dt) && d.dt > 0.0) << what << ": dt = " << d.dt;
@@ -95,17 +112,7 @@ TEST(HostileInput, ConfigParserFuzz) {
   const auto start = std::chrono::steady_clock::now();
   long cases = 0, read = 0;
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < kFuzzSeconds) {
-    std::string text = seed_text;
-    const int edits = 1 + int(rng() % 6);
-    for (int e = 0; e < edits; ++e) {
-      const std::size_t at = rng() % (text.size() + 1);
-      switch (rng() % 4) {
-        case 0: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
-        case 1: if (at < text.size()) text.erase(at, 1 + rng() % 8); break;
-        case 2: if (at < text.size()) text[at] = alphabet[rng() % alphabet.size()]; break;
-        default: text.insert(at, text.substr(rng() % text.size(), rng() % 40)); break;
-      }
-    }
+    const std::string text = mutate(seed_text, alphabet, rng, 6, 8, 40);
     ++cases;
     try {
       const Config c = parse_config(text, "fuzz.toml", {});
@@ -134,17 +141,7 @@ TEST(HostileInput, StateFileReaderFuzz) {
   const auto start = std::chrono::steady_clock::now();
   long cases = 0, read = 0;
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < kFuzzSeconds) {
-    std::string text = good;
-    const int edits = 1 + int(rng() % 4);
-    for (int e = 0; e < edits; ++e) {
-      const std::size_t at = rng() % text.size();
-      switch (rng() % 4) {
-        case 0: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
-        case 1: text.erase(at, 1 + rng() % 20); break;
-        case 2: text[at] = alphabet[rng() % alphabet.size()]; break;
-        default: text.insert(at, text.substr(rng() % text.size(), rng() % 200)); break;
-      }
-    }
+    const std::string text = mutate(good, alphabet, rng, 4, 20, 200);
     { std::ofstream(path, std::ios::trunc) << text; }
     ++cases;
     try {
