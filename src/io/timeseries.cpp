@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -70,6 +71,9 @@ std::string format_row(const std::vector<double>& row) {
 // The rows of a series; a last line without its newline that does not parse (a torn
 // write) is reported through `torn` instead of failing.
 std::vector<std::vector<double>> read_rows(const std::string& path, std::string* torn) {
+  std::error_code ec;
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw std::runtime_error(path + ": not a regular file; expected the run's time series");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open the time series");
   std::stringstream ss;
