@@ -89,8 +89,9 @@ grep -q "^0.5,2," "$work/bad/ensemble.csv" || fail "the good setting should aver
 # two "ranks" started by hand split the 4 runs, and together finish all of them.
 sed -i 's/output = "bad"/output = "ranks"/; s/1e-12, 0.5/0.5, 0.4/' "$work/bad.toml"
 OMPI_COMM_WORLD_RANK=0 OMPI_COMM_WORLD_SIZE=2 "$bin" sweep "$work/bad.toml" 2> "$work/log5" &
-OMPI_COMM_WORLD_RANK=1 OMPI_COMM_WORLD_SIZE=2 "$bin" sweep "$work/bad.toml" 2> "$work/log6"
-wait
+OMPI_COMM_WORLD_RANK=1 OMPI_COMM_WORLD_SIZE=2 "$bin" sweep "$work/bad.toml" 2> "$work/log6" ||
+  { cat "$work/log6"; fail "rank 1 failed"; }
+wait $! || { cat "$work/log5"; fail "rank 0 failed"; }
 grep -q "of 2 (rank 0 of 2)" "$work/log5" || { cat "$work/log5"; fail "rank 0 did not take half the runs"; }
 grep -q "of 2 (rank 1 of 2)" "$work/log6" || { cat "$work/log6"; fail "rank 1 did not take half the runs"; }
 [ -f "$work/ranks/sweep_status.rank0.json" ] && [ -f "$work/ranks/sweep_status.rank1.json" ] || fail "per-rank status files"

@@ -66,7 +66,8 @@ TEST(OutputFiles, ReplaceIsAtomicFollowsLinksAndWritesIntoDevices) {
   replace_file((d / "a.txt").string(), "first\n");
   replace_file((d / "a.txt").string(), "second\n");
   EXPECT_EQ(slurp(d / "a.txt"), "second\n");
-  EXPECT_FALSE(fs::exists(d / "a.txt.tmp"));
+  for (const auto& entry : fs::directory_iterator(d))  // no temporary left behind
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
   // Through a link the linked file is replaced and the link stays a link.
   fs::create_symlink(d / "a.txt", d / "link.txt");
   replace_file((d / "link.txt").string(), "third\n");

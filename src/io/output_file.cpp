@@ -68,7 +68,9 @@ void replace_file(const std::string& requested, std::string_view contents) {
     if (::close(fd) != 0) fail(path, "cannot close", errno);
     return;
   }
-  const std::string tmp = path + ".tmp";
+  // The temporary is this process's own: two processes replacing one file (the ranks of
+  // a sweep writing its table) each rename a whole file, the last one wins.
+  const std::string tmp = path + ".tmp." + std::to_string(long(::getpid()));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail(tmp, "cannot create", errno);
   try {

@@ -18,6 +18,7 @@ class OutputError : public std::runtime_error {
 };
 
 // Replaces `path` by `contents`: readers see either the old file or the whole new one.
+// The temporary is `path`.tmp.PID (a kill can leave one behind; it is never read).
 // Through a symbolic link it replaces the file linked to; a device or a pipe (which
 // cannot be replaced) is written into directly.
 void replace_file(const std::string& path, std::string_view contents);

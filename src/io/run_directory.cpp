@@ -22,6 +22,8 @@ constexpr const char* kLockName = ".lock";
 // the resolved one.
 constexpr const char* kResults[] = {"timeseries.csv", "summary.json", "checkpoint.bin", "failure.chk",
                                     "trajectory.lammpstrj", "plots", "render"};
+constexpr const char* kAtomic[] = {"config.toml", "timeseries.csv", "summary.json", "checkpoint.bin",
+                                   "failure.chk", "trajectory.lammpstrj"};
 
 long read_pid(const std::string& lock_path) {
   std::ifstream in(lock_path);
@@ -71,9 +73,13 @@ long directory_holder(const std::string& dir) {
 std::vector<std::string> run_results(const std::string& dir) {
   std::vector<std::string> found;
   std::error_code ec;
-  for (const char* name : kResults) {
+  for (const char* name : kResults)
     if (fs::exists(fs::path(dir) / name, ec)) found.push_back(name);
-    if (fs::exists(fs::path(dir) / (std::string(name) + ".tmp"), ec)) found.push_back(std::string(name) + ".tmp");
+  // Temporaries of atomic replacement (name.tmp.PID) left by a killed run.
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string file = entry.path().filename().string();
+    for (const char* name : kAtomic)
+      if (file.rfind(std::string(name) + ".tmp", 0) == 0) found.push_back(file);
   }
   return found;
 }
