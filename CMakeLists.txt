@@ -51,58 +51,95 @@ target_compile_options(rheodem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
                        # GCC 12 reports (maybe-)uninitialized inside its own avx512fintrin.h
                        $<$<BOOL:${RHEODEM_NATIVE}>:-Wno-maybe-uninitialized -Wno-uninitialized>)
 
-add_library(rheodem_core
+# One library per layer of src/ (cmake/layers.cmake), each linked only to the layers
+# below it; a build step fails on any include from a higher layer.
+file(GLOB_RECURSE RHEODEM_ALL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.hpp ${CMAKE_SOURCE_DIR}/src/*.cpp)
+set(RHEODEM_LAYER_STAMP ${CMAKE_BINARY_DIR}/generated/layers.stamp)
+add_custom_command(OUTPUT ${RHEODEM_LAYER_STAMP}
+                   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DSTAMP=${RHEODEM_LAYER_STAMP}
+                           -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+                   DEPENDS ${RHEODEM_ALL_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/layers.cmake
+                           ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+                   COMMENT "Layering of src/ (cmake/layers.cmake)")
+add_custom_target(rheodem_layers DEPENDS ${RHEODEM_LAYER_STAMP})
+
+# core: header-only plain data and maths.
+add_library(rheodem_layer_core INTERFACE)
+target_include_directories(rheodem_layer_core INTERFACE src)
+target_link_libraries(rheodem_layer_core INTERFACE OpenMP::OpenMP_CXX Eigen3::Eigen)
+
+# rheodem_layer(NAME LOWER SOURCES...): a layer's library on top of LOWER.
+function(rheodem_layer name lower)
+  add_library(rheodem_layer_${name} STATIC ${ARGN})
+  target_link_libraries(rheodem_layer_${name} PUBLIC rheodem_layer_${lower} PRIVATE rheodem_warnings)
+  add_dependencies(rheodem_layer_${name} rheodem_layers)
+endfunction()
+
+rheodem_layer(geometry core
   src/box/box.cpp
   src/box/boundaries.cpp
   src/box/kraynik_reinelt.cpp
   src/box/lattice_reduction.cpp
   src/box/deformation.cpp
   src/box/matrix_exponential.cpp
-  src/box/wrap.cpp
-  src/flow/imposed_flow.cpp
-  src/state/particles.cpp
-  src/state/contact_history.cpp
+  src/flow/imposed_flow.cpp)
+rheodem_layer(neighbours geometry
   src/neighbours/cell_list.cpp
   src/neighbours/pair_list.cpp
-  src/neighbours/spatial_order.cpp
+  src/neighbours/spatial_order.cpp)
+rheodem_layer(state neighbours
+  src/state/particles.cpp
+  src/state/contact_history.cpp
+  src/state/wrap.cpp)
+rheodem_layer(physics state
   src/forces/interactions.cpp
   src/integrate/velocity_verlet.cpp
+  src/init/packing.cpp)
+rheodem_layer(observables physics
+  src/observables/stress.cpp
+  src/observables/contact_statistics.cpp
+  src/observables/flow_observables.cpp
+  src/observables/window_average.cpp
+  src/observables/block_average.cpp)
+rheodem_layer(overdamped observables
   src/overdamped/block_incomplete_cholesky.cpp
   src/overdamped/block_matrix.cpp
   src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp
-  src/overdamped/stress_control.cpp
-  src/observables/stress.cpp
-  src/observables/contact_statistics.cpp
-  src/observables/flow_observables.cpp
-  src/observables/window_average.cpp
-  src/observables/block_average.cpp
-  src/init/packing.cpp
-  src/io/config.cpp
+  src/overdamped/stress_control.cpp)
+target_include_directories(rheodem_layer_overdamped SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(rheodem_layer_overdamped PRIVATE ${CHOLMOD_LIBRARY})
+rheodem_layer(config overdamped
+  src/config/config.cpp
+  src/config/derived.cpp)
+target_link_libraries(rheodem_layer_config PRIVATE tomlplusplus::tomlplusplus)
+rheodem_layer(io config
   src/io/timeseries.cpp
   src/io/dump.cpp
   src/io/checkpoint.cpp
   src/io/output_file.cpp
   src/io/run_directory.cpp
-  src/io/summary.cpp
-  src/sim/derived.cpp
+  src/io/summary.cpp)
+target_include_directories(rheodem_layer_io PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(rheodem_layer_io rheodem_revision)
+target_link_libraries(rheodem_layer_io PRIVATE nlohmann_json::nlohmann_json ZLIB::ZLIB)
+rheodem_layer(sim io
   src/sim/initial_cell.cpp
   src/sim/protocol.cpp
   src/sim/simulation.cpp
   src/sim/implicit_step.cpp
   src/sim/runner.cpp
-  src/sim/thread_affinity.cpp
+  src/sim/thread_affinity.cpp)
+rheodem_layer(sweep sim
   src/sweep/sweep_spec.cpp
   src/sweep/sweep_runner.cpp
-  src/sweep/results_table.cpp
-)
-target_include_directories(rheodem_core PUBLIC src)
-target_include_directories(rheodem_core SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
-target_include_directories(rheodem_core PRIVATE ${CMAKE_BINARY_DIR}/generated)
-add_dependencies(rheodem_core rheodem_revision)
-target_link_libraries(rheodem_core PUBLIC OpenMP::OpenMP_CXX Eigen3::Eigen PRIVATE rheodem_warnings
-                      tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json ZLIB::ZLIB ${CHOLMOD_LIBRARY})
+  src/sweep/results_table.cpp)
+target_link_libraries(rheodem_layer_sweep PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+
+# Everything below the command line, for the executables, tests and benchmarks.
+add_library(rheodem_core INTERFACE)
+target_link_libraries(rheodem_core INTERFACE rheodem_layer_sweep)
 
 add_executable(rheodem src/app/main.cpp)
 target_link_libraries(rheodem PRIVATE rheodem_core rheodem_warnings CLI11::CLI11)

@@ -13,10 +13,10 @@
 #include <map>
 
 #include "io/checkpoint.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/listed_pair.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 #include "sim/simulation.hpp"
 
 using namespace rheodem;

@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "io/config.hpp"
-#include "sim/derived.hpp"
+#include "config/config.hpp"
+#include "config/derived.hpp"
 #include "sim/runner.hpp"
 #include "sim/simulation.hpp"
 

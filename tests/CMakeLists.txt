@@ -48,3 +48,6 @@ set_tests_properties(cli_sweep PROPERTIES TIMEOUT 300)
 add_test(NAME cli_faults
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_faults.sh $<TARGET_FILE:rheodem>)
 set_tests_properties(cli_faults PROPERTIES TIMEOUT 300)
+
+add_test(NAME layers_check
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layers_check.sh ${CMAKE_SOURCE_DIR})

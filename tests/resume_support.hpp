@@ -7,7 +7,7 @@
 #include <array>
 #include <filesystem>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "sim/runner.hpp"
 
 namespace rheodem::fixtures {

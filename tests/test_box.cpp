@@ -6,7 +6,7 @@
 
 #include "box/box.hpp"
 #include "box/deformation.hpp"
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "flow/imposed_flow.hpp"
 
 using namespace rheodem;

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "core/constants.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 
 using namespace rheodem;
 

@@ -12,7 +12,7 @@
 
 #include "box/deformation.hpp"
 #include "box/matrix_exponential.hpp"
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "core/constants.hpp"
 #include "init/packing.hpp"
 #include "neighbours/pair_list.hpp"

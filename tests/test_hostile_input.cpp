@@ -15,9 +15,9 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "io/dump.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 #include "sim/runner.hpp"
 
 using namespace rheodem;

@@ -10,7 +10,7 @@
 
 #include <omp.h>
 
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "core/constants.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/drag.hpp"

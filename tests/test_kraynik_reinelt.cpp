@@ -15,7 +15,7 @@
 #include "box/kraynik_reinelt.hpp"
 #include "box/lattice_reduction.hpp"
 #include "box/matrix_exponential.hpp"
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "core/constants.hpp"
 #include "neighbours/pair_list.hpp"
 #include "sim/simulation.hpp"

@@ -12,7 +12,7 @@
 #include <tuple>
 
 #include "box/deformation.hpp"
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "neighbours/pair_list.hpp"
 #include "neighbours/spatial_order.hpp"
 

@@ -11,7 +11,7 @@
 #include <sstream>
 
 #include "io/checkpoint.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "io/output_file.hpp"
 #include "io/run_directory.hpp"
 #include "io/timeseries.hpp"

@@ -11,7 +11,7 @@
 #include "box/lattice_reduction.hpp"
 #include "box/matrix_exponential.hpp"
 #include "core/constants.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "sim/protocol.hpp"
 #include "sim/simulation.hpp"
 #include "test_support.hpp"

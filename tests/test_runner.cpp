@@ -10,7 +10,7 @@
 #include <sstream>
 
 #include "io/checkpoint.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "io/dump.hpp"
 #include "sim/runner.hpp"
 #include "resume_support.hpp"

@@ -15,8 +15,8 @@
 #include <sstream>
 
 #include "io/checkpoint.hpp"
-#include "io/config.hpp"
-#include "sim/derived.hpp"
+#include "config/config.hpp"
+#include "config/derived.hpp"
 #include "sim/runner.hpp"
 #include "resume_support.hpp"
 #include "test_support.hpp"

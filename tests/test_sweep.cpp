@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "sweep/sweep_spec.hpp"
 

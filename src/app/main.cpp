@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "io/output_file.hpp"
 #include "io/run_directory.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 #include "sim/initial_cell.hpp"
 #include "sim/simulation.hpp"
 #include "sim/runner.hpp"

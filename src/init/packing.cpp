@@ -6,7 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "core/constants.hpp"
 #include "neighbours/pair_list.hpp"
 

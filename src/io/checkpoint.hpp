@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "sim/simulation.hpp"
+#include "state/snapshot.hpp"
 
 namespace rheodem {
 

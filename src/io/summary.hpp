@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "io/config.hpp"
-#include "sim/derived.hpp"
+#include "config/config.hpp"
+#include "config/derived.hpp"
 
 namespace rheodem {
 

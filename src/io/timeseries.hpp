@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "io/output_file.hpp"
-#include "sim/simulation.hpp"
+#include "observables/sample.hpp"
 
 namespace rheodem {
 

@@ -7,7 +7,7 @@
 #include "box/deformation.hpp"
 #include "core/constants.hpp"
 #include "neighbours/pair_list.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 #include "sim/protocol.hpp"
 #include "sim/simulation.hpp"
 

@@ -17,7 +17,7 @@
 #include "box/box.hpp"
 #include "box/deformation.hpp"
 #include "core/vec3.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 
 namespace rheodem {
 

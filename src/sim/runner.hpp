@@ -5,8 +5,8 @@
 
 #include <string>
 
-#include "io/config.hpp"
-#include "sim/derived.hpp"
+#include "config/config.hpp"
+#include "config/derived.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem {
@@ -37,7 +37,7 @@ void check_initial_state(const Config& c);
 double memory_estimate_bytes(const Config& c);
 
 // Everything `run` refuses before it starts, in one place, so that `check` refuses
-// exactly what `run` does: the derived numbers' problems (sim/derived.hpp), more memory
+// exactly what `run` does: the derived numbers' problems (config/derived.hpp), more memory
 // than the machine has, an initial state that is not the configured system, and a fresh
 // packing's cell too thin for the neighbour list at the start or before run.strain.
 // Throws ConfigError listing them; returns the derived numbers.

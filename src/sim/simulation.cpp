@@ -7,9 +7,9 @@
 
 #include "box/matrix_exponential.hpp"
 #include "core/constants.hpp"
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 #include "integrate/velocity_verlet.hpp"
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "neighbours/spatial_order.hpp"
 #include "overdamped/force_balance.hpp"
 

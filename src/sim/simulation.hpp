@@ -22,7 +22,9 @@
 #include "overdamped/scheme.hpp"
 #include "overdamped/sparse_solver.hpp"
 #include "overdamped/stress_control.hpp"
+#include "observables/sample.hpp"
 #include "sim/protocol.hpp"
+#include "state/snapshot.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
@@ -66,39 +68,6 @@ struct SimulationSettings {
 
 SimulationSettings simulation_settings(const Config& c, double dt);
 
-
-// Everything a checkpoint must restore for a bit-identical continuation.
-struct SimulationSnapshot {
-  Particles particles;
-  Mat3 initial_lattice;
-  Mat3 lattice;        // the cell at this step
-  Mat3 velocity_gradient;  // Gamma of the run that wrote it
-  long step = 0;
-  std::vector<Vec3> reference_positions;  // positions at the last neighbour build
-  Mat3 reference_lattice;                 // cell at the last neighbour build
-  long neighbour_builds = 0;
-  std::vector<StoredContact> contacts;
-  // The clock of a stress-controlled run (its strain is not step * rate * dt): time, strain,
-  // the last step's dt and the rate solved at this state. Zero otherwise.
-  double time = 0.0;
-  double strain = 0.0;
-  double dt = 0.0;
-  double rate = 0.0;
-};
-
-struct Sample {
-  long step = 0;
-  double strain = 0.0;
-  double time = 0.0;
-  int segment = 0;             // protocol segment (0-based)
-  double segment_strain = 0.0; // cell strain gamma of the segment's deformation law
-  double rate = 0.0;           // instantaneous d gamma / dt (oscillatory segments vary)
-  StressParts stress;
-  FlowObservables flow;
-  ContactStatistics contacts;
-  double scalar_fabric = 0.0;  // the flow's scalar A (A_xy, A_yy - A_xx, ...; table in flow_observables.hpp)
-  Mat3 lattice;
-};
 
 class Simulation {
  public:

@@ -20,10 +20,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "io/output_file.hpp"
 #include "io/run_directory.hpp"
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 #include "sim/runner.hpp"
 #include "sweep/results_table.hpp"
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 #include "sweep/sweep_spec.hpp"
 
 namespace rheodem {

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <toml++/toml.h>
 
-#include "io/config.hpp"
+#include "config/config.hpp"
 
 namespace rheodem {
 

@@ -1,4 +1,4 @@
-#include "box/wrap.hpp"
+#include "state/wrap.hpp"
 
 #include <algorithm>
 #include <cmath>

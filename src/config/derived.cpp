@@ -1,4 +1,4 @@
-#include "sim/derived.hpp"
+#include "config/derived.hpp"
 
 #include <algorithm>
 #include <cmath>
