@@ -40,7 +40,7 @@ inline constexpr double kMaxExplicitRelaxationSteps = 5.0;
 // contact's overlap error over a step, about (g dt)^2 a (the exact affine drift and the
 // pair's turning, which the linear law leaves out), exceeds this many times its equilibrium
 // overlap 3 pi eta_f a^2 g / k_n: the ratio is (g dt)^2 / (3 pi eta_f a g / k_n), 106 at the
-// paper's parameters and 1e-3 strain per step (tests/test_implicit_step.cpp measures
+// paper's parameters and 1e-3 strain per step (tests/overdamped/test_implicit_step.cpp measures
 // 105-2900 times the load there, and 0.07-1.1 at a ratio of 1).
 inline constexpr double kMaxLinearisedOverlapError = 10.0;
 

@@ -7,7 +7,7 @@ bin="$1"
 here="$(cd "$(dirname "$0")" && pwd)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-cp "$here/data/small_run.toml" "$work/c.toml"
+cp "$here/../data/small_run.toml" "$work/c.toml"
 # Runs CONFIG uninterrupted into DIR_full, and again into DIR_cut interrupted by SIGINT once
 # ROWS rows are written, then resumes it; the two must agree byte for byte.
 interrupt_and_resume() {  # config, name, rows

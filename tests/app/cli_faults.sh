@@ -17,7 +17,7 @@ expect_rc() {  # expected, actual, what
 }
 # The shared small run, with rows, frames and checkpoints often enough to be hit.
 sed -e 's/^interval = .*/interval = 0.02/' -e 's/^checkpoint_interval = .*/checkpoint_interval = 0.1/' \
-  "$here/data/small_run.toml" > c.toml
+  "$here/../data/small_run.toml" > c.toml
 printf 'dump_interval = 0.25\n' >> c.toml
 run() { "$bin" run c.toml -q -j 1 "$@"; }
 bg() { exec "$bin" run c.toml -q -j 1 "$@"; }  # run in the background as `bg ... &`: $! is rheodem
