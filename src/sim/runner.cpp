@@ -229,12 +229,15 @@ void write_initial_state(const std::string& path, const InitialState& s) {
 }
 
 double memory_estimate_bytes(const Config& c) {
-  // Peak resident memory per particle at large N (bench/README.md: ~0.93 KB for
-  // velocity-Verlet at N = 50,000; ~8 KB for the inertialess integrator with pcg at
-  // N = 8000), doubled for margin, and 40 KB for CHOLMOD's factor, on top of the program.
+  // Peak resident memory per particle, measured and doubled for margin: velocity-Verlet
+  // ~0.93 KB at N = 50,000 (bench/README.md); the inertialess integrator with pcg ~8 KB
+  // at N = 8000; with CHOLMOD ~60 KB at N = 8000, its factor's fill growing per particle
+  // as N^(1/3) in three dimensions.
+  const double n = double(c.system.N);
   double per_particle = 2e3;
-  if (c.run.integrator == "overdamped") per_particle = c.overdamped.solver == "cholmod" ? 4e4 : 1.6e4;
-  return 64e6 + per_particle * double(c.system.N);
+  if (c.run.integrator == "overdamped")
+    per_particle = c.overdamped.solver == "cholmod" ? 1.2e5 * std::cbrt(std::max(n, 1.0) / 8000.0) : 1.6e4;
+  return 64e6 + per_particle * n;
 }
 
 DerivedNumbers validate_run(const Config& c, bool resume) {
