@@ -74,13 +74,14 @@ double box_limit_strain(const Deformation& d, const Config& c) {
   return collapse_strain(d, minimum_cell_width(list_range(c)), c.run.strain);
 }
 
-double fresh_box_limit(const Config& c) {
+double box_limit_from(const Config& c, const Box& start) {
   const SimulationSettings s = simulation_settings(c, 1.0);
   if (!s.protocol.empty())
-    return protocol_box_limit(s.protocol, initial_packing_box(c).lattice(), derive(c).dt,
-                              minimum_cell_width(list_range(c)));
-  return box_limit_strain(*make_deformation(s.boundaries, initial_packing_box(c), s.gradient), c);
+    return protocol_box_limit(s.protocol, start.lattice(), derive(c).dt, minimum_cell_width(list_range(c)));
+  return box_limit_strain(*make_deformation(s.boundaries, start, s.gradient), c);
 }
+
+double fresh_box_limit(const Config& c) { return box_limit_from(c, initial_packing_box(c)); }
 
 double list_range(const Config& c) {
   const double a = c.system.radius;

@@ -35,6 +35,9 @@ Box initial_packing_box(const Config& c);
 // run.strain, and always for simple shear, whose cell is remapped).
 double box_limit_strain(const Deformation& d, const Config& c);
 
+// The same for a run that starts in the cell `start` (a state file's).
+double box_limit_from(const Config& c, const Box& start);
+
 // For a fresh packing: the strain at which its cell's smallest width falls below
 // minimum_cell_width(list_range(c)) (0: already at the start; infinity: never before
 // run.strain, and always for simple shear, whose cell is remapped).

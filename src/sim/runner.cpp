@@ -253,7 +253,22 @@ DerivedNumbers validate_run(const Config& c, bool resume) {
   }
   if (problems.empty() && !resume) try {
     check_initial_state(c);
-    if (c.system.initial_state.empty()) {
+    if (!c.system.initial_state.empty()) {
+      // A state file's cell, deformed by this run's flow, must stay wide enough too.
+      const Box start = is_checkpoint(c.system.initial_state)
+                            ? Box(read_checkpoint(c.system.initial_state, "").lattice)
+                            : read_dump(c.system.initial_state, c.system.density).box;
+      const double limit = box_limit_from(c, start);
+      if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) {
+        std::ostringstream m;
+        m << c.system.initial_state << ": its cell (" << describe_cell(start) << ") gets thinner than "
+          << minimum_cell_width(list_range(c)) << " (2 neighbour-list ranges) at strain " << limit
+          << ", before run.strain = " << c.run.strain
+          << ": shorten run.strain, use Kraynik-Reinelt boundaries (flow.boundaries), or set "
+             "run.end_at_box_limit = true to end there";
+        problems.push_back(m.str());
+      }
+    } else {
       // A fresh packing's cell must hold the neighbour list from the start (any flow) and,
       // deforming, until run.strain (or end there when told to).
       const Box start = initial_packing_box(c);

@@ -260,11 +260,19 @@ rc_dir=$?
 set -e
 expect_rc 2 "$rc" "an unknown option"
 expect_rc 2 "$rc_dir" "a directory as the configuration"
+"$bin" init c.toml -q -o state.dump >/dev/null
 for cmd in check run; do
   set +e
   "$bin" $cmd c.toml -q --set system.N=2 --set 'output.dir="two_particles"' >/dev/null 2>&1
   rc=$?
+  # A state file's cube thins below two list ranges in uniaxial extension before strain 2.
+  msg=$("$bin" $cmd c.toml -q --set 'system.initial_state="state.dump"' --set 'flow.type="uniaxial"' \
+        --set 'output.dir="thin"' 2>&1)
+  rc_thin=$?
   set -e
   expect_rc 2 "$rc" "$cmd with N = 2"
+  expect_rc 2 "$rc_thin" "$cmd of a state file whose cell thins too far"
+  case "$msg" in *"state.dump: its cell"*"gets thinner than"*) ;; *) fail "$cmd thin-cell message: $msg";; esac
 done
+[ ! -e thin ] || fail "a refused run created its directory"
 echo "cli faults: passed"
