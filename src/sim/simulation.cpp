@@ -10,6 +10,7 @@
 #include "state/wrap.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "config/config.hpp"
+#include "config/derived.hpp"
 #include "neighbours/spatial_order.hpp"
 #include "overdamped/force_balance.hpp"
 
@@ -49,8 +50,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.control.flow = s.flow;
   s.control.unit_strain_rate = symmetric_part(s.gradient);
   s.strain_step = c.overdamped.strain_step;
-  if (!s.overdamped.implicit_springs && c.contacts.enabled)  // as derive(): explicit springs bound dt
-    s.max_dt = c.overdamped.explicit_fraction * 6.0 * kPi * c.fluid.eta_f * c.system.radius / c.contacts.k_n;
+  if (!s.overdamped.implicit_springs && c.contacts.enabled)  // explicit springs bound dt: derive()'s bound
+    s.max_dt = c.overdamped.explicit_fraction * derive(c).relaxation_time;
   for (const Config::Segment& cs : c.protocol) {
     Segment seg;
     seg.flow = flow_kind(cs.flow).value();

@@ -273,3 +273,17 @@ TEST(StressControl, ConfigurationErrorsNameTheField) {
   EXPECT_NE(error_of("[run]\nintegrator = \"overdamped\"\n[flow]\ncontrol = \"strain\"\n").find("flow.control"),
             std::string::npos);
 }
+
+// The explicit springs' bound on a stress-controlled step is the one derive() states,
+// dashpot included: (6 pi eta_f a + 2 gamma_n) / k_n per relaxation time (it had drifted
+// to leave the dashpot out).
+TEST(StressControl, TheStepBoundOfExplicitSpringsIsDerivesWithTheDashpot) {
+  const Config c = parse_config(
+      "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"explicit\"\n[contacts]\ndashpot_n = 2.0\n"
+      "k_n = 1000.0\n[flow]\ncontrol = \"stress\"\nstress = 0.01\n",
+      "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  const double expected = (6.0 * kPi * c.fluid.eta_f * c.system.radius + 2.0 * 2.0) / 1000.0;
+  EXPECT_NEAR(d.relaxation_time, expected, 1e-15 * expected);
+  EXPECT_EQ(simulation_settings(c, d.dt).max_dt, c.overdamped.explicit_fraction * d.relaxation_time);
+}
