@@ -229,10 +229,11 @@ echo "sweeps: children die with a SIGKILLed sweep; a changed base config and a b
 
 # 8. A signal during the packing says nothing was saved; a packing that cannot relax is a
 # physics failure (exit 3) with its state in failure.chk.
-exec_pack() { exec "$bin" run c.toml -q -j 1 --set system.N=40000 --set 'output.dir="pack"'; }
-exec_pack 2>pack.err &
+exec_pack() { exec "$bin" run c.toml -j 1 --set system.N=40000 --set 'output.dir="pack"'; }
+exec_pack >/dev/null 2>pack.err &
 pid=$!
-sleep 0.5
+for _ in $(seq 1 500); do grep -q "^placing" pack.err 2>/dev/null && break; sleep 0.01; done
+sleep 0.2  # inside the relaxation (several seconds at this N)
 kill -INT "$pid"
 set +e
 wait "$pid"
