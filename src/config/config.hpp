@@ -108,7 +108,7 @@ struct Config {
   } overdamped;
 
   struct Neighbours {
-    double skin = 0.05; // in units of a (bench/README.md: thinner lists, rare rebuilds)
+    double skin = 0.05; // in units of a (bench/LOG.md: thinner lists, rare rebuilds)
     bool sort = true;   // re-sort particles in space at each rebuild (cache locality)
   } neighbours;
 

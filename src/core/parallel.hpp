@@ -1,9 +1,9 @@
 // OpenMP parallel regions that cost nothing on one thread.
 //
 // libgomp makes a futex system call at the end of every parallel region and at every
-// barrier, even in a team of one thread and even with an if(false) clause: 1.2-1.5 us
-// each on the 2-core VM of bench/README.md, about 13 a step in velocity-Verlet, i.e. 15 %
-// of a one-thread step at N = 1000. With one thread in_parallel calls the body directly,
+// barrier, even in a team of one thread and even with an if(false) clause, a dozen a step
+// in velocity-Verlet: a sizeable share of a one-thread step of a small system
+// (bench/LOG.md, "Eighth round"). With one thread in_parallel calls the body directly,
 // outside any region: the constructs inside it (omp for, with or without reductions,
 // omp barrier, omp critical) are then orphaned and run as a team of one, without libgomp's
 // team code. The body must be written for a team (worksharing constructs, not a serial

@@ -5,7 +5,7 @@
 // square roots round per lane exactly as the scalar instructions do: code compiled for
 // "avx2" alone (the integrator's passes, the rebuild test, the pair loop's geometry) gives
 // the scalar code's results bit for bit. The pair loop's law stages are compiled for
-// "avx2,fma": their multiply-adds are fused (3-6 % of a step), so they agree with the
+// "avx2,fma": their multiply-adds are fused (faster; bench/LOG.md), so they agree with the
 // scalar laws of the generic build to rounding, not to the bit (forces/interactions.hpp).
 //
 // The arithmetic below is written with GCC's vector operators, which compile to AVX in

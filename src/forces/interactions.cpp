@@ -19,7 +19,7 @@ namespace {
 // Index of radius a among the k radii of `radii`; k if absent. Without branches on the
 // radius: in a spatially sorted bidisperse packing the radius of the next particle is a
 // coin toss, and a search that branched on it mispredicted about every other particle
-// (3 % of a step at N = 12,000).
+// (measured in bench/LOG.md, "Fourth round").
 int radius_class_of(const double* radii, int k, double a) {
   int c = k;
   for (int r = k - 1; r >= 0; --r) c = radii[r] == a ? r : c;
@@ -79,13 +79,14 @@ constexpr int kPrefetchAhead = 8;  // pairs
 // prefetchers follow, so at large N, where these arrays come from memory, each batch
 // waited on its lines (the shares' first writes above all: a line must be read before it
 // is written). Each batch asks for the stretch this many pairs ahead (four batches), for
-// writing where the loop writes: +4-6 % at N = 50,000 (147,000 pairs, 11.6 MB of these
-// arrays), but -3 % at 12,000 (2.8 MB, in the L3), where the prefetches are only more
-// instructions; so only from kPrefetchPairArraysFrom pairs on (results do not depend on it).
+// writing where the loop writes. That pays only where these arrays come from memory; where
+// they fit in the last-level cache the prefetches are only more instructions, so they are
+// issued from kPrefetchPairArraysFrom pairs on (results do not depend on it; measurements
+// in bench/LOG.md).
 constexpr int kPairArraysAhead = 256;
 constexpr int kPrefetchPairArraysFrom = 1 << 16;
-// The second particles' pass does little per pair: it must ask further ahead for its
-// scattered reads to arrive in time (8 cost 7 % at N = 50,000 against 32).
+// The second particles' pass does little per pair: it must ask further ahead than the
+// pair loop for its scattered reads to arrive in time.
 constexpr int kGatherPrefetchAhead = 32;
 
 // The pair loop runs over batches of consecutive particles with at most this many own
@@ -146,11 +147,11 @@ struct ParticleRange {  // [begin, end)
 // measured alike). Equal numbers of particles are not equal work: a half list gives each
 // pair to its lower index, so the first thread owns the pairs across both of its
 // boundaries (with the next thread's particles and, through the periodic cell, with the
-// last thread's), the last thread none across its boundaries: at N = 12,000, phi 0.58 on
-// two threads 54.7 % of the pairs against 45.3 %, and the second thread waited a sixth of
-// the pair loop. The passes over particles alone (integrator, second-particle sums) keep
-// OpenMP's static split; the few particles between the two splits cost less moving
-// between cores than the imbalance did (measured).
+// last thread's), the last thread none across its boundaries, so with equal particle
+// counts the other threads wait for the first at the pair loop's end. The passes over
+// particles alone (integrator, second-particle sums) keep OpenMP's static split; the few
+// particles between the two splits cost less moving between cores than the imbalance did
+// (bench/LOG.md, "Sixth round").
 constexpr double kParticleWork = 0.5;
 ParticleRange balanced_share(int n, const int* first, const double* weight) {
   const int threads = omp_get_num_threads(), t = omp_get_thread_num();

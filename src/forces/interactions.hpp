@@ -44,9 +44,9 @@ struct InteractionSettings {
 // (lubrication + contact, added in this order; the stress by origin takes the contact
 // part from the spring, observables/stress.hpp), and the torque on the second (the first
 // particle's own sums are made in the pair loop itself). Kept together and small, so the
-// pass that sums the second particles' shares reads one pair's share at once (48 bytes:
-// the 72 of a share with the force by origin made that pass and the loop that clears the
-// shares 9 % slower at N = 50,000, out of cache, and 3 % at 12,000).
+// pass that sums the second particles' shares reads one pair's share at once (48 bytes;
+// a share that also held the force by origin, 72 bytes, made that pass and the loop that
+// clears the shares slower out of cache: bench/LOG.md, "Sixth round").
 struct PairShare {
   Vec3 force;
   Vec3 torque2;

@@ -2,9 +2,9 @@
 //
 // Unpinned, the operating system may move the threads of a time step between CPUs and
 // put two of them on one CPU for a while; every parallel loop then waits for the slower
-// thread at its barrier. On the 2-core benchmark VM this cost a quarter of the 2-thread
-// throughput at N = 12,000 (bench/README.md). "auto" pins only when the run's threads
-// are as many as the CPUs the process may use, so that runs sharing a machine (a sweep's
+// thread at its barrier (measured on the benchmark VM: bench/LOG.md, "This round").
+// "auto" pins only when the run's threads are as many as the CPUs the process may use,
+// so that runs sharing a machine (a sweep's
 // workers, or two runs started by hand) are never piled onto the same CPUs; "yes" pins
 // whenever there are at least as many CPUs as threads; "no" never pins. Nothing is done
 // when the user has already asked OpenMP to bind its threads (OMP_PROC_BIND, OMP_PLACES
