@@ -444,9 +444,11 @@ int run(const Config& c, const RunOptions& opt) {
     if (limit_ends) return sim->strain() + kMaxStepGrowth * c.overdamped.strain_step <= end_strain;
     return sim->strain() < end_strain;
   };
-  // A resumed run that has nothing left to do leaves its files as they are (unless its
-  // last session ended before writing its final summary: that one is completed below).
-  const bool unfinished_summary = history.sessions.empty() || history.sessions.back().stop == kInProgress;
+  // A resumed run that has nothing left to do leaves its files as they are, unless its
+  // summary does not say it ended (a session killed before its final summary, or one
+  // interrupted at its last step): that summary is completed below, by a session of no step.
+  const std::string last_stop = history.sessions.empty() ? std::string() : history.sessions.back().stop;
+  const bool unfinished_summary = last_stop != "completed" && last_stop.rfind("ended at the box limit", 0) != 0;
   if (opt.resume && !more() && !unfinished_summary) {
     std::printf("%s: the run is already finished (step %ld, strain %.6g); nothing to do\n", dir.c_str(),
                 sim->steps(), sim->strain());

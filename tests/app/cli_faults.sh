@@ -119,7 +119,19 @@ rc=$?
 set -e
 [ "$rc" -ne 0 ] || fail "a resume with another k_n was accepted"
 [ "$(snapshot)" = "$before" ] || fail "a resume that did nothing changed the run's files"
-echo "resume: of a finished run and a refused one change no file"
+# A summary that does not say its run ended (here edited to "interrupted", as one stopped at
+# its very last step would be) is completed by a resume of no step, not left as it is.
+cp -r ref ended
+/usr/bin/python3 - ended/summary.json <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+s["run"]["stop"] = s["run"]["sessions"][-1]["stop"] = "interrupted"
+json.dump(s, open(sys.argv[1], "w"))
+PY
+run --set 'output.dir="ended"' --resume >/dev/null
+grep -q '"stop": "completed"' ended/summary.json || fail "a resume did not complete an interrupted run's summary"
+same_as_reference ended "a summary completed by a resume"
+echo "resume: of a finished run and a refused one change no file; an unfinished summary is completed"
 
 # 5. Damaged inputs to a resume: flipped bytes anywhere in a checkpoint are refused; a
 # torn last row of the time series is dropped with a message and the run ends identically.
