@@ -13,6 +13,13 @@ namespace rheodem {
 
 // The stop of a session whose summary was written at a checkpoint, before its end.
 inline constexpr const char* kInProgress = "in progress";
+// How the stops of a run that reached its end begin: "completed", or this (with the reason).
+inline constexpr const char* kStopAtBoxLimit = "ended at the box limit";
+
+// True if a stop says the run reached its end (completed, or ended at its box limit).
+inline bool run_ended(const std::string& stop) {
+  return stop == "completed" || stop.rfind(kStopAtBoxLimit, 0) == 0;
+}
 
 // The commit this rheodem was built from.
 std::string rheodem_revision();

@@ -57,6 +57,26 @@ class SignalScope {
   struct sigaction old_[3] {};
 };
 
+// What `cell` (a description) does at `limit`, the strain where its smallest width falls
+// below two neighbour-list ranges (0: it starts thinner).
+std::string thinning(const Config& c, const std::string& cell, double limit) {
+  std::ostringstream m;
+  const double min_width = minimum_cell_width(list_range(c));
+  if (limit == 0.0)
+    m << cell << " is already thinner than " << min_width << " (2 neighbour-list ranges)";
+  else
+    m << cell << " gets thinner than " << min_width << " (2 neighbour-list ranges) at strain " << limit
+      << ", before run.strain = " << c.run.strain;
+  return m.str();
+}
+
+// The refusal of a run whose cell thins too far, with what to do about it.
+std::string thinning_refusal(const Config& c, const std::string& cell, double limit) {
+  return thinning(c, cell, limit) +
+         ": shorten run.strain, start from a longer cell (system.box), use more particles, use Kraynik-Reinelt "
+         "boundaries (flow.boundaries), or set run.end_at_box_limit = true to end there";
+}
+
 // A signal that arrived while the packing ran.
 struct PackingInterrupted {
   int signal;
@@ -161,16 +181,28 @@ void check_state_matches(const Particles& p, double volume, const Config& c) {
 }
 }  // namespace
 
-void check_initial_state(const Config& c) {
-  if (c.system.initial_state.empty()) return;
+namespace {
+// The state file read as a dump, its problems (unreadable, or another system) as ConfigError.
+DumpFrame read_state_dump(const Config& c) {
   try {
-    if (is_checkpoint(c.system.initial_state)) {
-      const SimulationSnapshot prev = read_checkpoint(c.system.initial_state, "");
-      check_state_matches(prev.particles, std::abs(determinant(prev.lattice)), c);
-    } else {
-      const DumpFrame f = read_dump(c.system.initial_state, c.system.density);
-      check_state_matches(f.particles, f.box.volume(), c);
-    }
+    DumpFrame f = read_dump(c.system.initial_state, c.system.density);
+    check_state_matches(f.particles, f.box.volume(), c);
+    return f;
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError({std::string("system.initial_state: ") + e.what()});
+  }
+}
+}  // namespace
+
+Box check_initial_state(const Config& c) {
+  if (c.system.initial_state.empty()) return Box();
+  if (!is_checkpoint(c.system.initial_state)) return read_state_dump(c).box;
+  try {
+    const SimulationSnapshot prev = read_checkpoint(c.system.initial_state, "");
+    check_state_matches(prev.particles, std::abs(determinant(prev.lattice)), c);
+    return Box(prev.lattice);
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {
@@ -181,8 +213,7 @@ void check_initial_state(const Config& c) {
 InitialState make_initial_state(const Config& c, int verbosity) {
   InitialState s;
   if (!c.system.initial_state.empty()) {
-    check_initial_state(c);
-    DumpFrame f = read_dump(c.system.initial_state, c.system.density);
+    DumpFrame f = read_state_dump(c);
     for (auto& v : f.particles.velocity) v = Vec3{};
     for (auto& w : f.particles.angular_velocity) w = Vec3{};
     s.particles = std::move(f.particles);
@@ -252,46 +283,19 @@ DerivedNumbers validate_run(const Config& c, bool resume) {
     problems.push_back(m.str());
   }
   if (problems.empty() && !resume) try {
-    check_initial_state(c);
-    if (!c.system.initial_state.empty()) {
-      // A state file's cell, deformed by this run's flow, must stay wide enough too.
-      const Box start = is_checkpoint(c.system.initial_state)
-                            ? Box(read_checkpoint(c.system.initial_state, "").lattice)
-                            : read_dump(c.system.initial_state, c.system.density).box;
-      const double limit = box_limit_from(c, start);
-      if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) {
-        std::ostringstream m;
-        m << c.system.initial_state << ": its cell (" << describe_cell(start) << ") gets thinner than "
-          << minimum_cell_width(list_range(c)) << " (2 neighbour-list ranges) at strain " << limit
-          << ", before run.strain = " << c.run.strain
-          << ": shorten run.strain, use Kraynik-Reinelt boundaries (flow.boundaries), or set "
-             "run.end_at_box_limit = true to end there";
-        problems.push_back(m.str());
-      }
-    } else {
-      // A fresh packing's cell must hold the neighbour list from the start (any flow) and,
-      // deforming, until run.strain (or end there when told to).
-      const Box start = initial_packing_box(c);
-      const double min_width = minimum_cell_width(list_range(c));
-      double narrowest = std::numeric_limits<double>::infinity();
-      for (int k = 0; k < 3; ++k) narrowest = std::min(narrowest, start.plane_width(k));
-      std::ostringstream m;
-      m.precision(6);
-      if (!(narrowest >= min_width)) {
-        m << "the starting cell (" << describe_cell(start) << ") is thinner than " << min_width
-          << " (2 neighbour-list ranges): use more particles (system.N) or a less elongated cell (system.box)";
-        problems.push_back(m.str());
-      } else {
-        const double limit = fresh_box_limit(c);
-        if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit)) {
-          m << "the cell's smallest width reaches " << min_width << " (2 neighbour-list ranges) at strain " << limit
-            << ", before run.strain = " << c.run.strain
-            << ": shorten run.strain, start from a longer cell (system.box), use more particles, use "
-               "Kraynik-Reinelt boundaries (flow.boundaries), or set run.end_at_box_limit = true to end there";
-          problems.push_back(m.str());
-        }
-      }
-    }
+    // The starting cell (a state file's, or a fresh packing's) must hold the neighbour list
+    // from the start (any flow) and, deforming, until run.strain (or end there when told to).
+    const bool from_file = !c.system.initial_state.empty();
+    const Box start = from_file ? check_initial_state(c) : initial_packing_box(c);
+    const std::string cell = (from_file ? c.system.initial_state + ": its cell (" : std::string("the starting cell (")) +
+                             describe_cell(start) + ")";
+    double narrowest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) narrowest = std::min(narrowest, start.plane_width(k));
+    const double limit = narrowest >= minimum_cell_width(list_range(c)) ? box_limit_from(c, start) : 0.0;
+    if (limit == 0.0 && !from_file)
+      problems.push_back(thinning(c, cell, 0.0) + ": use more particles (system.N) or a less elongated cell (system.box)");
+    else if (limit == 0.0 || (std::isfinite(limit) && !c.run.end_at_box_limit))
+      problems.push_back(thinning_refusal(c, cell, limit));
   } catch (const ConfigError&) {
     throw;
   } catch (const std::exception& e) {
@@ -341,20 +345,6 @@ int run(const Config& c, const RunOptions& opt) {
   // A cell deformed without remapping thins: refuse (or end) a run before a pair could
   // meet itself through two images.
   const double min_width = minimum_cell_width(list_range(c));
-  auto limit_message = [&](double limit) {
-    std::ostringstream m;
-    if (limit == 0.0)
-      m << "the starting cell is already thinner than " << min_width << " (2 neighbour-list ranges)";
-    else
-      m << "the cell's smallest width reaches " << min_width << " (2 neighbour-list ranges) at strain "
-        << limit << ", before run.strain = " << c.run.strain;
-    return m.str();
-  };
-  auto refuse = [&](double limit) {
-    throw ConfigError({limit_message(limit) + ": shorten run.strain, start from a longer cell "
-                       "(system.box), use more particles, use Kraynik-Reinelt boundaries (flow.boundaries), or set "
-                       "run.end_at_box_limit = true to end there"});
-  };
   if (!opt.resume && c.system.initial_state.empty()) {
     const Box start = initial_packing_box(c);  // (its width was checked by validate_run)
     if (opt.verbosity > 0 && settings.flow != FlowKind::shear)
@@ -428,11 +418,12 @@ int run(const Config& c, const RunOptions& opt) {
                            : protocol_box_limit(settings.protocol, sim->initial_lattice(), d.dt, min_width);
   std::string stop_at_limit;
   if (std::isfinite(limit)) {
-    if (!c.run.end_at_box_limit) refuse(limit);
+    if (!c.run.end_at_box_limit) throw ConfigError({thinning_refusal(c, "the cell", limit)});
     if (by_strain) end_strain = std::min(end_strain, limit);
     else total = std::min(total, sim->steps_to_strain(limit));
-    stop_at_limit = "ended at the box limit: " + limit_message(limit);
-    if (opt.verbosity > 0) std::fprintf(stderr, "note: %s; the run ends there\n", limit_message(limit).c_str());
+    stop_at_limit = std::string(kStopAtBoxLimit) + ": " + thinning(c, "the cell", limit);
+    if (opt.verbosity > 0)
+      std::fprintf(stderr, "note: %s; the run ends there\n", thinning(c, "the cell", limit).c_str());
   } else if (opt.verbosity > 0 && (settings.flow != FlowKind::shear || !c.protocol.empty())) {
     std::fprintf(stderr, "cell: stays wider than %g over the whole run\n", min_width);
   }
@@ -447,8 +438,7 @@ int run(const Config& c, const RunOptions& opt) {
   // A resumed run that has nothing left to do leaves its files as they are, unless its
   // summary does not say it ended (a session killed before its final summary, or one
   // interrupted at its last step): that summary is completed below, by a session of no step.
-  const std::string last_stop = history.sessions.empty() ? std::string() : history.sessions.back().stop;
-  const bool unfinished_summary = last_stop != "completed" && last_stop.rfind("ended at the box limit", 0) != 0;
+  const bool unfinished_summary = history.sessions.empty() || !run_ended(history.sessions.back().stop);
   if (opt.resume && !more() && !unfinished_summary) {
     std::printf("%s: the run is already finished (step %ld, strain %.6g); nothing to do\n", dir.c_str(),
                 sim->steps(), sim->strain());

@@ -30,8 +30,8 @@ std::string trajectory_signature(const Config& c, double dt);
 
 // Reads the state named by system.initial_state (a dump or a checkpoint) and throws
 // ConfigError unless it holds the configured N, phi, radius and radius ratio (or cannot
-// be read). Nothing to check without one.
-void check_initial_state(const Config& c);
+// be read); returns its cell. Nothing to check without one (an empty Box).
+Box check_initial_state(const Config& c);
 
 // The peak memory a run of this configuration is estimated to need, in bytes.
 double memory_estimate_bytes(const Config& c);

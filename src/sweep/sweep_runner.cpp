@@ -23,6 +23,7 @@
 #include "config/config.hpp"
 #include "io/output_file.hpp"
 #include "io/run_directory.hpp"
+#include "io/summary.hpp"
 #include "config/derived.hpp"
 #include "sim/runner.hpp"
 #include "sweep/results_table.hpp"
@@ -158,7 +159,7 @@ void end_with_parent_sweep() {
 bool summary_finished(const json& s, double requested_strain) {
   const std::string stop = s.at("run").at("stop").get<std::string>();
   const double reached = s.at("run").at("final_strain").get<double>();
-  const bool at_limit = stop.rfind("ended at the box limit", 0) == 0;
+  const bool at_limit = stop.rfind(kStopAtBoxLimit, 0) == 0;
   // A completed run reached the strain it was asked for (a protocol's whole-step segments
   // may end a fraction of a step short of its nominal total).
   double planned = reached;
