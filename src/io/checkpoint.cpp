@@ -106,16 +106,15 @@ std::uint32_t crc_of(const char* p, std::size_t n) {
 }
 
 std::string read_all(const std::string& path) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": is a directory, not a checkpoint");
+  if (!fs::exists(path, ec)) throw std::runtime_error(path + ": no checkpoint to resume from");
+  if (!fs::is_regular_file(path, ec)) throw std::runtime_error(path + ": not a regular file, not a checkpoint");
+  const auto size = fs::file_size(path, ec);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": no checkpoint to resume from");
-  const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
-  if (!std::filesystem::is_regular_file(path, ec))
-    throw std::runtime_error(path + ": not a regular file, not a checkpoint");
-  std::string bytes(std::size_t(size), '\0');
-  in.read(bytes.data(), std::streamsize(size));
-  if (!in) throw std::runtime_error(path + ": cannot read the checkpoint");
+  std::string bytes(ec ? 0 : std::size_t(size), '\0');
+  if (!ec && in) in.read(bytes.data(), std::streamsize(size));
+  if (ec || !in) throw std::runtime_error(path + ": cannot read the checkpoint");
   return bytes;
 }
 }  // namespace

@@ -320,6 +320,9 @@ int run(const Config& c, const RunOptions& opt) {
   if (opt.verbosity > 0) std::fprintf(stderr, "threads: %d, %s\n", threads, pinning.description().c_str());
 
   const fs::path dir(c.output.dir);
+  // A resume without a checkpoint fails before anything (the directory's lock included) is made.
+  if (opt.resume && !fs::exists(dir / "checkpoint.bin"))
+    throw std::runtime_error((dir / "checkpoint.bin").string() + ": no checkpoint to resume from");
   // Held until the run returns: a second process on this directory is refused.
   const DirectoryLock lock(dir.string());
   g_signal.store(0);
