@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
       const std::vector<SweepRun> runs = expand_sweep(spec);
       if (dry_run || table_only) {
         std::vector<std::string> dirs;
-        for (const SweepRun& r : runs) dirs.push_back(spec.output + "/" + r.name);
+        for (const SweepRun& r : runs) dirs.push_back(run_directory(spec, r));
         if (table_only) {
           const ResultsTable t = results_table(spec, runs, dirs);
           write_results_table(t, spec.output);
@@ -141,9 +141,7 @@ int main(int argc, char** argv) {
           return kExitOk;
         }
         for (const SweepRun& r : runs) {
-          std::vector<std::string> ov = r.overrides;
-          ov.push_back("output.dir=" + toml_string(dirs[r.index]));
-          const Config c = load_config(spec.base, ov);
+          const Config c = load_config(spec.base, run_overrides(spec, runs, r));
           const char* state[] = {"new", "new (replaces a failed run)", "resumable", "finished",
                                  "REFUSED: holds a run of another configuration"};
           std::printf("%-40s %-10s%s\n", r.name.c_str(), state[int(directory_state(dirs[r.index], c))],

@@ -156,6 +156,21 @@ void end_with_parent_sweep() {
   }
 }
 
+std::string run_directory(const SweepSpec& spec, const SweepRun& r) {
+  return (fs::path(spec.output) / r.name).string();
+}
+
+std::vector<std::string> run_overrides(const SweepSpec& spec, const std::vector<SweepRun>& runs, const SweepRun& r) {
+  // Every value reaches the run as a TOML literal (paths and grid values are data, never
+  // spliced into syntax).
+  std::vector<std::string> o = r.overrides;
+  o.push_back("output.dir=" + toml_string(run_directory(spec, r)));
+  if (r.depends_on >= 0)
+    o.push_back("system.initial_state=" +
+                toml_string((fs::path(run_directory(spec, runs[r.depends_on])) / "checkpoint.bin").string()));
+  return o;
+}
+
 bool summary_finished(const json& s, double requested_strain) {
   const std::string stop = s.at("run").at("stop").get<std::string>();
   const double reached = s.at("run").at("final_strain").get<double>();
@@ -203,19 +218,12 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
 
   std::vector<Job> jobs;
   const std::vector<SweepRun> expanded = expand_sweep(spec);
-  auto dir_of = [&](const SweepRun& r) { return (fs::path(spec.output) / r.name).string(); };
   for (const SweepRun& r : expanded) {
     Job j;
     j.run = r;
-    j.dir = dir_of(r);
+    j.dir = run_directory(spec, r);
     j.mine = r.group % ranks == rank;
-    // Every value reaches the run as a TOML literal (paths and grid values are data, never
-    // spliced into syntax).
-    j.overrides = r.overrides;
-    j.overrides.push_back("output.dir=" + toml_string(j.dir));
-    if (r.depends_on >= 0)
-      j.overrides.push_back("system.initial_state=" +
-                            toml_string((fs::path(dir_of(expanded[r.depends_on])) / "checkpoint.bin").string()));
+    j.overrides = run_overrides(spec, expanded, r);
     try {
       j.config = load_config(spec.base, j.overrides);
       const DerivedNumbers d = derive(j.config);

@@ -27,6 +27,11 @@ struct SweepOptions {
 
 enum class RunState { pending, waiting, running, done, failed, skipped, refused };
 
+// A run's directory, and the overrides that make its configuration from the base (its
+// grid values, its directory, and for a chained run the checkpoint it starts from).
+std::string run_directory(const SweepSpec& spec, const SweepRun& r);
+std::vector<std::string> run_overrides(const SweepSpec& spec, const std::vector<SweepRun>& runs, const SweepRun& r);
+
 // What a run directory holds for the run configured by `c`: nothing; the leftovers of a
 // failed or unfinished run without a checkpoint; a resumable run; a finished one; or the
 // results of another configuration (another trajectory signature), never to be reused.
