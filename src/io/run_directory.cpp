@@ -16,14 +16,13 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kLockName = ".lock";
-// What `rheodem run` writes into its directory (and the folders of `plot` and `render`), with the
-// temporaries of atomic replacement. config.toml is not among them: it holds no result,
-// and the configuration a user keeps in the directory is read before it is replaced by
-// the resolved one.
+// What `rheodem run` writes into its directory (and the folders of `plot` and `render`).
+// config.toml is not among them: it holds no result, and the configuration a user keeps
+// in the directory is read before it is replaced by the resolved one. The temporaries of
+// atomic replacement (NAME.tmp.PID, io/output_file.hpp) a killed run leaves, of these
+// and of config.toml, count as results too.
 constexpr const char* kResults[] = {"timeseries.csv", "summary.json", "checkpoint.bin", "failure.chk",
                                     "trajectory.lammpstrj", "plots", "render"};
-constexpr const char* kAtomic[] = {"config.toml", "timeseries.csv", "summary.json", "checkpoint.bin",
-                                   "failure.chk", "trajectory.lammpstrj"};
 
 long read_pid(const std::string& lock_path) {
   std::ifstream in(lock_path);
@@ -75,12 +74,14 @@ std::vector<std::string> run_results(const std::string& dir) {
   std::error_code ec;
   for (const char* name : kResults)
     if (fs::exists(fs::path(dir) / name, ec)) found.push_back(name);
-  // Temporaries of atomic replacement (name.tmp.PID) left by a killed run.
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string file = entry.path().filename().string();
-    for (const char* name : kAtomic)
-      if (file.rfind(std::string(name) + ".tmp", 0) == 0) found.push_back(file);
-  }
+  auto temporary = [](const std::string& file) {
+    if (file.rfind("config.toml.tmp.", 0) == 0) return true;
+    for (const char* name : kResults)
+      if (file.rfind(std::string(name) + ".tmp.", 0) == 0) return true;
+    return false;
+  };
+  for (const auto& entry : fs::directory_iterator(dir, ec))
+    if (temporary(entry.path().filename().string())) found.push_back(entry.path().filename().string());
   return found;
 }
 
