@@ -32,8 +32,8 @@ std::string parent_of(const std::string& path) {
   const std::filesystem::path p(path);
   return p.has_parent_path() ? p.parent_path().string() : std::string(".");
 }
-}  // namespace
 
+// Makes the entries of a directory (a rename, a new file) durable.
 void sync_directory(const std::string& dir) {
   const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (fd < 0) fail(dir, "cannot open the directory to sync it", errno);
@@ -43,6 +43,7 @@ void sync_directory(const std::string& dir) {
   // Some file systems cannot sync a directory (EINVAL); the rename itself has happened.
   if (rc != 0 && err != EINVAL) fail(dir, "cannot sync the directory", err);
 }
+}  // namespace
 
 void replace_file(const std::string& requested, std::string_view contents) {
   // Through a symbolic link: replace the file it names, not the link.

@@ -23,9 +23,6 @@ class OutputError : public std::runtime_error {
 // cannot be replaced) is written into directly.
 void replace_file(const std::string& path, std::string_view contents);
 
-// Makes the entries of a directory (a rename, a new file) durable.
-void sync_directory(const std::string& dir);
-
 // An append-only file. Writes go straight to the kernel (nothing is buffered in the
 // process), so a killed process loses nothing it wrote; sync() makes them durable.
 class AppendFile {
