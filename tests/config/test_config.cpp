@@ -53,6 +53,17 @@ TEST(Config, FileValuesAndOverridesApply) {
   EXPECT_EQ(c.run.dt, 1e-4);
 }
 
+// The contact time pi sqrt(m_eff / k) of the smallest pair takes the stiffer spring: k_n at
+// the paper's k_t = 2/7 k_n, k_t where a configuration makes it the stiffer.
+TEST(Config, TheStifferSpringSetsTheContactTime) {
+  const double a = 0.5, m_eff = 0.5 * 4.0 / 3.0 * kPi * a * a * a;
+  const DerivedNumbers paper = derive(parse_config("", "case.toml", {}));
+  EXPECT_NEAR(paper.contact_time, kPi * std::sqrt(m_eff / 50000.0), 1e-15);
+  const DerivedNumbers stiff_t = derive(parse_config("[contacts]\nkt_over_kn = 4.0\n", "case.toml", {}));
+  EXPECT_NEAR(stiff_t.contact_time, kPi * std::sqrt(m_eff / 200000.0), 1e-15);
+  EXPECT_NEAR(paper.contact_time / stiff_t.contact_time, 2.0, 1e-12);
+}
+
 TEST(Config, EachConfigurationHasItsOwnDefaultOutputDirectory) {
   EXPECT_EQ(parse_config("", "cases/phi055_mu1.toml", {}).output.dir, "results/phi055_mu1");
   EXPECT_EQ(parse_config("", "(defaults)", {}).output.dir, "results/defaults");

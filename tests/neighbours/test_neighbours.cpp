@@ -13,6 +13,7 @@
 
 #include "box/deformation.hpp"
 #include "state/wrap.hpp"
+#include "neighbours/cell_list.hpp"
 #include "neighbours/pair_list.hpp"
 #include "neighbours/spatial_order.hpp"
 
@@ -67,6 +68,36 @@ TEST(NeighbourList, EqualsBruteForceInStronglyTiltedCells) {
       }
     EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int s) { return s == 1; }));
   }
+}
+
+// A very dilute system gets thicker cells, at most max(1e5, 64 N) of them (memory linear
+// in N), and still lists every pair: here 60 spheres clumped across a corner of a cell
+// 400 long, whose uncapped grid would hold ~1.8e7 cells.
+TEST(NeighbourList, ThickCellsOfADiluteSystemStillListEveryPair) {
+  const Box b = Box::triclinic(400, 400, 400, 0, 0, 0);
+  const double range = 0.025, skin = 0.1;
+  const double thinnest = 2 * 0.7 + range + skin;
+  const auto uncapped = cell_counts(b, thinnest);
+  EXPECT_GT(double(uncapped[0]) * uncapped[1] * uncapped[2], 1e7);
+  const auto capped = cell_counts(b, thinnest, 1e5);
+  EXPECT_LE(double(capped[0]) * capped[1] * capped[2], 1e5);
+  EXPECT_GE(b.plane_width(0) / capped[0], thinnest);  // still at least a range thick
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-0.006, 0.006);  // fractional: +-2.4 around a corner
+  Cloud c;
+  for (int i = 0; i < 60; ++i) {
+    Vec3 s{u(rng), u(rng), u(rng)};
+    for (int k = 0; k < 3; ++k) s[k] -= std::floor(s[k]);
+    c.x.push_back(b.to_cartesian(s));
+    c.r.push_back(i % 2 ? 0.7 : 0.5);
+  }
+  NeighbourList nl(range, skin);
+  nl.build(b, c.x, c.r);
+  std::set<Key> want;
+  for (const auto& p : brute_force_pairs(b, c.x, c.r, range + skin))
+    want.insert({p.i, p.j, p.image[0], p.image[1], p.image[2]});
+  EXPECT_GT(want.size(), 20u);  // pairs across the corner's periodic images too
+  EXPECT_EQ(listed(nl.pairs()), want);
 }
 
 // Particles sorted along the cells, as the simulation keeps them: the build passes over
