@@ -15,7 +15,7 @@
 #include "io/checkpoint.hpp"
 #include "config/config.hpp"
 #include "overdamped/contact_resistance.hpp"
-#include "overdamped/listed_pair.hpp"
+#include "forces/pair_geometry.hpp"
 #include "config/derived.hpp"
 #include "sim/simulation.hpp"
 
@@ -37,11 +37,12 @@ void scan(const Simulation& sim, double dt, bool before, Pairs& out) {
   const ContactParams& cp = sim.settings().interactions.contact;
   for (int i = 0; i < int(p.size()); ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const PairKinematics k = listed_pair_kinematics(box, sim.flow(), p, list, i, q);
-      const double dist = norm(k.r), delta = k.a1 + k.a2 - dist;
+      const PairGeometry g = listed_pair_geometry(box, p, list, i, q);
+      const int j = g.j;
+      const PairKinematics k = pair_kinematics(g, sim.flow(), p);
+      const double delta = -g.gap;
       if (!(delta > 0.0)) continue;
-      const Vec3 n = k.r / dist;
+      const Vec3 n = g.n;
       Vec3 f = cp.k_n * delta * n - cp.k_t * project_spring(sim.history().spring[q], n);
       PairStress& s = out[{std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])}];
       if (before) {

@@ -56,11 +56,22 @@ LABEL = {"shear": "$\\sigma_{xy}$", "planar": "$\\sigma_{yy}-\\sigma_{xx}$",
          "uniaxial": "$\\sigma_{zz}-\\sigma_{xx}$", "biaxial": "$\\sigma_{xx}-\\sigma_{zz}$"}
 
 
+# Stress origins: the total, the fluid, the drag and one part per pair law (src/forces/
+# pair_laws.hpp); an optional law's columns (repulsion: "rep") are there only where the run
+# used it.
+PARTS = ("sigma", "fluid", "drag", "lub", "contact")
+OPTIONAL_PARTS = ("rep",)
+
+
+def parts_of(ts):
+    """The stress origins this series holds."""
+    return PARTS + tuple(p for p in OPTIONAL_PARTS if f"{p}_xx" in ts)
+
+
 def viscosity_parts(ts, rate, eta_f, flow="shear"):
     """eta/eta_f of each stress origin: the flow's scalar stress / (g eta_f)."""
     scalar = SCALAR[flow]
-    return {part: scalar(ts, part) / (rate * eta_f)
-            for part in ("sigma", "fluid", "drag", "lub", "contact")}
+    return {part: scalar(ts, part) / (rate * eta_f) for part in parts_of(ts)}
 
 
 def protocol_of(run_dir):
@@ -78,7 +89,7 @@ def protocol_viscosity_parts(ts, protocol, eta_f):
     rate (an oscillation's peak rate); NaN for general flows, whose eta_rel column holds
     the total."""
     seg = ts["segment"].astype(int)
-    out = {part: np.full(seg.size, np.nan) for part in ("sigma", "fluid", "drag", "lub", "contact")}
+    out = {part: np.full(seg.size, np.nan) for part in parts_of(ts)}
     for k, spec in enumerate(protocol):
         rows = seg == k
         rate = spec["amplitude"] * spec["frequency"] if "amplitude" in spec else spec["rate"]
@@ -124,10 +135,10 @@ def plot_run(run_dir):
     protocol = protocol_of(run_dir)
     parts = protocol_viscosity_parts(ts, protocol, eta_f) if protocol else viscosity_parts(ts, rate, eta_f, flow)
     fig, ax = plt.subplots(figsize=(6, 4))
-    labels = {"sigma": "total", "lub": "lubrication", "contact": "contact",
+    labels = {"sigma": "total", "lub": "lubrication", "contact": "contact", "rep": "repulsion",
               "fluid": "fluid (2 $\\eta_f$ E)", "drag": "drag (Einstein)"}
     skip = ts["strain"] > 0  # the first row holds the start-up relaxation of the packing
-    for part in ("sigma", "lub", "contact", "fluid", "drag"):
+    for part in ("sigma", "lub", "contact") + tuple(p for p in OPTIONAL_PARTS if p in parts) + ("fluid", "drag"):
         ax.plot(ts["strain"][skip], parts[part][skip], label=labels[part], lw=1.2 if part == "sigma" else 0.9)
     ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="averaging window")
     ax.set_yscale("symlog", linthresh=1.0)

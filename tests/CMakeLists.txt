@@ -12,6 +12,7 @@ set(RHEODEM_TEST_SOURCES
   forces/test_contact.cpp
   forces/test_interactions.cpp
   forces/test_lubrication.cpp
+  forces/test_repulsion.cpp
   forces/test_resistances.cpp
   init/test_packing.cpp
   integrate/test_integrator.cpp

@@ -65,6 +65,15 @@ class FlowScalarTest(unittest.TestCase):
         self.assertAlmostEqual(float(parts["lub"][0]), 1.0)
         parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "biaxial")  # (xx - zz)
         self.assertAlmostEqual(float(parts["contact"][0]), -2.0)
+        self.assertNotIn("rep", parts)  # a run without the repulsion has no columns for it
+
+    def test_an_optional_laws_part_is_read_where_the_run_used_it(self):
+        import numpy as np
+        ts = {f"{p}_{c}": np.array([float(k) + (10.0 if p == "rep" else 0.0)])
+              for p in ("sigma", "fluid", "drag", "lub", "contact", "rep")
+              for k, c in enumerate(("xx", "yy", "zz", "xy", "xz", "yz"))}
+        parts = rheodem_plot.viscosity_parts(ts, 0.5, 2.0, "shear")  # sigma_xy / (g eta_f)
+        self.assertAlmostEqual(float(parts["rep"][0]), 13.0)
 
 
 class ProtocolPlotTest(unittest.TestCase):

@@ -558,6 +558,14 @@ Config read(Reader& r, const std::string& name) {
     r.error("lubrication.h_min = " + exact_number(c.lubrication.h_min) +
             ": expected a gap below lubrication.h_cut = " + exact_number(c.lubrication.h_cut));
 
+  r.boolean("repulsion", "enabled", c.repulsion.enabled);
+  r.non_negative("repulsion", "F0", c.repulsion.f0, "the repulsive force at contact");
+  r.positive("repulsion", "debye_length", c.repulsion.debye_length, "the screening length in units of a");
+  r.positive("repulsion", "h_cut", c.repulsion.h_cut, "the largest gap it acts at, in units of a");
+  if (c.repulsion.enabled && !(c.repulsion.f0 > 0.0))
+    r.error("repulsion.F0 = " + exact_number(c.repulsion.f0) +
+            ": expected a positive force at contact where repulsion.enabled = true");
+
   r.string("run", "integrator", c.run.integrator, {"verlet", "overdamped"});
   r.positive("run", "strain", c.run.strain, "the total strain");
   if (auto f = r.find("run", "dt")) {
@@ -760,6 +768,10 @@ std::string to_toml(const Config& c) {
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});
+  t.insert("repulsion", toml::table{{"enabled", c.repulsion.enabled},
+                                    {"F0", c.repulsion.f0},
+                                    {"debye_length", c.repulsion.debye_length},
+                                    {"h_cut", c.repulsion.h_cut}});
   t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}, {"control", c.flow.control}});
   if (c.flow.control == "stress") t["flow"].as_table()->insert("stress", c.flow.stress);
   if (c.flow.control == "pressure") t["flow"].as_table()->insert("pressure", c.flow.pressure);

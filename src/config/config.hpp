@@ -53,6 +53,15 @@ struct Config {
     double h_min = paper::kLubricationMinGap;  // in units of a
   } lubrication;
 
+  // Screened electrostatic repulsion F0 exp(-h / lambda_D) (forces/repulsion.hpp; not in
+  // the paper's model, off by default).
+  struct Repulsion {
+    bool enabled = false;
+    double f0 = 0.0;             // F0, the force at contact (absolute units, like k_n)
+    double debye_length = 0.02;  // lambda_D in units of a
+    double h_cut = 0.2;          // the largest gap it acts at, in units of a
+  } repulsion;
+
   struct Flow {
     std::string type = "shear";  // shear, planar, uniaxial, biaxial, general
     double rate = paper::kShearRate;

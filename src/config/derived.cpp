@@ -103,15 +103,24 @@ DerivedNumbers derive(const Config& c) {
   // Euler is stable below twice that time.
   d.relaxation_time = c.contacts.enabled ? (6.0 * kPi * c.fluid.eta_f * a + 2.0 * gamma_n) / c.contacts.k_n : inf;
   const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
+  const double k_r = c.repulsion.enabled ? c.repulsion.f0 / (c.repulsion.debye_length * a) : 0.0;
+  d.repulsion_time = k_r > 0.0 ? kPi * std::sqrt(m_eff / k_r) : inf;
+  d.repulsion_relaxation_time = k_r > 0.0 ? 6.0 * kPi * c.fluid.eta_f * a / k_r : inf;
+  // Without inertia the repulsion is implicit only where the step's end is solved exactly
+  // (overdamped.springs = "exact": Newton iterations on the forces at the step's end);
+  // otherwise it is taken at the step's start, explicitly.
+  const bool explicit_repulsion = d.overdamped && c.repulsion.enabled && c.overdamped.springs != "exact";
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
   } else {
     // The largest stable (or, without inertia, accurate) step, shortened so that one
     // output interval is a whole number of steps (rows then fall exactly on the strain grid).
-    double raw = std::min(d.contact_time / c.run.contact_steps, c.run.damping_fraction * d.damping_time);
+    double raw = std::min({d.contact_time / c.run.contact_steps, d.repulsion_time / c.run.contact_steps,
+                           c.run.damping_fraction * d.damping_time});
     if (d.overdamped) {
       raw = c.overdamped.strain_step / g;
       if (explicit_springs) raw = std::min(raw, c.overdamped.explicit_fraction * d.relaxation_time);
+      if (explicit_repulsion) raw = std::min(raw, c.overdamped.explicit_fraction * d.repulsion_relaxation_time);
     }
     const double per_interval = std::max(1.0, std::ceil(c.output.interval / (g * raw) - 1e-9));
     d.dt = c.output.interval / (g * per_interval);
@@ -125,6 +134,7 @@ DerivedNumbers derive(const Config& c) {
     }
   }
   d.contact_steps = d.contact_time / d.dt;
+  d.repulsion_steps = d.repulsion_time / d.dt;
   d.damping_steps = d.damping_time / d.dt;
   const double steps_per_strain = 1.0 / (g * d.dt);
   d.steps_per_strain = std::isfinite(steps_per_strain) && steps_per_strain < kMaxSteps
@@ -141,6 +151,16 @@ DerivedNumbers derive(const Config& c) {
           << " x 6 pi eta_f a / k_n = " << kMaxExplicitRelaxationSteps * d.relaxation_time
           << ": explicit contact springs are unstable there. Use overdamped.springs = \"implicit\", a smaller "
              "dt or \"auto\", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
+    if (explicit_repulsion && !c.run.allow_unresolved_dt &&
+        d.dt > kMaxExplicitRelaxationSteps * d.repulsion_relaxation_time) {
+      msg.str("");
+      msg << "run.dt = " << exact_number(d.dt) << " exceeds " << kMaxExplicitRelaxationSteps
+          << " x 6 pi eta_f a lambda_D / F0 = " << kMaxExplicitRelaxationSteps * d.repulsion_relaxation_time
+          << ": the repulsion, taken explicitly with overdamped.springs = \"" << c.overdamped.springs
+          << "\", is unstable there. Use overdamped.springs = \"exact\", a smaller dt or \"auto\", or set "
+             "run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
     const bool linearised = c.contacts.enabled && c.overdamped.springs == "implicit";
@@ -162,6 +182,13 @@ DerivedNumbers derive(const Config& c) {
       msg.str("");
       msg << "run.dt = " << exact_number(d.dt) << " does not resolve the contact time " << d.contact_time
           << " (" << d.contact_steps << " steps per contact; at least " << kMinContactSteps
+          << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
+    if (d.repulsion_steps < kMinContactSteps) {
+      msg.str("");
+      msg << "run.dt = " << exact_number(d.dt) << " does not resolve the repulsion's time pi sqrt(m_eff lambda_D / F0) = "
+          << d.repulsion_time << " (" << d.repulsion_steps << " steps; at least " << kMinContactSteps
           << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
@@ -200,8 +227,10 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
       << "  viscous stiffness number eta_f a g / k_n  = " << d.viscous_rate << "\n"
       << (c.contacts.dashpot_n > 0.0 ? "  relaxation time (6 pi eta_f a + 2 gamma_n) / k_n = "
                                       : "  relaxation time 6 pi eta_f a / k_n        = ")
-      << d.relaxation_time << "\n"
-      << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = " << d.dt
+      << d.relaxation_time << "\n";
+    if (c.repulsion.enabled)
+      s << "  repulsion's relaxation 6 pi eta_f a lambda_D / F0 = " << d.repulsion_relaxation_time << "\n";
+    s << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = " << d.dt
       << "\n"
       << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
       << "  steps per unit strain                     = " << d.steps_per_strain << "\n";
@@ -221,8 +250,10 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
     << (c.contacts.dashpot_n > 0.0 || c.contacts.dashpot_t > 0.0
             ? "  damping time (lubrication and dashpots)   = "
             : "  damping time m_eff/(eta_f XA11(h_min))    = ")
-    << d.damping_time << "\n"
-    << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = "
+    << d.damping_time << "\n";
+  if (c.repulsion.enabled)
+    s << "  repulsion time pi sqrt(m_eff lambda_D/F0) = " << d.repulsion_time << "\n";
+  s << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = "
     << d.dt << "\n"
     << "  contact time / dt                         = " << d.contact_steps << "\n"
     << "  damping time / dt                         = " << d.damping_steps << "\n"

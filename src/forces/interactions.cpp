@@ -10,10 +10,14 @@
 #include "core/parallel.hpp"
 #include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
+#include "forces/pair_geometry.hpp"
 
 namespace rheodem {
 
-void PairBuffers::resize(int pairs) { pair.assign(pairs, PairShare{}); }
+void PairBuffers::resize(int pairs) {
+  pair.assign(pairs, PairShare{});
+  lubrication_force.assign(pairs, Vec3{});
+}
 
 namespace {
 // Index of radius a among the k radii of `radii`; k if absent. Without branches on the
@@ -103,7 +107,7 @@ struct PairBatch {
   std::vector<int> image;  // image_code of each pair's image of j
   std::vector<Vec3> r, torque1;
   std::vector<double> d2;
-  std::vector<int> within, lubricated, touching;  // pairs within reach / lubricated / in contact
+  std::vector<int> within, lubricated, touching, repelled;  // pairs within reach / lubricated / in contact / repelled
   // The lubrication stage's inputs in the order of `lubricated`, and the contact stage's in
   // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
   // normal's components, the gap, xi and ln(1/xi); the overlap and (lanes) the radii.
@@ -115,16 +119,17 @@ struct PairBatch {
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
+  std::vector<double> repelled_nx, repelled_ny, repelled_nz, repelled_gap;  // in the order of `repelled`
 
   // Room for m pairs and the lanes' stores of a last group of four.
   void reserve(int pairs) {
     const int m = pairs + 4;
     if (int(owner.size()) >= m) return;
-    for (auto* v : {&owner, &image, &within, &lubricated, &touching}) v->resize(m);
+    for (auto* v : {&owner, &image, &within, &lubricated, &touching, &repelled}) v->resize(m);
     for (auto* v : {&r, &torque1}) v->resize(m);
     for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &contact_a1,
                     &contact_a2, &xi, &log_inv_xi, &pair_nx, &pair_ny, &pair_nz, &pair_gap, &pair_xi, &pair_a1,
-                    &pair_a2})
+                    &pair_a2, &repelled_nx, &repelled_ny, &repelled_nz, &repelled_gap})
       v->resize(m);
     group_bits.resize(m / 2 + 2);
     coefficients.resize(m);
@@ -435,6 +440,7 @@ struct LubricationStage {
   double eta_f;
   PairShare* share;  // of the batch's pairs: share[l]
   Vec3* torque1;
+  Vec3* lubrication_force;  // of the batch's pairs: lubrication_force[l] (null: not kept)
 };
 
 [[gnu::always_inline]] inline const LubricationCoefficients* coefficients_of(const LubricationStage& st, int k, int i,
@@ -452,6 +458,7 @@ struct LubricationStage {
     const PairForce lf = pair_resistance_force(
         kin, n, lubrication_scalars_at(st.xi[k], st.log_inv_xi[k], *coefficients_of(st, k, i, j)), st.eta_f);
     st.share[l].force = lf.force1;
+    if (st.lubrication_force != nullptr) st.lubrication_force[l] = lf.force1;
     st.torque1[l] = lf.torque1;
     st.share[l].torque2 = lf.torque2;
   }
@@ -485,8 +492,9 @@ struct VelocitiesLanes {
 }
 
 // Lubricated pairs k..k+3 in AVX lanes (core/vec3_lanes.hpp); the last group of a batch
-// (not Full) has lanes past `count`, which repeat pair count - 1 and write to a sink.
-template <bool Full>
+// (not Full) has lanes past `count`, which repeat pair count - 1 and write to a sink; Keep:
+// each force is also stored in st.lubrication_force for the stress.
+template <bool Full, bool Keep>
 [[gnu::target("avx2,fma"), gnu::always_inline]] inline void lubricate_group(const LubricationStage& st, int k,
                                                                              int count, const Lanes& eta_f) {
   int kk[4], l[4], i[4], j[4];
@@ -519,6 +527,11 @@ template <bool Full>
     t2[s] = real ? &st.share[l[s]].torque2 : &sink;
   }
   store_lanes(force1, f[0], f[1], f[2], f[3]);
+  if (Keep) {  // (the stress's copy, st.lubrication_force not null)
+    Vec3* fl[4];
+    for (int s = 0; s < 4; ++s) fl[s] = Full || k + s < count ? &st.lubrication_force[l[s]] : &sink;
+    store_lanes(force1, fl[0], fl[1], fl[2], fl[3]);
+  }
   store_lanes(torque1, t1[0], t1[1], t1[2], t1[3]);
   store_lanes(torque2, t2[0], t2[1], t2[2], t2[3]);
 }
@@ -531,8 +544,13 @@ template <bool Full>
   const LubricationStage st = stage;
   const Lanes eta_f = broadcast_lanes(st.eta_f);
   int k = 0;
-  for (; k + 4 <= count; k += 4) lubricate_group<true>(st, k, count, eta_f);
-  if (k < count) lubricate_group<false>(st, k, count, eta_f);
+  if (st.lubrication_force != nullptr) {
+    for (; k + 4 <= count; k += 4) lubricate_group<true, true>(st, k, count, eta_f);
+    if (k < count) lubricate_group<false, true>(st, k, count, eta_f);
+  } else {
+    for (; k + 4 <= count; k += 4) lubricate_group<true, false>(st, k, count, eta_f);
+    if (k < count) lubricate_group<false, false>(st, k, count, eta_f);
+  }
 }
 
 // What the contact law reads and writes for a batch's touching pairs k (in the order of
@@ -713,7 +731,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                            ContactHistory& history, PairBuffers& buf) {
   const int n = int(p.size());
   const int npairs = list.size();
-  if (int(buf.pair.size()) != npairs) buf.resize(npairs);
+  if (int(buf.pair.size()) != npairs || int(buf.lubrication_force.size()) != npairs) buf.resize(npairs);
   if (int(history.spring.size()) != npairs) history.resize(npairs);
   // Contact forces are kept per pair only where the stress cannot recompute them from the
   // springs (dashpots: they depend on the velocities of the evaluation).
@@ -735,7 +753,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     buf.thread_weight.assign(threads, 1.0);
     buf.thread_seconds.assign(threads, 0.0);
   }
-  const double h_reach = s.lubrication ? s.lub.h_cut : 0.0;
+  const double h_reach = reach_beyond_contact(s);
   double max_overlap = 0.0;
   int first_bad = n;
 
@@ -751,6 +769,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const int* const partner = list.partner.data();
     const PairImage* const image = list.image.data();
     PairShare* const share = buf.pair.data();
+    Vec3* const lubrication_force = buf.keep_lubrication_forces ? buf.lubrication_force.data() : nullptr;
     Vec3* const spring = history.spring.data();
     std::uint8_t* const touching_flag = history.touching.data();
     std::uint8_t* const sliding_flag = history.sliding.data();
@@ -762,7 +781,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const Vec3* const velocity_shift_of = velocity_shift.data();
     const LubricationParams lub = s.lub;
     const ContactParams contact = s.contact;
-    const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
+    const RepulsionParams rep = s.rep;
+    const bool lubrication = s.lubrication, contacts = s.contacts, repulsion = s.repulsion, by_table = tabulated;
     const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
     const int pairs_total = npairs;
     const bool prefetch_pair_arrays = npairs >= kPrefetchPairArraysFrom;
@@ -808,7 +828,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const log_inv_xi = batch.log_inv_xi.data();
 
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
-      int lubricated = 0, touching = 0;
+      int lubricated = 0, touching = 0, repelled = 0;
       if (prefetch_pair_arrays) {
         // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
         // kBatchPairs pairs, so the stretches of consecutive batches leave no gap).
@@ -837,6 +857,17 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   batch.group_bits.data(), by_table ? radius_class : nullptr,
                                   by_table ? class_radius : nullptr};
         geometry_in_lanes(stage, m, lubricated, touching);
+        if (repulsion) {
+          const double* const gap = batch.pair_gap.data();
+          for (int l = 0; l < m; ++l) {
+            batch.repelled[repelled] = l;
+            batch.repelled_nx[repelled] = batch.pair_nx[l];
+            batch.repelled_ny[repelled] = batch.pair_ny[l];
+            batch.repelled_nz[repelled] = batch.pair_nz[l];
+            batch.repelled_gap[repelled] = gap[l];
+            repelled += repulsion_acts(gap[l], rep) ? 1 : 0;
+          }
+        }
       } else {
         // 1. Separation of every pair; those within reach are listed in `within_list`.
         int within = 0;
@@ -862,8 +893,13 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
             within += d2l <= reach * reach ? 1 : 0;
           }
         }
-        // 2. Distance, normal and gap of the pairs within reach; lubricated and touching
-        // ones listed.
+        // 2. Distance, normal and gap of the pairs within reach; lubricated, touching and
+        // repelled ones listed.
+        int* const repelled_list = batch.repelled.data();
+        double* const repelled_nx = batch.repelled_nx.data();
+        double* const repelled_ny = batch.repelled_ny.data();
+        double* const repelled_nz = batch.repelled_nz.data();
+        double* const repelled_gap = batch.repelled_gap.data();
         for (int k = 0; k < within; ++k) {
           const int l = within_list[k];
           const double dist = std::sqrt(d2[l]);
@@ -881,6 +917,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           contact_nz[touching] = nl.z;
           overlap[touching] = -g;
           touching += contacts && g < 0.0 ? 1 : 0;
+          repelled_list[repelled] = l;
+          repelled_nx[repelled] = nl.x;
+          repelled_ny[repelled] = nl.y;
+          repelled_nz[repelled] = nl.z;
+          repelled_gap[repelled] = g;
+          repelled += repulsion && repulsion_acts(g, rep) ? 1 : 0;
         }
       }
 
@@ -904,7 +946,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -natural_log(xi[k]);
         const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
                                      lubricated_list, nx, ny, nz, xi, log_inv_xi, by_table, table, radius_class,
-                                     coefficients, lub.eta_f, share + q0, torque1};
+                                     coefficients, lub.eta_f, share + q0, torque1,
+                                     lubrication_force != nullptr ? lubrication_force + q0 : nullptr};
         if (in_lanes) lubricate_pairs_in_lanes(stage, lubricated);
         else lubricate_pairs(stage, 0, lubricated);
       }
@@ -917,6 +960,13 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  torque1,    spring + q0, touching_flag + q0, sliding_flag + q0,
                                  contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
+      }
+      // 4b. Repulsion (repulsion.hpp): a central force of the geometry alone, added to the
+      // pair's share after the other laws.
+      for (int k = 0; k < repelled; ++k) {
+        const int l = batch.repelled[k];
+        share[q0 + l].force += repulsion_force(Vec3{batch.repelled_nx[k], batch.repelled_ny[k], batch.repelled_nz[k]},
+                                               batch.repelled_gap[k], rep);
       }
       // An open contact forgets its spring and kept force (with lanes the geometry stage has
       // done it). The spring is written for every pair, as a select: whether a pair touches
@@ -964,6 +1014,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     }
   });
   rebalance(buf);
+  buf.lubrication_kept = buf.keep_lubrication_forces;
 
   ForceReport r;
   r.max_overlap = max_overlap;
@@ -975,18 +1026,13 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 int largest_overlap_pair(const Box& box, const Particles& p, const PairList& list) {
   int best = -1;
   double best_ratio = 0.0;
-  const int n = int(p.size());
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 r = pair_vector(box, p.position, list, i, q);
-      const double delta = p.radius[i] + p.radius[j] - norm(r);
-      const double ratio = delta / std::min(p.radius[i], p.radius[j]);
-      if (delta > 0.0 && ratio > best_ratio) {
-        best_ratio = ratio;
-        best = q;
-      }
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const double ratio = -g.gap / std::min(g.a1, g.a2);
+    if (g.touching() && ratio > best_ratio) {
+      best_ratio = ratio;
+      best = g.q;
     }
+  });
   return best;
 }
 

@@ -1,7 +1,7 @@
-// The pair loop: evaluates the pair laws (lubrication, contact) on every listed
-// pair once (Newton's third law: particle j gets -F). It runs over batches of
-// consecutive particles, in stages across each batch's pairs (separations, then
-// distances of the pairs within reach, the lubrication law, the contact law), so that
+// The pair loop: evaluates the pair laws (pair_laws.hpp) on every listed pair once
+// (Newton's third law: particle j gets -F). It runs over batches of consecutive
+// particles, in stages across each batch's pairs (separations, then distances of the
+// pairs within reach, the lubrication law, the contact law, the repulsion), so that
 // consecutive pairs' long chains of dependent operations overlap; where the CPU has AVX2
 // and FMA the stages take four pairs at a time in SIMD lanes. The geometry (distances,
 // gaps: which pairs touch) is bit for bit the scalar stages', so every part of the code
@@ -22,23 +22,13 @@
 #include "flow/imposed_flow.hpp"
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
+#include "forces/pair_laws.hpp"
 #include "neighbours/pair_list.hpp"
 #include "state/contact_history.hpp"
 #include "state/particles.hpp"
 
 namespace rheodem {
 
-struct InteractionSettings {
-  bool lubrication = true;
-  bool contacts = true;
-  double eta_f = 0.0;
-  LubricationParams lub;
-  ContactParams contact;
-  // Evaluate the pair laws four pairs at a time in AVX lanes where the CPU has AVX2 and
-  // FMA (checked at run time). The results agree with the scalar laws' to rounding (fused
-  // multiply-adds); tests switch it off to compare the two.
-  bool simd_lanes = true;
-};
 
 // What the last evaluation left for one listed pair: the force on the first particle
 // (lubrication + contact, added in this order; the stress by origin takes the contact
@@ -57,6 +47,14 @@ struct PairShare {
 // into `radii`).
 struct PairBuffers {
   std::vector<PairShare> pair;
+  // The lubrication force on the first particle of each pair the last evaluation
+  // lubricated (entries of other pairs are left from earlier evaluations): the stress
+  // takes the lubrication part from it, each law's part from that law. Kept only where
+  // `keep_lubrication_forces` (the stores cost the explicit step about 5 %: a run keeps them
+  // at the steps it measures); `lubrication_kept` says whether the last evaluation did.
+  std::vector<Vec3> lubrication_force;
+  bool keep_lubrication_forces = true;
+  bool lubrication_kept = false;
 
   std::vector<double> radii;       // distinct radii seen so far
   LubricationTable table;          // coefficients by pair of radius classes
@@ -70,16 +68,6 @@ struct PairBuffers {
   void resize(int pairs);
 };
 
-// The contact law alone (no drag, lubrication or dashpots): the non-hydrodynamic forces of
-// the inertialess balance and the spring update (dashpots are in its matrix).
-inline InteractionSettings contacts_only(const InteractionSettings& s) {
-  InteractionSettings c = s;
-  c.lubrication = false;
-  c.eta_f = 0.0;
-  c.lub.eta_f = 0.0;
-  c.contact.gamma_n = c.contact.gamma_t = 0.0;
-  return c;
-}
 
 // Systems with more distinct radii than this compute coefficients pair by pair.
 inline constexpr int kMaxRadiusClasses = 16;

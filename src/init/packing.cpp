@@ -8,6 +8,7 @@
 
 #include "state/wrap.hpp"
 #include "core/constants.hpp"
+#include "forces/pair_geometry.hpp"
 #include "neighbours/pair_list.hpp"
 
 namespace rheodem {
@@ -31,13 +32,11 @@ OverlapForces overlap_forces(const Box& box, const Particles& p, const PairList&
 #pragma omp parallel for schedule(dynamic, 64) reduction(max : max_overlap)
   for (int i = 0; i < n; ++i)
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 r = pair_vector(box, p.position, list, i, q);
-      const double d = norm(r);
-      const double delta = p.radius[i] + p.radius[j] - d;
-      if (delta > 0.0 && d > 0.0) {
-        pair_force[q] = (delta / d) * r;
-        max_overlap = std::max(max_overlap, delta / std::min(p.radius[i], p.radius[j]));
+      const PairGeometry g = listed_pair_geometry(box, p, list, i, q);
+      const double delta = -g.gap;
+      if (delta > 0.0 && g.dist > 0.0) {
+        pair_force[q] = (delta / g.dist) * g.r;
+        max_overlap = std::max(max_overlap, delta / std::min(g.a1, g.a2));
       } else {
         pair_force[q] = Vec3{};
       }

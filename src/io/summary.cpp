@@ -89,6 +89,7 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"lubrication", c.lubrication.enabled},
       {"h_cut_over_a", c.lubrication.h_cut},
       {"h_min_over_a", c.lubrication.h_min},
+      {"repulsion", c.repulsion.enabled},
       {"flow", c.flow.type},
       {"strain_rate_magnitude", r.strain_rate_magnitude},
       {"box", c.system.box},
@@ -97,6 +98,10 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"skin_over_a", c.neighbours.skin},
       {"integrator", c.run.integrator},
   };
+  if (c.repulsion.enabled)
+    j["parameters"]["repulsion_law"] = {{"F0", c.repulsion.f0},
+                                        {"debye_length_over_a", c.repulsion.debye_length},
+                                        {"h_cut_over_a", c.repulsion.h_cut}};
   if (c.run.integrator == "overdamped")
     j["parameters"]["overdamped"] = {{"scheme", c.overdamped.scheme},
                                      {"springs", c.overdamped.springs},
@@ -114,9 +119,9 @@ void write_summary(const std::string& path, const RunRecord& r) {
                   {"steps_per_strain", d.steps_per_strain},
                   {"viscous_rate", d.viscous_rate},
                   {"relaxation_time", d.relaxation_time}};
-  const WindowAverage w =
-      window_average(*r.rows, timeseries_columns(), timeseries_column("strain"), c.run.window_start,
-                     c.run.window_end);
+  const TimeSeriesLayout layout(c);
+  const WindowAverage w = window_average(*r.rows, layout.columns(), layout.column("strain"), c.run.window_start,
+                                         c.run.window_end);
   if (c.flow.control != "rate") {
     // The rate is an output: "rate" is its steady mean (the time series' rate column over the
     // window), so rate-based quantities downstream (I_v, the sweep tables) use it.

@@ -19,18 +19,6 @@ void add_tensor(std::vector<double>& row, const Mat3& m) {
   for (const auto& ij : kIndex) row.push_back(s(ij[0], ij[1]));
 }
 
-std::vector<std::string> make_columns() {
-  std::vector<std::string> c = {"step", "strain", "time"};
-  for (const char* part : {"sigma", "fluid", "drag", "lub", "contact"})
-    for (const char* comp : kComponents) c.push_back(std::string(part) + "_" + comp);
-  for (const char* name : {"eta_rel", "N1", "N2", "P", "Z", "sliding_fraction", "max_overlap"})
-    c.push_back(name);
-  for (const char* comp : kComponents) c.push_back(std::string("A_") + comp);
-  c.push_back("A_scalar");
-  for (const char* name : {"L_x", "L_y", "L_z", "tilt_xy", "segment", "segment_strain", "rate"}) c.push_back(name);
-  return c;
-}
-
 // Parses one row; false when it is not `columns` numbers separated by commas.
 bool parse_row(const std::string& line, std::size_t columns, std::vector<double>& row) {
   row.clear();
@@ -50,12 +38,6 @@ bool parse_row(const std::string& line, std::size_t columns, std::vector<double>
   return row.size() == columns;
 }
 
-std::string header_line() {
-  std::string header;
-  for (const auto& c : timeseries_columns()) header += (header.empty() ? "" : ",") + c;
-  return header;
-}
-
 std::string format_row(const std::vector<double>& row) {
   std::string out;
   char buf[32];
@@ -70,7 +52,8 @@ std::string format_row(const std::vector<double>& row) {
 
 // The rows of a series; a last line without its newline that does not parse (a torn
 // write) is reported through `torn` instead of failing.
-std::vector<std::vector<double>> read_rows(const std::string& path, std::string* torn) {
+std::vector<std::vector<double>> read_rows(const std::string& path, const TimeSeriesLayout& layout,
+                                           std::string* torn) {
   std::error_code ec;
   if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
     throw std::runtime_error(path + ": not a regular file; expected the run's time series");
@@ -80,7 +63,7 @@ std::vector<std::vector<double>> read_rows(const std::string& path, std::string*
   ss << in.rdbuf();
   const std::string text = ss.str();
   std::size_t at = text.find('\n');
-  if (at == std::string::npos || text.compare(0, at, header_line()) != 0)
+  if (at == std::string::npos || text.compare(0, at, layout.header()) != 0)
     throw std::runtime_error(path + ": line 1: unexpected time-series header (not a rheodem time series, or of another version)");
   std::vector<std::vector<double>> rows;
   std::vector<double> row;
@@ -93,7 +76,7 @@ std::vector<std::vector<double>> read_rows(const std::string& path, std::string*
     const std::string line = text.substr(begin, stop - begin);
     begin = stop + 1;
     if (line.empty()) continue;
-    if (parse_row(line, timeseries_columns().size(), row)) {
+    if (parse_row(line, layout.columns().size(), row)) {
       if (complete) {
         rows.push_back(row);
         continue;
@@ -111,25 +94,40 @@ std::vector<std::vector<double>> read_rows(const std::string& path, std::string*
 }
 }  // namespace
 
-const std::vector<std::string>& timeseries_columns() {
-  static const std::vector<std::string> columns = make_columns();
-  return columns;
+TimeSeriesLayout::TimeSeriesLayout(const Config& c) {
+  laws_ = {PairLaw::lubrication, PairLaw::contact};
+  if (c.repulsion.enabled) laws_.push_back(PairLaw::repulsion);
+  columns_ = {"step", "strain", "time"};
+  std::vector<std::string> parts = {"sigma", "fluid", "drag"};
+  for (PairLaw law : laws_) parts.push_back(kPairLawInfo[std::size_t(slot(law))].column);
+  for (const std::string& part : parts)
+    for (const char* comp : kComponents) columns_.push_back(part + "_" + comp);
+  for (const char* name : {"eta_rel", "N1", "N2", "P", "Z", "sliding_fraction", "max_overlap"})
+    columns_.push_back(name);
+  for (const char* comp : kComponents) columns_.push_back(std::string("A_") + comp);
+  columns_.push_back("A_scalar");
+  for (const char* name : {"L_x", "L_y", "L_z", "tilt_xy", "segment", "segment_strain", "rate"})
+    columns_.push_back(name);
 }
 
-int timeseries_column(const std::string& name) {
-  const auto& c = timeseries_columns();
-  for (std::size_t k = 0; k < c.size(); ++k)
-    if (c[k] == name) return int(k);
+std::string TimeSeriesLayout::header() const {
+  std::string header;
+  for (const auto& c : columns_) header += (header.empty() ? "" : ",") + c;
+  return header;
+}
+
+int TimeSeriesLayout::column(const std::string& name) const {
+  for (std::size_t k = 0; k < columns_.size(); ++k)
+    if (columns_[k] == name) return int(k);
   throw std::invalid_argument("no time-series column " + name);
 }
 
-std::vector<double> timeseries_row(const Sample& s) {
+std::vector<double> TimeSeriesLayout::row(const Sample& s) const {
   std::vector<double> row = {double(s.step), s.strain, s.time};
   add_tensor(row, s.stress.total());
   add_tensor(row, s.stress.fluid);
   add_tensor(row, s.stress.drag);
-  add_tensor(row, s.stress.lubrication);
-  add_tensor(row, s.stress.contact);
+  for (PairLaw law : laws_) add_tensor(row, s.stress.of(law));
   row.push_back(s.flow.viscosity);
   row.push_back(s.flow.n1);
   row.push_back(s.flow.n2);
@@ -149,17 +147,20 @@ std::vector<double> timeseries_row(const Sample& s) {
   return row;
 }
 
-std::vector<std::vector<double>> read_timeseries(const std::string& path) { return read_rows(path, nullptr); }
-
-TimeSeriesWriter::TimeSeriesWriter(const std::string& path) : out_(path, /*truncate=*/true) {
-  out_.write(header_line() + "\n");
+std::vector<std::vector<double>> read_timeseries(const std::string& path, const TimeSeriesLayout& layout) {
+  return read_rows(path, layout, nullptr);
 }
 
-TimeSeriesWriter::TimeSeriesWriter(const std::string& path, long resume_step, long expected_rows,
-                                   std::vector<std::vector<double>>* kept, std::string* note) {
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path, const TimeSeriesLayout& layout)
+    : out_(path, /*truncate=*/true) {
+  out_.write(layout.header() + "\n");
+}
+
+TimeSeriesWriter::TimeSeriesWriter(const std::string& path, const TimeSeriesLayout& layout, long resume_step,
+                                   long expected_rows, std::vector<std::vector<double>>* kept, std::string* note) {
   std::string torn;
   std::vector<std::vector<double>> rows;
-  for (auto& r : read_rows(path, &torn))
+  for (auto& r : read_rows(path, layout, &torn))
     if (long(r[0]) <= resume_step) rows.push_back(std::move(r));
   if (expected_rows >= 0 && long(rows.size()) != expected_rows)
     throw std::runtime_error(path + ": holds " + std::to_string(rows.size()) + " rows up to step " +
@@ -167,7 +168,7 @@ TimeSeriesWriter::TimeSeriesWriter(const std::string& path, long resume_step, lo
                              std::to_string(expected_rows) + ": " +
                              (long(rows.size()) < expected_rows ? "rows were lost" : "rows are duplicated") +
                              " (the file was replaced or edited); restore it or rerun");
-  std::string text = header_line() + "\n";
+  std::string text = layout.header() + "\n";
   for (const auto& r : rows) text += format_row(r);
   replace_file(path, text);
   out_ = AppendFile(path, /*truncate=*/false);

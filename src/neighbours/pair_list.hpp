@@ -49,12 +49,6 @@ struct PairList {
   int owner(int pair) const;  // i of a pair (binary search; for tests and output)
 };
 
-// Separation r = x_i - (x_j + H n) of listed pair q of particle i (from j to i).
-inline Vec3 pair_vector(const Box& box, const std::vector<Vec3>& x, const PairList& list, int i,
-                        int q) {
-  return x[i] - (x[list.partner[q]] + box.shift(list.image[q]));
-}
-
 // Smallest plane width a cell needs for a list range (see above).
 inline double minimum_cell_width(double list_range) { return 2.0 * list_range; }
 

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "core/constants.hpp"
+#include "forces/pair_geometry.hpp"
 
 namespace rheodem {
 
@@ -16,36 +17,40 @@ Mat3 einstein_stress(const Box& box, const ImposedFlow& flow, const Particles& p
 
 StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Particles& p,
                            const PairList& list, const PairBuffers& buf, const ContactHistory& history,
-                           const ContactParams& contact, double eta_f) {
+                           const InteractionSettings& settings) {
   StressParts s;
   const double inv_v = 1.0 / box.volume();
-  s.fluid = fluid_stress(flow, eta_f);
-  s.drag = einstein_stress(box, flow, p, eta_f);
+  s.fluid = fluid_stress(flow, settings.eta_f);
+  s.drag = einstein_stress(box, flow, p, settings.eta_f);
 
-  if (int(history.touching.size()) != list.size() ||
-      (contact.has_dashpots() && int(history.force.size()) != list.size()))
+  const ContactParams& contact = settings.contact;
+  const bool contacts = settings.contacts;
+  if (contacts && (int(history.touching.size()) != list.size() ||
+                   (contact.has_dashpots() && int(history.force.size()) != list.size())))
     throw std::logic_error("measure_stress: the contact history is not that of the last evaluation with this list "
                            "and these contact parameters");
-  const int n = int(p.size());
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const bool touching = history.touching[q] != 0;
-      if (!touching && buf.pair[q].force == Vec3{}) continue;
-      const Vec3 r = pair_vector(box, p.position, list, i, q);
-      // The pair loop keeps the pair's force, lubrication + contact: the contact part is
-      // the spring's (with dashpots, kept by the pair loop), the rest lubrication (for a
-      // touching pair to rounding, as is the recomputed spring force).
-      const int j = list.partner[q];
-      const Vec3 fc = !touching                ? Vec3{}
-                      : contact.has_dashpots() ? history.force[q]
-                                               : spring_contact_force(r, p.radius[i], p.radius[j],
-                                                                      history.spring[q], contact);
-      const Vec3 fh = buf.pair[q].force - fc;
-      s.lubrication -= 0.5 * (outer(fh, r) + outer(r, fh));
-      s.contact -= outer(fc, r);
+  if (settings.lubrication && list.size() > 0 &&
+      (int(buf.lubrication_force.size()) != list.size() || !buf.lubrication_kept))
+    throw std::logic_error("measure_stress: the last evaluation with these pair buffers did not keep the lubrication "
+                           "forces of this list (PairBuffers::keep_lubrication_forces)");
+  Mat3& lubrication = s.of(PairLaw::lubrication);
+  Mat3& contact_part = s.of(PairLaw::contact);
+  Mat3& repulsion = s.of(PairLaw::repulsion);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    if (settings.lubrication && lubrication_acts(g.gap, settings.lub)) {
+      const Vec3& fh = buf.lubrication_force[std::size_t(g.q)];
+      lubrication -= 0.5 * (outer(fh, g.r) + outer(g.r, fh));
     }
-  s.lubrication *= inv_v;
-  s.contact *= inv_v;
+    // The contact force is the spring's (with dashpots, kept by the pair loop).
+    if (contacts && history.touching[std::size_t(g.q)] != 0) {
+      const Vec3 fc = contact.has_dashpots() ? history.force[std::size_t(g.q)]
+                                             : spring_contact_force(g.r, g.a1, g.a2, history.spring[g.q], contact);
+      contact_part -= outer(fc, g.r);
+    }
+    if (settings.repulsion && repulsion_acts(g.gap, settings.rep))
+      repulsion -= outer(repulsion_force(g.n, g.gap, settings.rep), g.r);
+  });
+  for (Mat3& m : s.pair) m *= inv_v;
   return s;
 }
 

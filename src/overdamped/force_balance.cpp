@@ -1,7 +1,7 @@
 #include "overdamped/force_balance.hpp"
 
 #include "overdamped/contact_resistance.hpp"
-#include "overdamped/listed_pair.hpp"
+#include "forces/pair_geometry.hpp"
 
 namespace rheodem {
 
@@ -60,33 +60,26 @@ SolveReport solve_force_balance_with_rate_response(const Box& box, const Imposed
 void subtract_contact_growth(const Box& box, const ImposedFlow& flow, const PairList& list,
                              const ContactHistory& history, double dt, const ContactParams& params,
                              Particles& p) {
-  const int n = int(p.size());
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const PairKinematics k = listed_pair_kinematics(box, flow, p, list, i, q);
-      const double dist = norm(k.r);
-      const double delta = k.a1 + k.a2 - dist;
-      if (!(delta > 0.0)) continue;
-      const PairForce g = pair_resistance_force(
-          k, k.r / dist, implicit_contact_scalars(k.a1, k.a2, delta, history.spring[q], dt, params), 1.0);
-      p.force[i] -= g.force1;
-      p.force[j] += g.force1;
-      p.torque[i] -= g.torque1;
-      p.torque[j] -= g.torque2;
-    }
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const double delta = -g.gap;
+    if (!(delta > 0.0)) return;
+    const PairForce f = pair_resistance_force(
+        pair_kinematics(g, flow, p), g.n,
+        implicit_contact_scalars(g.a1, g.a2, delta, history.spring[g.q], dt, params), 1.0);
+    p.force[g.i] -= f.force1;
+    p.force[g.j] += f.force1;
+    p.torque[g.i] -= f.torque1;
+    p.torque[g.j] -= f.torque2;
+  });
 }
 
 void mark_sliding_contacts(const Box& box, const Particles& p, const PairList& list,
                            const ContactParams& params, ContactHistory& history) {
-  const int n = int(p.size());
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      if (!history.touching[q]) continue;
-      const int j = list.partner[q];
-      const double delta = p.radius[i] + p.radius[j] - norm(pair_vector(box, p.position, list, i, q));
-      history.sliding[q] = delta > 0.0 && contact_at_coulomb_limit(history.spring[q], delta, params) ? 1 : 0;
-    }
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const std::size_t q = std::size_t(g.q);
+    if (!history.touching[q]) return;
+    history.sliding[q] = g.touching() && contact_at_coulomb_limit(history.spring[q], -g.gap, params) ? 1 : 0;
+  });
 }
 
 }  // namespace rheodem

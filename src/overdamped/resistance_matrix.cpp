@@ -4,6 +4,7 @@
 
 #include "core/constants.hpp"
 #include "forces/lubrication_coefficients.hpp"
+#include "forces/pair_geometry.hpp"
 #include "overdamped/contact_resistance.hpp"
 
 namespace rheodem {
@@ -135,27 +136,20 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
   // only with the list, and blocks added later (add_contact_stiffness) find theirs.
   const std::vector<int> block = pair_blocks(list, n, m);
   if (!(lubrication || contacts.acts())) return out;
-  for (int i = 0; i < n; ++i) {
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      const Vec3 r = p.position[i] - (p.position[j] + shift);
-      const double dist = norm(r);
-      const double gap = dist - (p.radius[i] + p.radius[j]);
-      LubricationScalars sc;  // total scalars of the pair, force per velocity
-      bool acts = false;
-      if (lubrication && lubrication_acts(gap, lub)) {
-        sc = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[j]), lub);
-        acts = true;
-      }
-      if (contacts.acts() && gap < 0.0) {
-        const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
-        sc = sc + contact_matrix_scalars(p.radius[i], p.radius[j], -gap, spring, contacts.dt, contacts.params);
-        acts = true;
-      }
-      if (acts) add_pair(m, block[std::size_t(q)], &out.rhs_E, &flow, p, i, j, shift, r, r / dist, sc);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    LubricationScalars sc;  // total scalars of the pair, force per velocity
+    bool acts = false;
+    if (lubrication && lubrication_acts(g.gap, lub)) {
+      sc = lub.eta_f * lubrication_scalars(g.gap, lubrication_coefficients(g.a1, g.a2), lub);
+      acts = true;
     }
-  }
+    if (contacts.acts() && g.touching()) {
+      const Vec3 spring = contacts.history ? contacts.history->spring[g.q] : Vec3{};
+      sc = sc + contact_matrix_scalars(g.a1, g.a2, -g.gap, spring, contacts.dt, contacts.params);
+      acts = true;
+    }
+    if (acts) add_pair(m, block[std::size_t(g.q)], &out.rhs_E, &flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
+  });
   return out;
 }
 
@@ -183,41 +177,45 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
                            const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
                            double h, const ContactParams& params, const ContactHistory* grown,
                            const std::vector<char>* also, Eigen::VectorXd* virtual_force) {
-  const int n = int(p.size());
   BlockMatrix pattern;
-  const std::vector<int> block = pair_blocks(list, n, pattern);
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 shift = box.shift(list.image[q]);
-      const Vec3 r = p.position[i] - (p.position[j] + shift);
-      const double dist = norm(r);
-      const double delta = p.radius[i] + p.radius[j] - dist;
-      if (!(delta > 0.0)) {
-        if (!also || !(*also)[std::size_t(q)]) continue;
-        const Vec3 e = r / dist;
-        add_pair(m, block[std::size_t(q)], nullptr, nullptr, p, i, j, shift, r, e,
-                 contact_resistance_scalars(p.radius[i], p.radius[j], h * params.k_n, 0.0));
-        if (virtual_force) {
-          const Vec3 f = (params.k_n * delta) * e;
-          for (int x = 0; x < 3; ++x) {
-            (*virtual_force)(6 * i + x) += f[x];
-            (*virtual_force)(6 * j + x) -= f[x];
-          }
+  const std::vector<int> block = pair_blocks(list, int(p.size()), pattern);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const std::size_t q = std::size_t(g.q);
+    const double delta = -g.gap;
+    if (!(delta > 0.0)) {
+      if (!also || !(*also)[q]) return;
+      add_pair(m, block[q], nullptr, nullptr, p, g.i, g.j, g.shift, g.r, g.n,
+               contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0));
+      if (virtual_force) {
+        const Vec3 f = (params.k_n * delta) * g.n;
+        for (int x = 0; x < 3; ++x) {
+          (*virtual_force)(6 * g.i + x) += f[x];
+          (*virtual_force)(6 * g.j + x) -= f[x];
         }
-        continue;
       }
-      // A pair that touches only at the step's end has grown no spring over it: normal only.
-      const bool grew = !grown || grown->touching[std::size_t(q)];
-      const LubricationScalars sc =
-          grew ? implicit_contact_scalars(p.radius[i], p.radius[j], delta, springs.spring[q], h, params)
-               : contact_resistance_scalars(p.radius[i], p.radius[j], h * params.k_n, 0.0);
-      add_pair(m, block[std::size_t(q)], unit_response, unit_flow, p, i, j, shift, r, r / dist, sc);
-      if (grown && grew && params.mu > 0.0 && norm2(springs.spring[q]) > 0.0 &&
-          contact_at_coulomb_limit(springs.spring[q], delta, params))
-        add_sliding_turn(m, block[std::size_t(q)], i, j, r / dist, springs.spring[q], grown->spring[q],
-                         p.radius[i], p.radius[j], h, params);
+      return;
     }
+    // A pair that touches only at the step's end has grown no spring over it: normal only.
+    const bool grew = !grown || grown->touching[q];
+    const LubricationScalars sc = grew ? implicit_contact_scalars(g.a1, g.a2, delta, springs.spring[q], h, params)
+                                       : contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0);
+    add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
+    if (grown && grew && params.mu > 0.0 && norm2(springs.spring[q]) > 0.0 &&
+        contact_at_coulomb_limit(springs.spring[q], delta, params))
+      add_sliding_turn(m, block[q], g.i, g.j, g.n, springs.spring[q], grown->spring[q], g.a1, g.a2, h, params);
+  });
+}
+
+void add_repulsion_stiffness(BlockMatrix& m, const Box& box, const Particles& p, const PairList& list, double h,
+                             const RepulsionParams& params) {
+  BlockMatrix pattern;
+  const std::vector<int> block = pair_blocks(list, int(p.size()), pattern);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const double k = repulsion_stiffness(g.gap, params);
+    if (k > 0.0)
+      add_pair(m, block[std::size_t(g.q)], nullptr, nullptr, p, g.i, g.j, g.shift, g.r, g.n,
+               contact_resistance_scalars(g.a1, g.a2, h * k, 0.0));
+  });
 }
 
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower) {

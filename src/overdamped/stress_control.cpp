@@ -1,7 +1,7 @@
 #include "overdamped/stress_control.hpp"
 
 #include "overdamped/contact_resistance.hpp"
-#include "overdamped/listed_pair.hpp"
+#include "forces/pair_geometry.hpp"
 
 namespace rheodem {
 
@@ -30,30 +30,25 @@ double controlled_scalar(const StressTarget& t, const Mat3& sigma) {
 Mat3 linear_pair_stress(const Box& box, const ImposedFlow& flow, const Particles& p, const PairList& list,
                         bool lubrication, const LubricationParams& lub, const ImplicitContacts& contacts) {
   Mat3 s;
-  const int n = int(p.size());
-  for (int i = 0; i < n; ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const PairKinematics k = listed_pair_kinematics(box, flow, p, list, i, q);
-      const double dist = norm(k.r);
-      const double gap = dist - (k.a1 + k.a2);
-      const bool lubricated = lubrication && lubrication_acts(gap, lub);
-      const bool touching = contacts.acts() && gap < 0.0;
-      if (!lubricated && !touching) continue;
-      const Vec3 nrm = k.r / dist;
-      Vec3 f;
-      if (lubricated)
-        f += pair_resistance_force(k, nrm, lubrication_scalars(gap, lubrication_coefficients(k.a1, k.a2), lub),
-                                   lub.eta_f)
-                 .force1;
-      if (touching) {
-        const Vec3 spring = contacts.history ? contacts.history->spring[q] : Vec3{};
-        f += pair_resistance_force(k, nrm,
-                                   contact_matrix_scalars(k.a1, k.a2, -gap, spring, contacts.dt, contacts.params),
-                                   1.0)
-                 .force1;
-      }
-      s -= outer(f, k.r);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const bool lubricated = lubrication && lubrication_acts(g.gap, lub);
+    const bool touching = contacts.acts() && g.touching();
+    if (!lubricated && !touching) return;
+    const PairKinematics k = pair_kinematics(g, flow, p);
+    Vec3 f;
+    if (lubricated)
+      f += pair_resistance_force(k, g.n, lubrication_scalars(g.gap, lubrication_coefficients(g.a1, g.a2), lub),
+                                 lub.eta_f)
+               .force1;
+    if (touching) {
+      const Vec3 spring = contacts.history ? contacts.history->spring[g.q] : Vec3{};
+      f += pair_resistance_force(k, g.n,
+                                 contact_matrix_scalars(g.a1, g.a2, -g.gap, spring, contacts.dt, contacts.params),
+                                 1.0)
+               .force1;
     }
+    s -= outer(f, g.r);
+  });
   return (1.0 / box.volume()) * s;
 }
 

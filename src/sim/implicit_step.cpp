@@ -13,7 +13,7 @@
 #include "integrate/velocity_verlet.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
-#include "overdamped/listed_pair.hpp"
+#include "forces/pair_geometry.hpp"
 #include "overdamped/stress_control.hpp"
 #include "observables/stress.hpp"
 #include "sim/simulation.hpp"
@@ -69,25 +69,21 @@ std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p,
                                              const ContactHistory& springs, double h, const ContactParams& params) {
   std::vector<SlidingContact> out;
   if (!(params.mu > 0.0) || !(params.k_t > 0.0)) return out;
-  for (int i = 0; i < int(p.size()); ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      const int j = list.partner[q];
-      const Vec3 r = listed_pair_separation(box, p, list, i, q);
-      const double dist = norm(r);
-      const double delta = p.radius[i] + p.radius[j] - dist;
-      const Vec3& u = springs.spring[q];
-      if (!(delta > 0.0) || !contact_at_coulomb_limit(u, delta, params) || norm2(u) == 0.0) continue;
-      SlidingContact c;
-      c.i = i;
-      c.j = j;
-      c.n = r / dist;
-      c.t = u / norm(u);
-      c.nxt = cross(c.n, c.t);
-      c.a1 = p.radius[i];
-      c.a2 = p.radius[j];
-      c.c = params.mu * params.k_n * h;
-      out.push_back(c);
-    }
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    const double delta = -g.gap;
+    const Vec3& u = springs.spring[g.q];
+    if (!(delta > 0.0) || !contact_at_coulomb_limit(u, delta, params) || norm2(u) == 0.0) return;
+    SlidingContact c;
+    c.i = g.i;
+    c.j = g.j;
+    c.n = g.n;
+    c.t = u / norm(u);
+    c.nxt = cross(c.n, c.t);
+    c.a1 = g.a1;
+    c.a2 = g.a2;
+    c.c = params.mu * params.k_n * h;
+    out.push_back(c);
+  });
   return out;
 }
 
@@ -102,21 +98,18 @@ struct NormalLubrication {
 std::vector<NormalLubrication> normal_lubrication(const Box& box, const Particles& p, const PairList& list,
                                                   const LubricationParams& lub) {
   std::vector<NormalLubrication> out;
-  for (int i = 0; i < int(p.size()); ++i)
-    for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-      NormalLubrication l;
-      l.i = i;
-      l.j = list.partner[q];
-      l.q = q;
-      const Vec3 r = listed_pair_separation(box, p, list, i, q);
-      l.dist = norm(r);
-      const double gap = l.dist - (p.radius[i] + p.radius[l.j]);
-      if (!lubrication_acts(gap, lub)) continue;
-      l.xa = lub.eta_f * lubrication_scalars(gap, lubrication_coefficients(p.radius[i], p.radius[l.j]), lub).xa;
-      l.n = r / l.dist;
-      l.shift = box.shift(list.image[q]);
-      out.push_back(l);
-    }
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
+    if (!lubrication_acts(g.gap, lub)) return;
+    NormalLubrication l;
+    l.i = g.i;
+    l.j = g.j;
+    l.q = g.q;
+    l.dist = g.dist;
+    l.xa = lub.eta_f * lubrication_scalars(g.gap, lubrication_coefficients(g.a1, g.a2), lub).xa;
+    l.n = g.n;
+    l.shift = g.shift;
+    out.push_back(l);
+  });
   return out;
 }
 
@@ -124,7 +117,7 @@ std::vector<NormalLubrication> normal_lubrication(const Box& box, const Particle
 
 bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, const Eigen::VectorXd& u,
                             const Mat3& M, double h, const Mat3& affine, const ImposedFlow& next) {
-  const InteractionSettings contact = contacts_only(s_.interactions);
+  const InteractionSettings contact = non_hydrodynamic(s_.interactions);
   const Vec3& x0 = flow_.stagnation_point;
   // The springs grow over the step with the slip of the velocities at g's geometry,
   // uncapped: the Coulomb limit is that of the overlap at the step's end (backward Euler).
@@ -198,8 +191,8 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
     for (const NormalLubrication& l : secant) {
       const Vec3 dU = hflow.velocity(g.position[l.i]) + translation(v, std::size_t(l.i)) -
                       (hflow.velocity(g.position[l.j] + l.shift) + translation(v, std::size_t(l.j)));
-      const Vec3 r_end = listed_pair_separation(trial_box_, trial_, nl_.pairs(), l.i, l.q);
-      const Vec3 f = (l.xa * (dot(l.n, dU) - (norm(r_end) - l.dist) / h)) * l.n;
+      const double dist_end = listed_pair_geometry(trial_box_, trial_, nl_.pairs(), l.i, l.q).dist;
+      const Vec3 f = (l.xa * (dot(l.n, dU) - (dist_end - l.dist) / h)) * l.n;
       for (int x = 0; x < 3; ++x) {
         Fc(6 * l.i + x) += f[x];
         Fc(6 * l.j + x) -= f[x];
@@ -211,15 +204,9 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
     residual = (balance - Ru).norm();
     return true;
   };
-  {
-    const PairList& list = nl_.pairs();
-    touching_.assign(std::size_t(list.size()), 0);
-    for (int i = 0; i < int(p_.size()); ++i)
-      for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
-        touching_[std::size_t(q)] =
-            norm(listed_pair_separation(box_, p_, list, i, q)) < p_.radius[i] + p_.radius[list.partner[q]];
-      }
-  }
+  touching_.assign(std::size_t(nl_.pairs().size()), 0);
+  for_each_listed_pair(box_, p_, nl_.pairs(),
+                       [&](const PairGeometry& pair) { touching_[std::size_t(pair.q)] = pair.touching(); });
   double residual = 0.0;
   if (!evaluate(u, residual)) return NewtonOutcome::left_list;
   for (int k = 0;; ++k) {
@@ -245,12 +232,17 @@ Simulation::NewtonOutcome Simulation::solve_implicit_step(const Box& gbox, const
     // most likely a contact barely loaded, which without its spring the correction would
     // press far into overlap.
     Eigen::VectorXd virtual_force = Eigen::VectorXd::Zero(u.size());
-    add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
-                          s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
+    if (s_.interactions.contacts)
+      add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, nl_.pairs(), trial_springs_, h,
+                            s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
+    if (s_.interactions.repulsion)
+      add_repulsion_stiffness(J, trial_box_, trial_, nl_.pairs(), h, s_.interactions.rep);
     // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
     // of the Jacobian that makes it nonsymmetric.
-    const std::vector<SlidingContact> sliding = sliding_contacts(trial_box_, trial_, nl_.pairs(), trial_springs_, h,
-                                                                 s_.interactions.contact);
+    const std::vector<SlidingContact> sliding =
+        s_.interactions.contacts
+            ? sliding_contacts(trial_box_, trial_, nl_.pairs(), trial_springs_, h, s_.interactions.contact)
+            : std::vector<SlidingContact>{};
     const NonsymmetricPart coupling = [&sliding](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
       for (const SlidingContact& c : sliding) {
         const Eigen::Index i = 6 * Eigen::Index(c.i), j = 6 * Eigen::Index(c.j);
@@ -324,8 +316,7 @@ double Simulation::trial_controlled_scalar() {
   Particles p = trial_;
   ContactHistory springs = trial_springs_;
   check_force_report(compute_forces(trial_box_, trial_flow_, nl_.pairs(), s_.interactions, 0.0, p, springs, scratch_));
-  const StressParts sigma = measure_stress(trial_box_, trial_flow_, p, nl_.pairs(), scratch_, springs,
-                                           s_.interactions.contact, s_.interactions.eta_f);
+  const StressParts sigma = measure_stress(trial_box_, trial_flow_, p, nl_.pairs(), scratch_, springs, s_.interactions);
   return controlled_scalar(s_.control, sigma.total());
 }
 

@@ -119,7 +119,12 @@ std::string trajectory_signature(const Config& c, double dt) {
             ? " dashpots=" + hexfloat(c.contacts.dashpot_n) + "," + hexfloat(c.contacts.dashpot_t)
             : std::string())
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
-    << " h_min=" << hexfloat(c.lubrication.h_min) << " flow=" << c.flow.type
+    << " h_min=" << hexfloat(c.lubrication.h_min)
+    << (c.repulsion.enabled  // absent before the repulsion: old checkpoints resume
+            ? " repulsion=" + hexfloat(c.repulsion.f0) + "," + hexfloat(c.repulsion.debye_length) + "," +
+                  hexfloat(c.repulsion.h_cut)
+            : std::string())
+    << " flow=" << c.flow.type
     << " rate=" << hexfloat(c.flow.rate) << " boundaries=" << c.flow.boundaries << " dt=" << hexfloat(dt)
     << " protocol=" << protocol_signature(c)
     << " box=" << c.system.box;
@@ -450,13 +455,14 @@ int run(const Config& c, const RunOptions& opt) {
   if (!opt.resume) remove_run_results(dir.string());
   replace_file((dir / "config.toml").string(),
                "# resolved configuration of this run (from " + c.source + ")\n" + to_toml(c));
+  const TimeSeriesLayout layout(c);
   std::unique_ptr<TimeSeriesWriter> ts_owner;
   if (opt.resume) {
     std::string torn;
-    ts_owner = std::make_unique<TimeSeriesWriter>(series, sim->steps(), checkpoint_rows, &rows, &torn);
+    ts_owner = std::make_unique<TimeSeriesWriter>(series, layout, sim->steps(), checkpoint_rows, &rows, &torn);
     if (!torn.empty()) std::fprintf(stderr, "rheodem: %s\n", torn.c_str());
   } else {
-    ts_owner = std::make_unique<TimeSeriesWriter>(series);
+    ts_owner = std::make_unique<TimeSeriesWriter>(series, layout);
   }
   TimeSeriesWriter& ts = *ts_owner;
   AppendFile dump;
@@ -490,13 +496,21 @@ int run(const Config& c, const RunOptions& opt) {
 
   auto record = [&] {
     const Sample s = sim->measure();
-    rows.push_back(timeseries_row(s));
+    rows.push_back(layout.row(s));
     ts.write(rows.back());  // straight to the file: current for anyone watching it
     if (opt.verbosity > 1)
       std::fprintf(stderr, "  step %ld strain %.5f eta/eta_f %.6g P %.4g Z %.3f\n", s.step, s.strain,
                    s.flow.viscosity, s.flow.pressure, s.contacts.mean_contacts);
   };
   if (!opt.resume) record();
+  // The pair loop keeps what the stress by law needs only at the steps that are rows (a
+  // thousandth of a step early: every row's step keeps them, rounding or not), and at a
+  // protocol's last step, which is a row too.
+  auto keep_stress_parts_for_next_row = [&] {
+    sim->keep_stress_parts_from(every_row.interval > 0.0 ? every_row.next - 1e-3 * per_step()
+                                                         : std::numeric_limits<double>::infinity());
+  };
+  keep_stress_parts_for_next_row();
   if (dumping && !opt.resume) dump.write(dump_frame(sim->steps(), sim->box(), sim->particles()));
 
   Progress progress(opt.verbosity > 0, first, by_strain ? -1 : total, sim->strain());
@@ -569,6 +583,8 @@ int run(const Config& c, const RunOptions& opt) {
   try {
     try {
       while (more()) {
+        if (!c.protocol.empty() && sim->steps() + 1 >= total)
+          sim->keep_stress_parts_from(-std::numeric_limits<double>::infinity());
         // Each step leaves its last half-kick to the next one (one pass over the particles
         // instead of three) unless the state is looked at in between: every look below, and
         // the end of the loop, finish the step first.
@@ -589,7 +605,8 @@ int run(const Config& c, const RunOptions& opt) {
         if (every_row.due(strain, dstrain)) {
           sim->finish_step();
           record();
-          progress.update(step, strain, total_strain, rows.back()[timeseries_column("eta_rel")], n);
+          keep_stress_parts_for_next_row();
+          progress.update(step, strain, total_strain, rows.back()[layout.column("eta_rel")], n);
         }
         if (every_dump.due(strain, dstrain)) {
           sim->finish_step();

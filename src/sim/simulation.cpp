@@ -33,6 +33,10 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.interactions.lub.eta_f = c.fluid.eta_f;
   s.interactions.lub.h_cut = c.lubrication.h_cut * c.system.radius;
   s.interactions.lub.h_min = c.lubrication.h_min * c.system.radius;
+  s.interactions.repulsion = c.repulsion.enabled;
+  s.interactions.rep.f0 = c.repulsion.f0;
+  s.interactions.rep.debye_length = c.repulsion.debye_length * c.system.radius;
+  s.interactions.rep.h_cut = c.repulsion.h_cut * c.system.radius;
   s.interactions.contact.k_n = c.contacts.k_n;
   s.interactions.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
   s.interactions.contact.mu = c.contacts.mu;
@@ -75,10 +79,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
 }
 
 namespace {
-// Pairs interact up to the lubrication cutoff, or at contact when lubrication is off.
-double interaction_range(const SimulationSettings& s) {
-  return s.interactions.lubrication ? s.interactions.lub.h_cut : 0.0;
-}
+// Pairs interact up to the farthest reach of the laws in use (at contact if only contacts).
+double interaction_range(const SimulationSettings& s) { return reach_beyond_contact(s.interactions); }
 
 std::unique_ptr<ResistanceSolver> make_solver(const SimulationSettings& s) {
   if (s.integrator != Integrator::overdamped) return nullptr;
@@ -275,6 +277,9 @@ void Simulation::check_force_report(const ForceReport& r) {
 }
 
 void Simulation::evaluate_forces(double spring_dt) {
+  // (The inertialess step keeps them always: its sub-steps' evaluations come before the step
+  // counts, and the stores are nothing beside its solves.)
+  buffers_.keep_lubrication_forces = s_.integrator != Integrator::verlet || !(strain() < keep_stress_from_);
   check_force_report(
       compute_forces(box_, flow_, nl_.pairs(), s_.interactions, spring_dt, p_, history_, buffers_));
 }
@@ -365,13 +370,11 @@ void Simulation::solve_controlled(const Box& box, ImposedFlow& flow, Particles& 
 }
 
 void Simulation::settle(double implicit_dt) {
-  const InteractionSettings contact = contacts_only(s_.interactions);
+  const InteractionSettings contact = non_hydrodynamic(s_.interactions);
   check_force_report(compute_forces(box_, flow_, nl_.pairs(), contact, 0.0, p_, history_, scratch_));
   if (controlled())
     solve_controlled(box_, flow_, p_, history_, implicit_dt,
-                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, history_, contact.contact,
-                                    s_.interactions.eta_f)
-                         .contact);
+                     measure_stress(box_, flow_, p_, nl_.pairs(), scratch_, history_, contact).non_hydrodynamic());
   else
     solve_velocities(box_, flow_, p_, history_, implicit_dt);
   evaluate_forces(0.0);
@@ -433,7 +436,7 @@ void Simulation::step_verlet(bool defer_last_kick) {
 bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedFlow& half_flow,
                                      Particles& half, ContactHistory& springs) {
   const double half_h = 0.5 * h;
-  const InteractionSettings contact = contacts_only(s_.interactions);
+  const InteractionSettings contact = non_hydrodynamic(s_.interactions);
   half = p_;
   springs = history_;
   // Predictor: springs and positions over half the step with the velocities of its start.
@@ -452,8 +455,7 @@ bool Simulation::midpoint_velocities(double h, const Mat3& half_affine, ImposedF
   Mat3 contact_stress;
   if (controlled()) {
     contact_stress =
-        measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, springs, contact.contact, s_.interactions.eta_f)
-            .contact;
+        measure_stress(half_box, half_flow, half, nl_.pairs(), scratch_, springs, contact).non_hydrodynamic();
     if (implicit)
       contact_stress -= linear_pair_stress(half_box, half_flow, half, nl_.pairs(), false, s_.interactions.lub,
                                            implicit_contacts(half_h, &springs).springs_only());
@@ -524,7 +526,8 @@ void Simulation::step_overdamped() {
 }
 
 bool Simulation::advance_overdamped(double t0, double t1) {
-  if (s_.overdamped.exact_springs && s_.overdamped.implicit_springs && s_.interactions.contacts)
+  if (s_.overdamped.exact_springs && s_.overdamped.implicit_springs &&
+      (s_.interactions.contacts || s_.interactions.repulsion))
     return advance_implicit(t0, t1);
   const Segment& seg = protocol_[seg_];
   const Vec3& x0 = flow_.stagnation_point;
@@ -542,7 +545,7 @@ bool Simulation::advance_overdamped(double t0, double t1) {
   const bool midpoint = s_.overdamped.scheme == OverdampedScheme::midpoint;
   if (!midpoint) {
     // The springs over the step with the velocities that balance the forces at its start.
-    compute_forces(box_, flow_, nl_.pairs(), contacts_only(s_.interactions), h, p_, history_, scratch_);
+    compute_forces(box_, flow_, nl_.pairs(), non_hydrodynamic(s_.interactions), h, p_, history_, scratch_);
   } else {
     const double th = t0 + 0.5 * h;
     ImposedFlow half_flow = seg.oscillatory ? flow_at(th) : flow_;
@@ -602,7 +605,7 @@ Sample Simulation::measure() const {
   m.segment_strain = cell_strain_now();
   m.rate = controlled() ? rate_ : seg.rate_at(segment_time(step_));
   m.stress =
-      measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, history_, s_.interactions.contact, s_.interactions.eta_f);
+      measure_stress(box_, flow_, p_, nl_.pairs(), buffers_, history_, s_.interactions);
   // Viscosity and scalar fabric with the segment's nominal rate (the peak rate of an
   // oscillation: there eta_rel is the stress over eta_f gamma0 omega; stress control: the
   // rate solved at this state).

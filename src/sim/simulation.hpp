@@ -92,6 +92,12 @@ class Simulation {
   void finish_step();
   bool step_unfinished() const { return kick_pending_; }
   Sample measure() const;
+  // The stress by law (measure()) needs the lubrication force of each pair, which the pair
+  // loop keeps only at the evaluations at or after this strain (by default, at every one:
+  // -inf); measure() at a state whose evaluation did not keep them throws std::logic_error.
+  // A run that measures at set strains keeps them only there: keeping them costs the
+  // explicit step about 5 % (the inertialess one keeps them always).
+  void keep_stress_parts_from(double strain) { keep_stress_from_ = strain; }
   SimulationSnapshot snapshot() const;
 
   long steps() const { return step_; }
@@ -259,6 +265,7 @@ class Simulation {
   int newton_solves_ = 0;
   int last_substeps_ = 1;
   bool kick_pending_ = false;  // the last step's second half-kick is still to be done
+  double keep_stress_from_ = -std::numeric_limits<double>::infinity();  // keep_stress_parts_from
   // Stress control: the clock (time, strain), the last step's dt, the rate of the current
   // flow, the scalar held at the last solve, and the response state of its solve.
   double clock_time_ = 0.0;

@@ -4,6 +4,8 @@
 // remaps, and a remapping cell against a plain deforming cell of the same lattice.
 #include <gtest/gtest.h>
 
+#include "forces/pair_geometry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -252,7 +254,7 @@ TEST(KraynikReinelt, NeighbourListInReducedCellsMatchesBruteForceInTheUnreducedF
       std::set<std::tuple<int, int, long, long, long>> listed;
       for (int i = 0; i < int(p.size()); ++i)
         for (int q = pl.first[i]; q < pl.first[i + 1]; ++q) {
-          const Vec3 r = pair_vector(b, p.position, pl, i, q);
+          const Vec3 r = listed_pair_geometry(b, p, pl, i, q).r;
           const auto key = std::make_tuple(i, pl.partner[q], std::lround(r.x * 1e9), std::lround(r.y * 1e9),
                                            std::lround(r.z * 1e9));
           EXPECT_TRUE(listed.insert(key).second) << "pair listed twice";

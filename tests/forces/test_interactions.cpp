@@ -3,6 +3,8 @@
 // opening, the momentum budget of velocity-Verlet, and the signs of the stresslets.
 #include <gtest/gtest.h>
 
+#include "forces/pair_geometry.hpp"
+
 #include <algorithm>
 #include <limits>
 #include <random>
@@ -113,7 +115,7 @@ Reference pair_by_pair(const Box& box, const ImposedFlow& flow, const PairList& 
     for (int q = list.first[i]; q < list.first[i + 1]; ++q) {
       const int j = list.partner[q];
       PairKinematics k;
-      k.r = pair_vector(box, p.position, list, i, q);
+      k.r = listed_pair_geometry(box, p, list, i, q).r;
       k.a1 = p.radius[i];
       k.a2 = p.radius[j];
       k.U1 = p.velocity[i];
@@ -436,22 +438,22 @@ TEST(Stress, PairsApproachingAlongTheCompressionalAxisGivePositiveShearStressAnd
   ContactHistory h;
   PairBuffers b;
   compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
-  const StressParts s = measure_stress(box, flow, p, nl.pairs(), b, h, settings().contact, kEta);
-  EXPECT_GT(s.lubrication(0, 1), 0.0);
-  EXPECT_GT(-trace(s.lubrication) / 3.0, 0.0);
+  const StressParts s = measure_stress(box, flow, p, nl.pairs(), b, h, settings());
+  EXPECT_GT(s.of(PairLaw::lubrication)(0, 1), 0.0);
+  EXPECT_GT(-trace(s.of(PairLaw::lubrication)) / 3.0, 0.0);
   // Overlapping pair: contact stress is compressive.
   p.position[0] = {0.45, 0, 0};
   p.position[1] = {-0.45, 0, 0};
   for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
   p.velocity[0] += Vec3{-0.01, 0.002, 0.0};  // approaching, and sliding (in y: no trace)
   compute_forces(box, flow, nl.pairs(), settings(), 1e-4, p, h, b);
-  const StressParts c = measure_stress(box, flow, p, nl.pairs(), b, h, settings().contact, kEta);
-  EXPECT_NEAR(-trace(c.contact) / 3.0, 5000.0 * 0.1 * 0.9 / 3.0 / box.volume(), 1e-12);
+  const StressParts c = measure_stress(box, flow, p, nl.pairs(), b, h, settings());
+  EXPECT_NEAR(-trace(c.of(PairLaw::contact)) / 3.0, 5000.0 * 0.1 * 0.9 / 3.0 / box.volume(), 1e-12);
   // The pair loop keeps a pair's force (lubrication + contact) and its contact part: the
   // lubrication stress of a touching pair is what the lubrication law alone gives.
   ASSERT_EQ(nl.pairs().size(), 1);
   PairKinematics k;
-  k.r = pair_vector(box, p.position, nl.pairs(), 0, 0);
+  k.r = listed_pair_geometry(box, p, nl.pairs(), 0, 0).r;
   k.a1 = k.a2 = kA;
   k.U1 = p.velocity[0];
   k.U2 = p.velocity[1] + flow.gradient * box.shift(nl.pairs().image[0]);
@@ -463,7 +465,7 @@ TEST(Stress, PairsApproachingAlongTheCompressionalAxisGivePositiveShearStressAnd
   ASSERT_GT(norm(fh), 0.0);
   for (int a = 0; a < 3; ++a)
     for (int b2 = 0; b2 < 3; ++b2)
-      EXPECT_NEAR(c.lubrication(a, b2), expected(a, b2), 1e-12 * norm(fh) / box.volume()) << a << b2;
+      EXPECT_NEAR(c.of(PairLaw::lubrication)(a, b2), expected(a, b2), 1e-12 * norm(fh) / box.volume()) << a << b2;
 }
 
 // The stress by origin of one touching, sliding, approaching pair: its contact part is
@@ -489,10 +491,10 @@ TEST(Stress, ContactAndLubricationPartsOfATouchingPairWithAndWithoutDashpots) {
     PairBuffers b;
     const double dt = 1e-3;
     for (int step = 0; step < 3; ++step) compute_forces(box, flow, nl.pairs(), s, dt, p, h, b);
-    const StressParts st = measure_stress(box, flow, p, nl.pairs(), b, h, s.contact, kEta);
+    const StressParts st = measure_stress(box, flow, p, nl.pairs(), b, h, s);
     // The laws applied directly to the pair, its spring grown over the same three steps.
     PairKinematics k;
-    k.r = pair_vector(box, p.position, nl.pairs(), 0, 0);
+    k.r = listed_pair_geometry(box, p, nl.pairs(), 0, 0).r;
     k.a1 = kA;
     k.a2 = 1.4 * kA;
     k.U1 = p.velocity[0];
@@ -507,14 +509,14 @@ TEST(Stress, ContactAndLubricationPartsOfATouchingPairWithAndWithoutDashpots) {
     const Mat3 lubrication = (-0.5 / box.volume()) * (outer(fh, k.r) + outer(k.r, fh));
     for (int a = 0; a < 3; ++a)
       for (int e = 0; e < 3; ++e) {
-        EXPECT_NEAR(st.contact(a, e), contact(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
-        EXPECT_NEAR(st.lubrication(a, e), lubrication(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
+        EXPECT_NEAR(st.of(PairLaw::contact)(a, e), contact(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
+        EXPECT_NEAR(st.of(PairLaw::lubrication)(a, e), lubrication(a, e), 1e-12 * norm(fc) / box.volume()) << a << e;
       }
     // Parameters that are not the evaluation's (dashpots without their kept forces) are refused.
     if (!dashpots) {
-      ContactParams with = s.contact;
-      with.gamma_n = 1.0;
-      EXPECT_THROW(measure_stress(box, flow, p, nl.pairs(), b, h, with, kEta), std::logic_error);
+      InteractionSettings with = s;
+      with.contact.gamma_n = 1.0;
+      EXPECT_THROW(measure_stress(box, flow, p, nl.pairs(), b, h, with), std::logic_error);
     }
   }
 }
@@ -535,7 +537,7 @@ TEST(Stress, EinsteinStressGivesNewtonianTroutonRatios) {
   h.resize(nl.pairs().size());
   auto viscosity = [&](FlowKind kind, const Mat3& grad) {
     const ImposedFlow f = ImposedFlow::from_gradient(grad, g);
-    const StressParts s = measure_stress(box, f, p, nl.pairs(), b, h, settings().contact, kEta);
+    const StressParts s = measure_stress(box, f, p, nl.pairs(), b, h, settings());
     return flow_observables(kind, s.total(), f.strain_rate, g, kEta).viscosity;
   };
   Mat3 shear, planar, uni, bi;

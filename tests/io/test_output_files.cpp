@@ -119,36 +119,66 @@ TEST(OutputFiles, CheckpointRoundTripsAndRefusesEveryFlippedByte) {
   fs::remove_all(d);
 }
 
+// A run of the paper's model writes the columns it always has; an optional pair law adds its
+// stress part after the contact part, and only where the run uses it.
+TEST(OutputFiles, TimeSeriesHasAStressPartPerPairLawInUse) {
+  Config c;
+  const TimeSeriesLayout plain(c);
+  EXPECT_EQ(plain.columns().size(), 54u);  // 3 + 5 x 6 stress + 7 + 7 fabric + 7 cell and segment
+  EXPECT_EQ(plain.column("lub_xx"), 3 + 3 * 6);
+  EXPECT_EQ(plain.column("contact_yz"), 3 + 5 * 6 - 1);
+  EXPECT_EQ(plain.column("eta_rel"), 3 + 5 * 6);
+  EXPECT_THROW(plain.column("rep_xy"), std::invalid_argument);
+  c.repulsion.enabled = true;
+  c.repulsion.f0 = 1.0;
+  const TimeSeriesLayout with(c);
+  EXPECT_EQ(with.columns().size(), 60u);
+  EXPECT_EQ(with.column("rep_xx"), 3 + 5 * 6);
+  EXPECT_EQ(with.column("eta_rel"), 3 + 6 * 6);
+  // The row follows the layout: each part in its columns.
+  Sample s;
+  s.stress.of(PairLaw::contact)(0, 1) = 2.0;
+  s.stress.of(PairLaw::repulsion)(0, 1) = 3.0;
+  s.stress.of(PairLaw::repulsion)(1, 0) = 5.0;  // (the symmetric part is written)
+  const std::vector<double> row = with.row(s);
+  ASSERT_EQ(row.size(), with.columns().size());
+  EXPECT_EQ(row[std::size_t(with.column("contact_xy"))], 1.0);
+  EXPECT_EQ(row[std::size_t(with.column("rep_xy"))], 4.0);
+  EXPECT_EQ(row[std::size_t(with.column("sigma_xy"))], 5.0);
+  EXPECT_EQ(plain.row(s)[std::size_t(plain.column("sigma_xy"))], 5.0);  // the total has every part
+}
+
 TEST(OutputFiles, ResumedTimeSeriesDropsATornRowButRefusesLostOrDuplicatedOnes) {
   const fs::path d = fresh("rheodem_test_series");
   const std::string path = (d / "timeseries.csv").string();
-  const std::size_t columns = timeseries_columns().size();
+  const TimeSeriesLayout layout{Config{}};
+  const std::size_t columns = layout.columns().size();
   auto row = [&](long step) {
     std::vector<double> r(columns, 0.25);
     r[0] = double(step);
     return r;
   };
   {
-    TimeSeriesWriter w(path);
+    TimeSeriesWriter w(path, layout);
     for (long s : {0, 10, 20, 30}) w.write(row(s));
   }
   std::ofstream(path, std::ios::app) << "40,0.5,0.1";  // a kill mid-row
   std::vector<std::vector<double>> kept;
   std::string note;
   {
-    TimeSeriesWriter w(path, /*resume_step=*/20, /*expected_rows=*/3, &kept, &note);
+    TimeSeriesWriter w(path, layout, /*resume_step=*/20, /*expected_rows=*/3, &kept, &note);
     EXPECT_EQ(kept.size(), 3u);
     EXPECT_NE(note.find("line 6: dropped a torn last row"), std::string::npos) << note;
     w.write(row(30));
   }
-  EXPECT_EQ(read_timeseries(path).size(), 4u);
+  EXPECT_EQ(read_timeseries(path, layout).size(), 4u);
   // The checkpoint counted 4 rows up to step 30; a series holding 3 has lost one.
   {
-    TimeSeriesWriter w(path);
+    TimeSeriesWriter w(path, layout);
     for (long s : {0, 10, 30}) w.write(row(s));
   }
   try {
-    TimeSeriesWriter w(path, 30, 4, &kept, &note);
+    TimeSeriesWriter w(path, layout, 30, 4, &kept, &note);
     FAIL() << "a series with a lost row was resumed";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("rows were lost"), std::string::npos) << e.what();
@@ -156,11 +186,11 @@ TEST(OutputFiles, ResumedTimeSeriesDropsATornRowButRefusesLostOrDuplicatedOnes) 
   // Damage before the last row is an error, not a torn row.
   { std::ofstream(path, std::ios::trunc) << slurp(path).substr(0, 0); }
   {
-    TimeSeriesWriter w(path);
+    TimeSeriesWriter w(path, layout);
     w.write(row(0));
   }
   std::ofstream(path, std::ios::app) << "10,zz\n20,0.5\n";
-  EXPECT_THROW(TimeSeriesWriter(path, 30, -1, &kept, &note), std::runtime_error);
+  EXPECT_THROW(TimeSeriesWriter(path, layout, 30, -1, &kept, &note), std::runtime_error);
   fs::remove_all(d);
 }
 

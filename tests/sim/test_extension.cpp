@@ -171,7 +171,9 @@ TEST(Extension, MixedGradientGivesTheEinsteinStressComponentByComponent) {
   b.resize(nl.pairs().size());
   ContactHistory h;
   h.resize(nl.pairs().size());
-  const Mat3 sigma = measure_stress(box, f, p, nl.pairs(), b, h, ContactParams{}, eta).total();
+  InteractionSettings only_fluid;
+  only_fluid.eta_f = eta;
+  const Mat3 sigma = measure_stress(box, f, p, nl.pairs(), b, h, only_fluid).total();
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       EXPECT_NEAR(sigma(i, j), 2 * eta * (1 + 2.5 * phi) * f.strain_rate(i, j), 1e-15) << i << j;

@@ -54,6 +54,31 @@ TEST(Simulation, WithoutPairForcesParticlesFollowTheAffineShearAndGiveEinsteinVi
   EXPECT_NEAR(m.flow.pressure, 0.0, 1e-15);
 }
 
+// The stress by law needs each pair's lubrication force, which velocity-Verlet's pair loop
+// keeps only from a set strain on (a run keeps them at its rows): a state measured without
+// them is refused, one measured with them has the same stress as a run that keeps them at
+// every step, and keeping them or not changes no bit of the trajectory.
+TEST(Simulation, StressPartsAreKeptFromTheStrainAskedAndMeasuringWithoutThemIsRefused) {
+  const PackingResult pk = packing(60, 0.5, 4);
+  const SimulationSettings s = base_settings(0.05, 5e-4);
+  Simulation always(s, pk.particles, pk.box), sparing(s, pk.particles, pk.box);
+  sparing.keep_stress_parts_from(std::numeric_limits<double>::infinity());
+  for (int k = 0; k < 200; ++k) {
+    always.step();
+    sparing.step();
+  }
+  EXPECT_THROW(sparing.measure(), std::logic_error);
+  sparing.keep_stress_parts_from(sparing.strain() + 0.5 * 0.05 * 5e-4);  // the next step's
+  always.step();
+  sparing.step();
+  const Sample a = always.measure(), b = sparing.measure();
+  ASSERT_NE(a.stress.of(PairLaw::lubrication)(0, 1), 0.0);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(a.stress.total()(i, j), b.stress.total()(i, j));
+  const Particles p = in_id_order(always.particles()), q = in_id_order(sparing.particles());
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.position[i], q.position[i]);
+}
+
 TEST(Simulation, ResultsAreBitIdenticalForAnyThreadCount) {
   const PackingResult init = packing(300, 0.55, 6);
   const SimulationSettings s = base_settings(0.02, 2e-4);
@@ -96,7 +121,7 @@ TEST(Simulation, NeighbourRebuildScheduleDoesNotChangeTheFrictionalDynamics) {
   for (std::size_t i = 0; i < init.particles.size(); ++i)
     worst = std::max(worst, norm(a.box().minimum_image(pa.position[i], pb.position[i])));
   EXPECT_LT(worst, 1e-9);
-  EXPECT_NEAR(sa.stress.contact(0, 1), sb.stress.contact(0, 1), 1e-7 * std::abs(sa.stress.contact(0, 1)));
+  EXPECT_NEAR(sa.stress.of(PairLaw::contact)(0, 1), sb.stress.of(PairLaw::contact)(0, 1), 1e-7 * std::abs(sa.stress.of(PairLaw::contact)(0, 1)));
 }
 
 TEST(Simulation, SpatialSortingChangesNothingButTheStorageOrder) {
@@ -128,9 +153,9 @@ TEST(Simulation, SpatialSortingChangesNothingButTheStorageOrder) {
   for (std::size_t i = 0; i < init.particles.size(); ++i)
     worst = std::max(worst, norm(a.box().minimum_image(pa.position[i], b.particles().position[i])));
   EXPECT_LT(worst, 1e-9);
-  EXPECT_NEAR(sa.stress.contact(0, 1), sb.stress.contact(0, 1), 1e-7 * std::abs(sa.stress.contact(0, 1)));
-  EXPECT_NEAR(sa.stress.lubrication(0, 1), sb.stress.lubrication(0, 1),
-              1e-7 * std::abs(sa.stress.lubrication(0, 1)));
+  EXPECT_NEAR(sa.stress.of(PairLaw::contact)(0, 1), sb.stress.of(PairLaw::contact)(0, 1), 1e-7 * std::abs(sa.stress.of(PairLaw::contact)(0, 1)));
+  EXPECT_NEAR(sa.stress.of(PairLaw::lubrication)(0, 1), sb.stress.of(PairLaw::lubrication)(0, 1),
+              1e-7 * std::abs(sa.stress.of(PairLaw::lubrication)(0, 1)));
 }
 
 TEST(Simulation, StopsWithTheParticlesNamedWhenOverlapsGrowTooLarge) {
