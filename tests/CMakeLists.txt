@@ -14,6 +14,7 @@ set(RHEODEM_TEST_SOURCES
   forces/test_lubrication.cpp
   forces/test_repulsion.cpp
   forces/test_resistances.cpp
+  forces/test_rolling_resistance.cpp
   init/test_packing.cpp
   integrate/test_integrator.cpp
   io/test_output_files.cpp

@@ -550,6 +550,12 @@ Config read(Reader& r, const std::string& name) {
   r.non_negative("contacts", "mu", c.contacts.mu, "the friction coefficient");
   r.non_negative("contacts", "dashpot_n", c.contacts.dashpot_n, "the normal dashpot (force per unit velocity)");
   r.non_negative("contacts", "dashpot_t", c.contacts.dashpot_t, "the tangential dashpot (force per unit velocity)");
+  r.non_negative("contacts", "kr_over_kn", c.contacts.kr_over_kn, "the rolling stiffness ratio k_r/k_n");
+  r.non_negative("contacts", "mu_roll", c.contacts.mu_roll, "the rolling resistance's limit mu_r");
+  if (c.contacts.kr_over_kn > 0.0 && !(c.contacts.mu_roll > 0.0))
+    r.error("contacts.mu_roll = " + exact_number(c.contacts.mu_roll) + ": expected a positive limit where "
+            "contacts.kr_over_kn = " + exact_number(c.contacts.kr_over_kn) +
+            " (rolling resistance on; with mu_roll = 0 it would resist nothing)");
 
   r.boolean("lubrication", "enabled", c.lubrication.enabled);
   r.positive("lubrication", "h_cut", c.lubrication.h_cut, "the cutoff gap in units of a");
@@ -764,7 +770,9 @@ std::string to_toml(const Config& c) {
                                    {"kt_over_kn", c.contacts.kt_over_kn},
                                    {"mu", c.contacts.mu},
                                    {"dashpot_n", c.contacts.dashpot_n},
-                                   {"dashpot_t", c.contacts.dashpot_t}});
+                                   {"dashpot_t", c.contacts.dashpot_t},
+                                   {"kr_over_kn", c.contacts.kr_over_kn},
+                                   {"mu_roll", c.contacts.mu_roll}});
   t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
                                       {"h_cut", c.lubrication.h_cut},
                                       {"h_min", c.lubrication.h_min}});

@@ -45,6 +45,10 @@ struct Config {
     // forces/contact.hpp.
     double dashpot_n = 0.0;
     double dashpot_t = 0.0;
+    // Rolling resistance (forces/rolling_resistance.hpp; not in the paper's model): the
+    // rolling stiffness k_r / k_n (0: none) and the limit mu_r.
+    double kr_over_kn = 0.0;
+    double mu_roll = 0.0;
   } contacts;
 
   struct Lubrication {

@@ -81,8 +81,10 @@ DerivedNumbers derive(const Config& c) {
   const double m = rho * 4.0 / 3.0 * kPi * a * a * a;
   const double m_eff = 0.5 * m;
   const double inf = std::numeric_limits<double>::infinity();
-  // The stiffer spring sets the contact time (the tangential one only if k_t > k_n).
-  const double k_max = std::max(c.contacts.k_n, c.contacts.kt_over_kn * c.contacts.k_n);
+  // The stiffest spring sets the contact time (the tangential or rolling one only if stiffer
+  // than k_n).
+  const double k_max =
+      std::max({c.contacts.k_n, c.contacts.kt_over_kn * c.contacts.k_n, c.contacts.kr_over_kn * c.contacts.k_n});
   d.contact_time = c.contacts.enabled ? kPi * std::sqrt(m_eff / k_max) : inf;
   const double gamma_n = c.contacts.enabled ? c.contacts.dashpot_n : 0.0;
   const double gamma_t = c.contacts.enabled ? c.contacts.dashpot_t : 0.0;
@@ -102,6 +104,11 @@ DerivedNumbers derive(const Config& c) {
   // and a normal dashpot relaxes as exp(-2 k_n t / (6 pi eta_f a + 2 gamma_n)); explicit
   // Euler is stable below twice that time.
   d.relaxation_time = c.contacts.enabled ? (6.0 * kPi * c.fluid.eta_f * a + 2.0 * gamma_n) / c.contacts.k_n : inf;
+  // A rolling spring k_r turns two small spheres (R = a/2) against their rotational drag
+  // 8 pi eta_f a^3 in 8 pi eta_f a^3 / (2 k_r R^2) = 16 pi eta_f a / k_r.
+  if (c.contacts.enabled && c.contacts.kr_over_kn > 0.0)
+    d.relaxation_time =
+        std::min(d.relaxation_time, 16.0 * kPi * c.fluid.eta_f * a / (c.contacts.kr_over_kn * c.contacts.k_n));
   const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
   const double k_r = c.repulsion.enabled ? c.repulsion.f0 / (c.repulsion.debye_length * a) : 0.0;
   d.repulsion_time = k_r > 0.0 ? kPi * std::sqrt(m_eff / k_r) : inf;

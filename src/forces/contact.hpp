@@ -27,8 +27,13 @@ struct ContactParams {
   double mu = 0.0;
   double gamma_n = 0.0;  // normal dashpot (force per unit normal relative velocity)
   double gamma_t = 0.0;  // tangential dashpot (force per unit slip velocity)
+  // Rolling resistance (rolling_resistance.hpp; optional): rolling stiffness k_r and limit
+  // mu_r; k_r = 0: none.
+  double k_r = 0.0;
+  double mu_r = 0.0;
 
   bool has_dashpots() const { return gamma_n > 0.0 || gamma_t > 0.0; }
+  bool rolls() const { return k_r > 0.0; }
 };
 
 struct ContactResult {

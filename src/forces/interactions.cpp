@@ -11,6 +11,7 @@
 #include "core/vec3_lanes.hpp"
 #include "forces/drag.hpp"
 #include "forces/pair_geometry.hpp"
+#include "forces/rolling_resistance.hpp"
 
 namespace rheodem {
 
@@ -310,6 +311,7 @@ struct GeometryStage {
   // cache, where the radii's own is 8 bytes per particle and its lines miss at large N).
   const std::uint8_t* radius_class;
   const double* class_radius;
+  Vec3* rolling;  // the history's rolling springs (null: no rolling resistance)
 };
 
 // The geometry pass of geometry_in_lanes for pairs l..l+3 (Full) or l..m-1, the lanes
@@ -367,6 +369,7 @@ template <bool Full, bool ByClass>
       st.spring[l + s] = Vec3{};
       st.sliding_flag[l + s] = 0;
       if (st.contact_force != nullptr) st.contact_force[l + s] = Vec3{};
+      if (st.rolling != nullptr) st.rolling[l + s] = Vec3{};
     }
   }
 }
@@ -737,6 +740,9 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   // springs (dashpots: they depend on the velocities of the evaluation).
   const bool keep_contact_forces = s.contacts && s.contact.has_dashpots();
   if (keep_contact_forces && int(history.force.size()) != npairs) history.force.assign(npairs, Vec3{});
+  // Rolling springs are kept only where the contacts roll against resistance.
+  const bool rolls = s.contacts && s.contact.rolls();
+  if (rolls && int(history.rolling.size()) != npairs) history.rolling.assign(npairs, Vec3{});
   const bool tabulated = classify_radii(p, buf);
   // Position and imposed-velocity offsets of the 27 neighbouring images.
   std::array<Vec3, 27> shift, velocity_shift;
@@ -774,6 +780,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     std::uint8_t* const touching_flag = history.touching.data();
     std::uint8_t* const sliding_flag = history.sliding.data();
     Vec3* const contact_force = keep_contact_forces ? history.force.data() : nullptr;
+    Vec3* const rolling_springs = rolls ? history.rolling.data() : nullptr;
     const std::uint8_t* const radius_class = buf.radius_class.data();
     const double* const class_radius = buf.radii.data();
     const LubricationTable::View table = buf.table.view();
@@ -855,7 +862,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
                                   batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
                                   batch.group_bits.data(), by_table ? radius_class : nullptr,
-                                  by_table ? class_radius : nullptr};
+                                  by_table ? class_radius : nullptr,
+                                  rolling_springs != nullptr ? rolling_springs + q0 : nullptr};
         geometry_in_lanes(stage, m, lubricated, touching);
         if (repulsion) {
           const double* const gap = batch.pair_gap.data();
@@ -961,6 +969,19 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
+      // 4a. Rolling resistance (rolling_resistance.hpp): a couple on each touching pair.
+      if (rolling_springs != nullptr)
+        for (int k = 0; k < touching; ++k) {
+          const int l = touching_list[k];
+          const int i = owner[l], j = partner[q0 + l];
+          const Vec3 normal{contact_nx[k], contact_ny[k], contact_nz[k]};
+          const double R = rolling_radius(pv.a[i], pv.a[j]);
+          Vec3& roll = rolling_springs[q0 + l];
+          roll = rolling_spring(roll, normal, rolling_velocity(pv.W[i], pv.W[j], normal, R), overlap[k], step, contact);
+          const PairForce couple = rolling_couple(roll, normal, R, contact);
+          torque1[l] += couple.torque1;
+          share[q0 + l].torque2 += couple.torque2;
+        }
       // 4b. Repulsion (repulsion.hpp): a central force of the geometry alone, added to the
       // pair's share after the other laws.
       for (int k = 0; k < repelled; ++k) {
@@ -977,6 +998,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const Vec3 u = spring[q];
           spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
           if (contact_force != nullptr && !keep) contact_force[q] = Vec3{};
+          if (rolling_springs != nullptr && !keep) rolling_springs[q] = Vec3{};
           sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
         }
 

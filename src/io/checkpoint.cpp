@@ -21,7 +21,10 @@ constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
 // Version 5 appends the clock of a stress-controlled run (time, strain, dt, rate).
 // Version 6 appends the number of time-series rows the run had written, and ends with
 // the CRC-32 (zlib) of every byte before it.
-constexpr std::uint32_t kVersion = 6;
+// Version 7 adds, after the contacts, each contact's rolling spring (rolling resistance).
+// A checkpoint is written in the oldest version that holds its state: a run without
+// rolling springs writes version 6, which earlier builds read.
+constexpr std::uint32_t kVersion = 7;
 constexpr std::uint32_t kOldestVersion = 3;
 
 class Writer {
@@ -121,9 +124,11 @@ std::string read_all(const std::string& path) {
 
 void write_checkpoint(const std::string& path, const SimulationSnapshot& s, const std::string& signature,
                       long series_rows) {
+  bool rolling = false;
+  for (const StoredContact& c : s.contacts) rolling = rolling || c.rolling != Vec3{};
   Writer w;
   w.raw(kMagic, sizeof kMagic);
-  w.pod(kVersion);
+  w.pod(rolling ? kVersion : std::uint32_t(6));
   w.str(signature);
   w.pod(s.step);
   w.pod(s.initial_lattice);
@@ -152,6 +157,8 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s, cons
     w.pod(c.touching);
     w.pod(c.sliding);
   }
+  if (rolling)
+    for (const StoredContact& c : s.contacts) w.pod(c.rolling);
   w.pod(s.time);
   w.pod(s.strain);
   w.pod(s.dt);
@@ -237,6 +244,11 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     c.spring = r.pod<Vec3>();
     c.touching = r.pod<std::uint8_t>();
     c.sliding = r.pod<std::uint8_t>();
+  }
+  if (version >= 7) {
+    if (ncontacts > r.left() / sizeof(Vec3))
+      throw std::runtime_error(path + ": checkpoint is truncated or damaged (rolling springs)");
+    for (StoredContact& c : s.contacts) c.rolling = r.pod<Vec3>();
   }
   if (version >= 5) {
     s.time = r.pod<double>();

@@ -85,6 +85,8 @@ void write_summary(const std::string& path, const RunRecord& r) {
       {"mu", c.contacts.mu},
       {"dashpot_n", c.contacts.dashpot_n},
       {"dashpot_t", c.contacts.dashpot_t},
+      {"k_r", c.contacts.kr_over_kn * c.contacts.k_n},
+      {"mu_roll", c.contacts.mu_roll},
       {"contacts", c.contacts.enabled},
       {"lubrication", c.lubrication.enabled},
       {"h_cut_over_a", c.lubrication.h_cut},

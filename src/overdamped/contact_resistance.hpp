@@ -21,6 +21,8 @@
 
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
+#include "forces/rolling_resistance.hpp"
+#include "state/contact_history.hpp"
 
 namespace rheodem {
 
@@ -42,6 +44,24 @@ inline LubricationScalars contact_matrix_scalars(double a1, double a2, double de
                                                  double dt, const ContactParams& p) {
   const bool sliding = contact_at_coulomb_limit(spring, delta, p);
   return contact_resistance_scalars(a1, a2, dt * p.k_n + p.gamma_n, sliding ? 0.0 : dt * p.k_t + p.gamma_t);
+}
+
+// The rolling spring of listed pair q in `h` (zero where it keeps none).
+inline Vec3 rolling_spring_of(const ContactHistory* h, int q) {
+  return h && !h->rolling.empty() ? h->rolling[std::size_t(q)] : Vec3{};
+}
+
+// The implicit springs' scalars with the rolling spring's (rolling_resistance.hpp) over dt.
+inline LubricationScalars implicit_contact_and_rolling_scalars(double a1, double a2, double delta, const Vec3& spring,
+                                                               const Vec3& rolling, double dt, const ContactParams& p) {
+  LubricationScalars s = implicit_contact_scalars(a1, a2, delta, spring, dt, p);
+  if (p.rolls()) {
+    const LubricationScalars r = rolling_resistance_scalars(a1, a2, delta, rolling, dt, p);
+    s.yc11 += r.yc11;
+    s.yc22 += r.yc22;
+    s.yc12 += r.yc12;
+  }
+  return s;
 }
 
 }  // namespace rheodem

@@ -146,6 +146,9 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
     if (contacts.acts() && g.touching()) {
       const Vec3 spring = contacts.history ? contacts.history->spring[g.q] : Vec3{};
       sc = sc + contact_matrix_scalars(g.a1, g.a2, -g.gap, spring, contacts.dt, contacts.params);
+      if (contacts.params.rolls() && contacts.dt > 0.0)
+        sc = sc + rolling_resistance_scalars(g.a1, g.a2, -g.gap, rolling_spring_of(contacts.history, g.q), contacts.dt,
+                                             contacts.params);
       acts = true;
     }
     if (acts) add_pair(m, block[std::size_t(g.q)], &out.rhs_E, &flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
@@ -197,8 +200,10 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
     }
     // A pair that touches only at the step's end has grown no spring over it: normal only.
     const bool grew = !grown || grown->touching[q];
-    const LubricationScalars sc = grew ? implicit_contact_scalars(g.a1, g.a2, delta, springs.spring[q], h, params)
-                                       : contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0);
+    const LubricationScalars sc =
+        grew ? implicit_contact_and_rolling_scalars(g.a1, g.a2, delta, springs.spring[q],
+                                                    rolling_spring_of(&springs, g.q), h, params)
+             : contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0);
     add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
     if (grown && grew && params.mu > 0.0 && norm2(springs.spring[q]) > 0.0 &&
         contact_at_coulomb_limit(springs.spring[q], delta, params))

@@ -123,6 +123,7 @@ bool Simulation::trial_step(const Box& gbox, const ImposedFlow& gflow, const Par
   // uncapped: the Coulomb limit is that of the overlap at the step's end (backward Euler).
   InteractionSettings growth = contact;
   if (growth.contact.mu > 0.0) growth.contact.mu = std::numeric_limits<double>::infinity();
+  if (growth.contact.mu_r > 0.0) growth.contact.mu_r = std::numeric_limits<double>::infinity();
   trial_start_ = g;
   set_velocities(gflow, u, trial_start_);
   trial_grown_ = history_;

@@ -118,6 +118,9 @@ std::string trajectory_signature(const Config& c, double dt) {
     << (c.contacts.dashpot_n > 0.0 || c.contacts.dashpot_t > 0.0  // absent before dashpots: old checkpoints resume
             ? " dashpots=" + hexfloat(c.contacts.dashpot_n) + "," + hexfloat(c.contacts.dashpot_t)
             : std::string())
+    << (c.contacts.kr_over_kn > 0.0  // absent before rolling resistance: old checkpoints resume
+            ? " rolling=" + hexfloat(c.contacts.kr_over_kn) + "," + hexfloat(c.contacts.mu_roll)
+            : std::string())
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min)
     << (c.repulsion.enabled  // absent before the repulsion: old checkpoints resume

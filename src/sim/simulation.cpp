@@ -42,6 +42,8 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.interactions.contact.mu = c.contacts.mu;
   s.interactions.contact.gamma_n = c.contacts.dashpot_n;
   s.interactions.contact.gamma_t = c.contacts.dashpot_t;
+  s.interactions.contact.k_r = c.contacts.kr_over_kn * c.contacts.k_n;
+  s.interactions.contact.mu_r = c.contacts.mu_roll;
   s.integrator = integrator_kind(c.run.integrator).value();
   s.overdamped.scheme = c.overdamped.scheme == "euler" ? OverdampedScheme::euler : OverdampedScheme::midpoint;
   s.overdamped.solver = c.overdamped.solver == "cholmod" ? SolverKind::cholmod : SolverKind::pcg;

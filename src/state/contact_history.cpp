@@ -31,7 +31,8 @@ std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHi
         // Canonical form: the smaller id first, the spring as seen from it.
         const int a = id[i], b = id[list.partner[p]];
         const Vec3 u = a < b ? h.spring[p] : -1.0 * h.spring[p];
-        out.push_back({std::min(a, b), std::max(a, b), u, h.touching[p], h.sliding[p]});
+        out.push_back({std::min(a, b), std::max(a, b), u, h.touching[p], h.sliding[p],
+                       h.rolling.empty() ? Vec3{} : h.rolling[p]});
       }
   return out;
 }
@@ -39,6 +40,11 @@ std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHi
 int restore_contacts(const PairList& list, const std::vector<StoredContact>& stored,
                      const std::vector<int>& index_of_id, ContactHistory& h) {
   h.resize(list.size());
+  for (const auto& c : stored)
+    if (c.rolling != Vec3{}) {
+      h.rolling.assign(std::size_t(list.size()), Vec3{});
+      break;
+    }
   int lost = 0;
   for (const auto& c : stored) {
     const auto [p, sign] = find_either(list, index_of_id[c.i], index_of_id[c.j]);
@@ -49,6 +55,7 @@ int restore_contacts(const PairList& list, const std::vector<StoredContact>& sto
     h.spring[p] = sign * c.spring;
     h.touching[p] = c.touching;
     h.sliding[p] = c.sliding;
+    if (!h.rolling.empty()) h.rolling[p] = c.rolling;
   }
   return lost;
 }
@@ -57,6 +64,8 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
                                 const PairList& new_list, const std::vector<int>& new_index) {
   ContactHistory h;
   h.resize(new_list.size());
+  const bool rolling = !old_history.rolling.empty();
+  if (rolling) h.rolling.assign(std::size_t(new_list.size()), Vec3{});
   const int n = int(old_list.first.size()) - 1;
   auto now = [&](int k) { return new_index.empty() ? k : new_index[k]; };
   // Each new pair receives at most one old pair (the old list has no duplicates),
@@ -70,6 +79,7 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
       h.spring[q] = sign * old_history.spring[p];
       h.touching[q] = old_history.touching[p];
       h.sliding[q] = old_history.sliding[p];
+      if (rolling) h.rolling[q] = old_history.rolling[p];
     }
   }
   return h;

@@ -26,12 +26,16 @@ struct ContactHistory {
   // stress recomputes a spring's force). Not carried over rebuilds or stored in
   // checkpoints: the next evaluation writes it again.
   std::vector<Vec3> force;
+  // With rolling resistance only (forces/rolling_resistance.hpp), the rolling spring xi of
+  // each listed pair (the same seen from either particle); empty otherwise.
+  std::vector<Vec3> rolling;
 
   void resize(int pairs) {
     spring.assign(pairs, Vec3{});
     touching.assign(pairs, 0);
     sliding.assign(pairs, 0);
     force.clear();
+    rolling.clear();
   }
 };
 
@@ -41,6 +45,7 @@ struct StoredContact {
   int i = 0, j = 0;
   Vec3 spring;
   std::uint8_t touching = 0, sliding = 0;
+  Vec3 rolling;  // the rolling spring (zero without rolling resistance)
 };
 
 // The contacts with a history worth keeping (touching pairs), in pair order, each

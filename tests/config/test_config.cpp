@@ -101,6 +101,28 @@ TEST(Config, OutOfRangeIsReportedNotClamped) {
   EXPECT_HAS(error_of("[run]\nwindow = [4.5, 1.0]\n"), "run.window");
 }
 
+// The optional laws (not in the paper's model): refused without what makes them act, and their
+// stiffness in the time step: the repulsion's time pi sqrt(m_eff lambda_D / F0) resolved as
+// the contact's, a rolling spring stiffer than k_n setting the contact time.
+TEST(Config, OptionalPairLawsNeedTheirParametersAndBoundTheTimeStep) {
+  EXPECT_HAS(error_of("[repulsion]\nenabled = true\n"), "repulsion.F0 = 0: expected a positive force");
+  EXPECT_HAS(error_of("[contacts]\nkr_over_kn = 0.5\n"), "contacts.mu_roll = 0: expected a positive limit");
+  const Config plain = parse_config("", "case.toml", {});
+  const Config strong = parse_config("[repulsion]\nenabled = true\nF0 = 1e4\ndebye_length = 0.01\n", "case.toml", {});
+  const double m_eff = 0.5 * 4.0 / 3.0 * kPi * 0.125, k_r = 1e4 / (0.01 * 0.5);
+  EXPECT_NEAR(derive(strong).repulsion_time, kPi * std::sqrt(m_eff / k_r), 1e-15);
+  EXPECT_NEAR(derive(strong).dt, derive(strong).repulsion_time / 50.0, 0.02 * derive(strong).dt);  // shortened to fit rows
+  EXPECT_LT(derive(strong).dt, 0.5 * derive(plain).dt);
+  const Config rolling = parse_config("[contacts]\nkr_over_kn = 4.0\nmu_roll = 0.1\n", "case.toml", {});
+  EXPECT_NEAR(derive(rolling).contact_time, 0.5 * derive(plain).contact_time, 1e-15);  // 4 k_n: half the time
+  // The inertialess step takes the repulsion explicitly unless springs are exact: dt bounded.
+  const Config od = parse_config(
+      "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"implicit\"\n[repulsion]\nenabled = true\n"
+      "F0 = 1.0\n[contacts]\nk_n = 500.0\n[limits]\nenforce = false\n",
+      "case.toml", {});
+  EXPECT_LE(derive(od).dt, derive(od).repulsion_relaxation_time * 1.0000001);
+}
+
 TEST(Config, UnreachableVolumeFraction) {
   const std::string m = error_of("[system]\nphi = 0.8\n");
   EXPECT_HAS(m, "case.toml:2: system.phi = 0.8");

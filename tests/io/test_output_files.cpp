@@ -56,7 +56,7 @@ SimulationSnapshot small_snapshot() {
     s.particles.id.push_back(i);
     s.reference_positions.push_back(s.particles.position.back());
   }
-  s.contacts.push_back({0, 1, {1e-4, 0.0, 0.0}, 1, 0});
+  s.contacts.push_back({0, 1, {1e-4, 0.0, 0.0}, 1, 0, {}});
   return s;
 }
 }  // namespace
