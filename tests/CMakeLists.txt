@@ -36,6 +36,7 @@ foreach(src ${RHEODEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # test_support.hpp
+  target_compile_definitions(${name} PRIVATE RHEODEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")  # README.md
   target_link_libraries(${name} PRIVATE rheodem_core rheodem_warnings GTest::gtest_main
                         Eigen3::Eigen nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -207,6 +207,9 @@ class Reader {
     return find(section, key).has_value();
   }
 
+  // Every key asked for so far, by section.
+  const std::map<std::string, std::set<std::string>>& known() const { return known_; }
+
   // Reports every key that no reader asked for.
   void check_unknown() {
     auto suggest = [&](const std::string& section, const std::string& key) {
@@ -699,6 +702,15 @@ Config parse_config(const std::string& text, const std::string& name,
   if (!errors.empty()) throw ConfigError(errors);
   Reader r(std::move(file), name, std::move(ov));
   return read(r, name);
+}
+
+std::vector<std::string> configuration_keys() {
+  Reader r(toml::table{}, "defaults", {});
+  read(r, "defaults");
+  std::vector<std::string> keys;
+  for (const auto& [section, names] : r.known())
+    for (const std::string& key : names) keys.push_back(section + "." + key);
+  return keys;
 }
 
 std::string exact_number(double v) {

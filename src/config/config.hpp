@@ -192,4 +192,8 @@ std::string toml_string(const std::string& s);
 // A TOML rendering of every field, as resolved (written next to the results).
 std::string to_toml(const Config& c);
 
+// Every key the reader knows, "section.key", sorted (the [[protocol]] tables' keys aside):
+// the README's key table lists exactly these (tests/config/test_config.cpp checks it).
+std::vector<std::string> configuration_keys();
+
 }  // namespace rheodem
