@@ -128,7 +128,8 @@ rheodem_layer(sim io
   src/sim/initial_cell.cpp
   src/sim/protocol.cpp
   src/sim/simulation.cpp
-  src/sim/implicit_step.cpp
+  src/sim/inertialess_step.cpp
+  src/sim/verlet_step.cpp
   src/sim/runner.cpp
   src/sim/thread_affinity.cpp)
 rheodem_layer(sweep sim
