@@ -112,6 +112,7 @@ target_include_directories(rheodem_layer_overdamped SYSTEM PUBLIC ${CHOLMOD_INCL
 target_link_libraries(rheodem_layer_overdamped PRIVATE ${CHOLMOD_LIBRARY})
 rheodem_layer(config overdamped
   src/config/config.cpp
+  src/config/config_keys.cpp
   src/config/derived.cpp)
 target_link_libraries(rheodem_layer_config PRIVATE tomlplusplus::tomlplusplus)
 rheodem_layer(io config

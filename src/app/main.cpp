@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "config/config_keys.hpp"
 #include "io/output_file.hpp"
 #include "io/run_directory.hpp"
 #include "config/derived.hpp"
@@ -80,6 +81,8 @@ int main(int argc, char** argv) {
   init_cmd->add_option("-o,--output", state_out, "state file to write (LAMMPS dump format)")->required();
   CLI::App* check_cmd = app.add_subcommand("check", "validate a configuration and print derived numbers");
   add_common(check_cmd);
+  CLI::App* keys_cmd =
+      app.add_subcommand("keys", "print every configuration key with its default and meaning (README's table)");
 
   CLI::App* sweep_cmd = app.add_subcommand("sweep", "run a grid of runs (phi x flow x mu x seed ...) and tabulate them");
   std::string sweep_path;
@@ -111,6 +114,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int code = app.exit(e);  // prints the message (or the help, code 0)
     return code == 0 ? kExitOk : kExitConfig;
+  }
+  if (*keys_cmd) {
+    std::fputs(markdown_key_table().c_str(), stdout);
+    return kExitOk;
   }
   if (*plot_cmd || *fit_cmd || *render_cmd) {
     const std::string script = std::string(RHEODEM_PYTHON_DIR) + "/rheodem/cli.py";

@@ -1,5 +1,7 @@
 #include "config/config.hpp"
 
+#include "config/config_keys.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +14,8 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <variant>
 #include <toml++/toml.h>
 
 #include "box/boundaries.hpp"
@@ -441,24 +445,43 @@ void read_protocol(Reader& r, Config& c) {
             "\" boundaries fixes the starting cell; system.box must be \"auto\"");
 }
 
+// Reads and checks key `name` of the table (config_keys.hpp) into its field of c.
+void read_key(Reader& r, Config& c, const std::string& name) {
+  const ConfigKey& k = config_key(name);
+  const std::string section = k.section(), key = k.key();
+  switch (k.kind) {
+    case ConfigKey::Kind::real:
+      r.number(section, key, std::get<double& (*)(Config&)>(k.field)(c), k.lo, k.hi, k.lo_open, k.hi_open,
+               k.expected);
+      return;
+    case ConfigKey::Kind::integer:
+      if (auto* f = std::get_if<int& (*)(Config&)>(&k.field)) r.integer(section, key, (*f)(c), k.int_lo, k.int_hi, k.expected);
+      else r.integer(section, key, std::get<std::uint64_t& (*)(Config&)>(k.field)(c), k.int_lo, k.int_hi, k.expected);
+      return;
+    case ConfigKey::Kind::boolean: r.boolean(section, key, std::get<bool& (*)(Config&)>(k.field)(c)); return;
+    case ConfigKey::Kind::text: r.string(section, key, std::get<std::string& (*)(Config&)>(k.field)(c)); return;
+    case ConfigKey::Kind::choice:
+      r.string(section, key, std::get<std::string& (*)(Config&)>(k.field)(c), k.choices);
+      return;
+    case ConfigKey::Kind::special: break;
+  }
+  throw std::logic_error("read_key: " + name + " is read by its own code");
+}
+
 Config read(Reader& r, const std::string& name) {
   Config c;
   c.source = name;
-  const double inf = std::numeric_limits<double>::infinity();
 
-  r.integer("system", "N", c.system.N, 2, 100000000, "the number of particles");
+  read_key(r, c, "system.N");
   if (c.system.N % 2 != 0)
     r.error("system.N = " + std::to_string(c.system.N) +
             ": expected an even number (small and large spheres come in equal numbers)");
-  r.number("system", "phi", c.system.phi, 0.0, kMaxPackingFraction, true, false,
-           "a volume fraction a random bidisperse packing can reach,");
-  r.number("system", "radius_ratio", c.system.radius_ratio, 1.0, 10.0, false, false,
-           "the large-to-small radius ratio");
-  r.positive("system", "radius", c.system.radius, "the small radius a");
-  r.positive("system", "density", c.system.density, "the particle density");
-  r.integer("system", "seed", c.system.seed, 0, std::numeric_limits<long long>::max(),
-            "a random seed");
-  r.string("system", "initial_state", c.system.initial_state);
+  read_key(r, c, "system.phi");
+  read_key(r, c, "system.radius_ratio");
+  read_key(r, c, "system.radius");
+  read_key(r, c, "system.density");
+  read_key(r, c, "system.seed");
+  read_key(r, c, "system.initial_state");
   if (auto f = r.find("system", "box")) {
     const toml::node& n = *f->first;
     if (n.is_string()) {
@@ -479,8 +502,8 @@ Config read(Reader& r, const std::string& name) {
     }
   }
 
-  r.string("flow", "type", c.flow.type, {"shear", "planar", "uniaxial", "biaxial", "general"});
-  r.positive("flow", "rate", c.flow.rate, "the deformation rate g");
+  read_key(r, c, "flow.type");
+  read_key(r, c, "flow.rate");
   const auto grad = r.find("flow", "gradient");
   if (grad) {
     const toml::node& n = *grad->first;
@@ -507,8 +530,7 @@ Config read(Reader& r, const std::string& name) {
     r.error(name + ": flow.type = \"general\" needs flow.gradient, a traceless 3x3 array per unit rate");
   }
 
-  r.string("flow", "boundaries", c.flow.boundaries,
-           {"auto", "lees-edwards", "deforming", "kraynik-reinelt", "generalised-kraynik-reinelt"});
+  read_key(r, c, "flow.boundaries");
   if (const auto b = r.find("flow", "boundaries"); b && flow_kind(c.flow.type)) {
     const FlowKind k = *flow_kind(c.flow.type);
     const Mat3 g = k == FlowKind::general ? c.flow.gradient : preset_gradient(k);
@@ -527,7 +549,7 @@ Config read(Reader& r, const std::string& name) {
   // The fluid viscosity, or the Stokes number St = rho g a^2 / eta_f that fixes it.
   const bool has_eta = r.present("fluid", "eta_f");
   const bool has_st = r.present("fluid", "stokes");
-  r.positive("fluid", "eta_f", c.fluid.eta_f, "the fluid viscosity");
+  read_key(r, c, "fluid.eta_f");
   if (has_st) {
     double st = 0.0;
     r.positive("fluid", "stokes", st, "the Stokes number rho g a^2 / eta_f");
@@ -536,10 +558,10 @@ Config read(Reader& r, const std::string& name) {
       c.fluid.eta_f = c.system.density * c.flow.rate * c.system.radius * c.system.radius / st;
   }
 
-  r.boolean("contacts", "enabled", c.contacts.enabled);
+  read_key(r, c, "contacts.enabled");
   const bool has_kn = r.present("contacts", "k_n");
   const bool has_hat = r.present("contacts", "rate_hat");
-  r.positive("contacts", "k_n", c.contacts.k_n, "the normal stiffness");
+  read_key(r, c, "contacts.k_n");
   if (has_hat) {
     double hat = 0.0;
     r.positive("contacts", "rate_hat", hat, "the stiffness-scaled rate 2 g a / sqrt(k_n/(2 rho a))");
@@ -549,46 +571,44 @@ Config read(Reader& r, const std::string& name) {
       c.contacts.k_n = 2.0 * c.system.density * c.system.radius * s * s;
     }
   }
-  r.non_negative("contacts", "kt_over_kn", c.contacts.kt_over_kn, "the stiffness ratio k_t/k_n");
-  r.non_negative("contacts", "mu", c.contacts.mu, "the friction coefficient");
-  r.non_negative("contacts", "dashpot_n", c.contacts.dashpot_n, "the normal dashpot (force per unit velocity)");
-  r.non_negative("contacts", "dashpot_t", c.contacts.dashpot_t, "the tangential dashpot (force per unit velocity)");
-  r.non_negative("contacts", "kr_over_kn", c.contacts.kr_over_kn, "the rolling stiffness ratio k_r/k_n");
-  r.non_negative("contacts", "mu_roll", c.contacts.mu_roll, "the rolling resistance's limit mu_r");
+  read_key(r, c, "contacts.kt_over_kn");
+  read_key(r, c, "contacts.mu");
+  read_key(r, c, "contacts.dashpot_n");
+  read_key(r, c, "contacts.dashpot_t");
+  read_key(r, c, "contacts.kr_over_kn");
+  read_key(r, c, "contacts.mu_roll");
   if (c.contacts.kr_over_kn > 0.0 && !(c.contacts.mu_roll > 0.0))
     r.error("contacts.mu_roll = " + exact_number(c.contacts.mu_roll) + ": expected a positive limit where "
             "contacts.kr_over_kn = " + exact_number(c.contacts.kr_over_kn) +
             " (rolling resistance on; with mu_roll = 0 it would resist nothing)");
 
-  r.boolean("lubrication", "enabled", c.lubrication.enabled);
-  r.positive("lubrication", "h_cut", c.lubrication.h_cut, "the cutoff gap in units of a");
-  r.positive("lubrication", "h_min", c.lubrication.h_min, "the regularisation gap in units of a");
+  read_key(r, c, "lubrication.enabled");
+  read_key(r, c, "lubrication.h_cut");
+  read_key(r, c, "lubrication.h_min");
   if (c.lubrication.h_min >= c.lubrication.h_cut)
     r.error("lubrication.h_min = " + exact_number(c.lubrication.h_min) +
             ": expected a gap below lubrication.h_cut = " + exact_number(c.lubrication.h_cut));
 
-  r.boolean("repulsion", "enabled", c.repulsion.enabled);
-  r.non_negative("repulsion", "F0", c.repulsion.f0, "the repulsive force at contact");
-  r.positive("repulsion", "debye_length", c.repulsion.debye_length, "the screening length in units of a");
-  r.positive("repulsion", "h_cut", c.repulsion.h_cut, "the largest gap it acts at, in units of a");
+  read_key(r, c, "repulsion.enabled");
+  read_key(r, c, "repulsion.F0");
+  read_key(r, c, "repulsion.debye_length");
+  read_key(r, c, "repulsion.h_cut");
   if (c.repulsion.enabled && !(c.repulsion.f0 > 0.0))
     r.error("repulsion.F0 = " + exact_number(c.repulsion.f0) +
             ": expected a positive force at contact where repulsion.enabled = true");
 
-  r.string("run", "integrator", c.run.integrator, {"verlet", "overdamped"});
-  r.positive("run", "strain", c.run.strain, "the total strain");
+  read_key(r, c, "run.integrator");
+  read_key(r, c, "run.strain");
   if (auto f = r.find("run", "dt")) {
     const toml::node& n = *f->first;
     if (n.is_string() && n.as_string()->get() == "auto") c.run.dt = 0.0;
     else if (n.is_number() && n.value<double>().value() > 0.0) c.run.dt = n.value<double>().value();
     else r.error(f->second, "run.dt", n, "\"auto\" or a positive time step");
   }
-  r.number("run", "contact_steps", c.run.contact_steps, 10.0, inf, false, true,
-           "time steps per contact time for the automatic time step,");
-  r.number("run", "damping_fraction", c.run.damping_fraction, 0.0, 1.0, true, false,
-           "the automatic time step as a fraction of the damping time,");
-  r.boolean("run", "allow_unresolved_dt", c.run.allow_unresolved_dt);
-  r.boolean("run", "end_at_box_limit", c.run.end_at_box_limit);
+  read_key(r, c, "run.contact_steps");
+  read_key(r, c, "run.damping_fraction");
+  read_key(r, c, "run.allow_unresolved_dt");
+  read_key(r, c, "run.end_at_box_limit");
   if (auto f = r.find("run", "window")) {
     const toml::node& n = *f->first;
     const toml::array* a = n.as_array();
@@ -601,12 +621,11 @@ Config read(Reader& r, const std::string& name) {
       c.run.window_end = (*a)[1].value<double>().value();
     }
   }
-  r.number("run", "max_overlap", c.run.max_overlap, 0.0, 1.0, true, false,
-           "the overlap (fraction of the smaller radius) that stops the run,");
-  r.integer("run", "threads", c.run.threads, 0, 4096, "the OpenMP thread count (0: default)");
-  r.string("run", "pin_threads", c.run.pin_threads, {"auto", "yes", "no"});
+  read_key(r, c, "run.max_overlap");
+  read_key(r, c, "run.threads");
+  read_key(r, c, "run.pin_threads");
 
-  r.string("flow", "control", c.flow.control, {"rate", "stress", "pressure"});
+  read_key(r, c, "flow.control");
   r.positive("flow", "stress", c.flow.stress, "the flow's scalar stress held by flow.control = \"stress\"");
   r.positive("flow", "pressure", c.flow.pressure, "the pressure held by flow.control = \"pressure\"");
   for (const char* key : {"stress", "pressure"}) {
@@ -630,11 +649,10 @@ Config read(Reader& r, const std::string& name) {
               "\": the time step follows the solved rate (overdamped.strain_step per step); leave run.dt out");
   }
 
-  r.string("overdamped", "scheme", c.overdamped.scheme, {"euler", "midpoint"});
-  r.string("overdamped", "solver", c.overdamped.solver, {"pcg", "cholmod"});
-  r.number("overdamped", "tolerance", c.overdamped.tolerance, 0.0, 0.1, true, false,
-           "the relative residual of the force balance (pcg),");
-  r.string("overdamped", "springs", c.overdamped.springs, {"implicit", "explicit", "exact"});
+  read_key(r, c, "overdamped.scheme");
+  read_key(r, c, "overdamped.solver");
+  read_key(r, c, "overdamped.tolerance");
+  read_key(r, c, "overdamped.springs");
   if (c.overdamped.springs == "exact" && c.flow.control == "pressure") {
     const auto f = r.find("overdamped", "springs");
     r.error((f ? f->second : name) +
@@ -642,36 +660,28 @@ Config read(Reader& r, const std::string& name) {
             "\"stress\"), not yet the pressure: the pressure at a step's end falls with the trial rate there "
             "(README, \"Exact implicit springs\"). Use overdamped.springs = \"implicit\"");
   }
-  r.number("overdamped", "strain_step", c.overdamped.strain_step, 0.0, 1.0, true, false,
-           "the strain per step of the automatic time step,");
-  r.number("overdamped", "max_displacement", c.overdamped.max_displacement, 0.0, 1.0, false, false,
-           "the largest displacement per (sub-)step relative to the flow, in units of a (0: no sub-steps),");
-  r.number("overdamped", "explicit_fraction", c.overdamped.explicit_fraction, 0.0, 5.0, true, false,
-           "the automatic time step with explicit springs, as a fraction of 6 pi eta_f a / k_n,");
+  read_key(r, c, "overdamped.strain_step");
+  read_key(r, c, "overdamped.max_displacement");
+  read_key(r, c, "overdamped.explicit_fraction");
 
-  r.positive("neighbours", "skin", c.neighbours.skin, "the Verlet skin in units of a");
-  r.boolean("neighbours", "sort", c.neighbours.sort);
+  read_key(r, c, "neighbours.skin");
+  read_key(r, c, "neighbours.sort");
 
-  r.boolean("limits", "enforce", c.limits.enforce);
-  r.positive("limits", "max_stokes", c.limits.max_stokes, "the largest accepted Stokes number");
-  r.positive("limits", "max_rate_hat", c.limits.max_rate_hat,
-             "the largest accepted stiffness-scaled rate");
+  read_key(r, c, "limits.enforce");
+  read_key(r, c, "limits.max_stokes");
+  read_key(r, c, "limits.max_rate_hat");
 
-  r.number("init", "overlap_tolerance", c.init.overlap_tolerance, 0.0, 1.0, true, false,
-           "the relaxation target overlap (fraction of the smaller radius),");
-  r.integer("init", "max_iterations", c.init.max_iterations, 1, 1000000000,
-            "the relaxation iteration limit");
+  read_key(r, c, "init.overlap_tolerance");
+  read_key(r, c, "init.max_iterations");
 
-  r.string("output", "dir", c.output.dir);
+  read_key(r, c, "output.dir");
   // Unset: a directory of the configuration's own, so two configurations never share one.
   if (c.output.dir.empty())
     c.output.dir = name == "(defaults)" ? std::string("results/defaults")
                                         : "results/" + std::filesystem::path(name).stem().string();
-  r.positive("output", "interval", c.output.interval, "the strain between time-series rows");
-  r.non_negative("output", "dump_interval", c.output.dump_interval,
-                 "the strain between trajectory frames (0: none)");
-  r.non_negative("output", "checkpoint_interval", c.output.checkpoint_interval,
-                 "the strain between checkpoints (0: only at the end)");
+  read_key(r, c, "output.interval");
+  read_key(r, c, "output.dump_interval");
+  read_key(r, c, "output.checkpoint_interval");
   read_protocol(r, c);
   r.check_unknown();
   if (!r.errors().empty()) throw ConfigError(r.errors());
@@ -764,38 +774,30 @@ Config load_config(const std::string& path, const std::vector<std::string>& over
 
 std::string to_toml(const Config& c) {
   toml::table t;
-  t.insert("system", toml::table{{"N", c.system.N},
-                                 {"phi", c.system.phi},
-                                 {"radius_ratio", c.system.radius_ratio},
-                                 {"radius", c.system.radius},
-                                 {"density", c.system.density},
-                                 {"seed", (long long)c.system.seed},
-                                 {"initial_state", c.system.initial_state}});
+  // Every key of the table with a field (config_keys.hpp), then the special ones.
+  Config fields = c;  // (the accessors take a Config to write; here they are only read)
+  auto section = [&](const std::string& name) -> toml::table& {
+    if (!t.contains(name)) t.insert(name, toml::table{});
+    return *t[name].as_table();
+  };
+  for (const ConfigKey& k : config_keys()) {
+    toml::table& sec = section(k.section());
+    std::visit(
+        [&](auto&& field) {
+          using F = std::decay_t<decltype(field)>;
+          if constexpr (std::is_same_v<F, std::uint64_t& (*)(Config&)>) sec.insert(k.key(), (long long)field(fields));
+          else if constexpr (!std::is_same_v<F, std::monostate>) sec.insert(k.key(), field(fields));
+        },
+        k.field);
+  }
+  if (!c.protocol.empty()) t["flow"].as_table()->erase("boundaries");  // each segment has its own
   if (c.system.box == "aspect")
     t["system"].as_table()->insert("box", toml::array{c.system.box_aspect.x, c.system.box_aspect.y,
                                                       c.system.box_aspect.z});
   else
     t["system"].as_table()->insert("box", c.system.box);
-  t.insert("fluid", toml::table{{"eta_f", c.fluid.eta_f}});
-  t.insert("contacts", toml::table{{"enabled", c.contacts.enabled},
-                                   {"k_n", c.contacts.k_n},
-                                   {"kt_over_kn", c.contacts.kt_over_kn},
-                                   {"mu", c.contacts.mu},
-                                   {"dashpot_n", c.contacts.dashpot_n},
-                                   {"dashpot_t", c.contacts.dashpot_t},
-                                   {"kr_over_kn", c.contacts.kr_over_kn},
-                                   {"mu_roll", c.contacts.mu_roll}});
-  t.insert("lubrication", toml::table{{"enabled", c.lubrication.enabled},
-                                      {"h_cut", c.lubrication.h_cut},
-                                      {"h_min", c.lubrication.h_min}});
-  t.insert("repulsion", toml::table{{"enabled", c.repulsion.enabled},
-                                    {"F0", c.repulsion.f0},
-                                    {"debye_length", c.repulsion.debye_length},
-                                    {"h_cut", c.repulsion.h_cut}});
-  t.insert("flow", toml::table{{"type", c.flow.type}, {"rate", c.flow.rate}, {"control", c.flow.control}});
   if (c.flow.control == "stress") t["flow"].as_table()->insert("stress", c.flow.stress);
   if (c.flow.control == "pressure") t["flow"].as_table()->insert("pressure", c.flow.pressure);
-  if (c.protocol.empty()) t["flow"].as_table()->insert("boundaries", c.flow.boundaries);
   if (c.flow.type == "general") {
     toml::array g;
     for (int i = 0; i < 3; ++i)
@@ -824,36 +826,9 @@ std::string to_toml(const Config& c) {
     }
     t.insert("protocol", std::move(segments));
   }
-  toml::table run{{"integrator", c.run.integrator},
-                  {"strain", c.run.strain},
-                  {"contact_steps", c.run.contact_steps},
-                  {"damping_fraction", c.run.damping_fraction},
-                  {"allow_unresolved_dt", c.run.allow_unresolved_dt},
-                  {"end_at_box_limit", c.run.end_at_box_limit},
-                  {"window", toml::array{c.run.window_start, c.run.window_end}},
-                  {"max_overlap", c.run.max_overlap},
-                  {"threads", c.run.threads},
-                  {"pin_threads", c.run.pin_threads}};
-  if (c.run.dt > 0.0) run.insert("dt", c.run.dt);
-  else run.insert("dt", "auto");
-  t.insert("run", std::move(run));
-  t.insert("overdamped", toml::table{{"scheme", c.overdamped.scheme},
-                                     {"solver", c.overdamped.solver},
-                                     {"tolerance", c.overdamped.tolerance},
-                                     {"springs", c.overdamped.springs},
-                                     {"strain_step", c.overdamped.strain_step},
-                                     {"max_displacement", c.overdamped.max_displacement},
-                                     {"explicit_fraction", c.overdamped.explicit_fraction}});
-  t.insert("neighbours", toml::table{{"skin", c.neighbours.skin}, {"sort", c.neighbours.sort}});
-  t.insert("limits", toml::table{{"enforce", c.limits.enforce},
-                                 {"max_stokes", c.limits.max_stokes},
-                                 {"max_rate_hat", c.limits.max_rate_hat}});
-  t.insert("init", toml::table{{"overlap_tolerance", c.init.overlap_tolerance},
-                               {"max_iterations", c.init.max_iterations}});
-  t.insert("output", toml::table{{"dir", c.output.dir},
-                                 {"interval", c.output.interval},
-                                 {"dump_interval", c.output.dump_interval},
-                                 {"checkpoint_interval", c.output.checkpoint_interval}});
+  if (c.run.dt > 0.0) t["run"].as_table()->insert("dt", c.run.dt);
+  else t["run"].as_table()->insert("dt", "auto");
+  t["run"].as_table()->insert("window", toml::array{c.run.window_start, c.run.window_end});
   std::ostringstream s;
   s << toml::toml_formatter{t};
   return s.str() + "\n";

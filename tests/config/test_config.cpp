@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "config/config.hpp"
+#include "config/config_keys.hpp"
 #include "core/constants.hpp"
 #include "config/derived.hpp"
 
@@ -128,79 +129,53 @@ TEST(Config, OptionalPairLawsNeedTheirParametersAndBoundTheTimeStep) {
 }
 
 namespace {
-// The README's key table: each row's keys (`section.key`, several per row where they share a
-// default) and its default column.
-std::vector<std::pair<std::string, std::string>> readme_key_table() {
+// The README's key table, header included, as it stands in the file.
+std::string readme_key_table() {
   std::ifstream in(std::string(RHEODEM_SOURCE_DIR) + "/README.md");
-  std::vector<std::pair<std::string, std::string>> rows;
-  std::string line;
+  std::string line, table;
   bool inside = false;
   while (std::getline(in, line)) {
-    if (line.rfind("| key | default |", 0) == 0) {
-      inside = true;
-      std::getline(in, line);  // |---|
-      continue;
-    }
+    if (line.rfind("| key | default |", 0) == 0) inside = true;
     if (!inside) continue;
     if (line.empty() || line[0] != '|') break;
-    const std::size_t c1 = line.find('|', 1), c2 = line.find('|', c1 + 1);
-    const std::string keys = line.substr(1, c1 - 1), def = line.substr(c1 + 1, c2 - c1 - 1);
-    auto trim = [](std::string t) {
-      t.erase(0, t.find_first_not_of(' '));
-      t.erase(t.find_last_not_of(' ') + 1);
-      return t;
-    };
-    for (std::size_t at = keys.find('`'); at != std::string::npos; at = keys.find('`', keys.find('`', at + 1) + 1))
-      rows.push_back({keys.substr(at + 1, keys.find('`', at + 1) - at - 1), trim(def)});
+    table += line + "\n";
   }
-  return rows;
-}
-
-// Whether a README default names the value `node` holds (null: the key is not written).
-bool same_default(const std::string& text, const toml::node* node) {
-  if (text == "—") return !node || (node->is_string() && node->as_string()->get().empty());
-  if (!node) return false;
-  if (text == "true" || text == "false") return node->is_boolean() && node->as_boolean()->get() == (text == "true");
-  if (text.front() == '"') return node->is_string() && "\"" + node->as_string()->get() + "\"" == text;
-  if (text.front() == '[') {
-    const toml::array* a = node->as_array();
-    std::string listed = "[";
-    for (std::size_t k = 0; a && k < a->size(); ++k)
-      listed += (k ? ", " : "") + exact_number(a->get(k)->value<double>().value_or(NAN)) +
-                (std::floor(a->get(k)->value<double>().value_or(0.5)) == a->get(k)->value<double>().value_or(0.5)
-                     ? ".0"
-                     : "");
-    return a && listed + "]" == text;
-  }
-  const std::size_t slash = text.find('/');
-  const double v = slash == std::string::npos ? std::stod(text)
-                                              : std::stod(text.substr(0, slash)) / std::stod(text.substr(slash + 1));
-  return node->value<double>().has_value() && node->value<double>().value() == v;
+  return table;
 }
 }  // namespace
 
-// The README's key table lists every key the reader knows, none it does not, and each
-// with the program's own default (the resolved TOML of the defaults).
-TEST(Config, TheReadmeKeyTableAgreesWithTheReader) {
-  const auto rows = readme_key_table();
-  ASSERT_GT(rows.size(), 50u);
-  std::set<std::string> listed;
-  const toml::table defaults = toml::parse(to_toml(Config{}));
-  for (const auto& [key, def] : rows) {
-    EXPECT_TRUE(listed.insert(key).second) << key << " is listed twice";
-    const std::size_t dot = key.find('.');
-    ASSERT_NE(dot, std::string::npos) << key;
-    const toml::node* sec = defaults.get(key.substr(0, dot));
-    const toml::node* node = sec && sec->is_table() ? sec->as_table()->get(key.substr(dot + 1)) : nullptr;
-    std::ostringstream program;
-    if (node) node->visit([&](auto&& v) { program << v; });
-    else program << "nothing";
-    EXPECT_TRUE(same_default(def, node)) << key << ": the README says " << def << ", the program " << program.str();
-  }
+// Every key is described once, in config_keys.hpp: the table holds every key the reader
+// asks for and no other, and the README's key table is the one generated from it
+// (`rheodem keys` prints it), defaults included.
+TEST(Config, TheKeyTableHoldsEveryKeyAndTheReadmeShowsIt) {
+  std::set<std::string> table;
+  for (const ConfigKey& k : config_keys()) EXPECT_TRUE(table.insert(k.name).second) << k.name << " twice";
   const std::vector<std::string> known = configuration_keys();
-  for (const std::string& k : known) EXPECT_TRUE(listed.count(k)) << k << " is missing from the README's table";
-  for (const std::string& k : listed)
-    EXPECT_NE(std::find(known.begin(), known.end(), k), known.end()) << k << " is in the README but not a key";
+  for (const std::string& k : known) EXPECT_TRUE(table.count(k)) << k << " is read but not in config_keys()";
+  EXPECT_EQ(table.size(), known.size());
+  EXPECT_EQ(readme_key_table(), markdown_key_table())
+      << "README.md's key table is not the generated one; replace it with the output of `rheodem keys`";
+  // The generated defaults are the program's: a few by hand.
+  const std::string md = markdown_key_table();
+  EXPECT_NE(md.find("| `system.N` | 12000 |"), std::string::npos);
+  EXPECT_NE(md.find("| `run.window` | [1, 4.5] |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `contacts.kt_over_kn` | 0.2857142857142857 |"), std::string::npos);  // 2/7
+  EXPECT_NE(md.find("| `overdamped.springs` | \"implicit\" |"), std::string::npos);
+  EXPECT_NE(md.find("| `fluid.stokes` | — |"), std::string::npos);
+}
+
+// The resolved TOML reads back as the same configuration, key by key through the table.
+TEST(Config, ResolvedTomlReadsBackAsTheSameConfiguration) {
+  const Config c = parse_config("[system]\nN = 300\nseed = 9007199254740993\nbox = [1.0, 2.0, 1.5]\n[contacts]\nmu = 0.3\n"
+                                "[flow]\ntype = \"uniaxial\"\n[run]\ndt = 0.0001\nwindow = [0.5, 1.5]\n",
+                                "case.toml", {});
+  const Config back = parse_config(to_toml(c), "resolved.toml", {});
+  EXPECT_EQ(to_toml(back), to_toml(c));
+  EXPECT_EQ(back.system.seed, 9007199254740993ull);
+  EXPECT_EQ(back.system.box_aspect.y, 2.0);
+  EXPECT_EQ(back.run.window_start, 0.5);
+  EXPECT_EQ(back.run.dt, 0.0001);
+  EXPECT_EQ(back.contacts.mu, 0.3);
 }
 
 TEST(Config, UnreachableVolumeFraction) {
