@@ -471,17 +471,14 @@ void read_key(Reader& r, Config& c, const std::string& name) {
 Config read(Reader& r, const std::string& name) {
   Config c;
   c.source = name;
+  // Every key of the table first (config_keys.hpp), then the special ones and the checks
+  // that relate keys.
+  for (const ConfigKey& k : config_keys())
+    if (k.kind != ConfigKey::Kind::special) read_key(r, c, k.name);
 
-  read_key(r, c, "system.N");
   if (c.system.N % 2 != 0)
     r.error("system.N = " + std::to_string(c.system.N) +
             ": expected an even number (small and large spheres come in equal numbers)");
-  read_key(r, c, "system.phi");
-  read_key(r, c, "system.radius_ratio");
-  read_key(r, c, "system.radius");
-  read_key(r, c, "system.density");
-  read_key(r, c, "system.seed");
-  read_key(r, c, "system.initial_state");
   if (auto f = r.find("system", "box")) {
     const toml::node& n = *f->first;
     if (n.is_string()) {
@@ -502,8 +499,6 @@ Config read(Reader& r, const std::string& name) {
     }
   }
 
-  read_key(r, c, "flow.type");
-  read_key(r, c, "flow.rate");
   const auto grad = r.find("flow", "gradient");
   if (grad) {
     const toml::node& n = *grad->first;
@@ -530,7 +525,6 @@ Config read(Reader& r, const std::string& name) {
     r.error(name + ": flow.type = \"general\" needs flow.gradient, a traceless 3x3 array per unit rate");
   }
 
-  read_key(r, c, "flow.boundaries");
   if (const auto b = r.find("flow", "boundaries"); b && flow_kind(c.flow.type)) {
     const FlowKind k = *flow_kind(c.flow.type);
     const Mat3 g = k == FlowKind::general ? c.flow.gradient : preset_gradient(k);
@@ -549,7 +543,6 @@ Config read(Reader& r, const std::string& name) {
   // The fluid viscosity, or the Stokes number St = rho g a^2 / eta_f that fixes it.
   const bool has_eta = r.present("fluid", "eta_f");
   const bool has_st = r.present("fluid", "stokes");
-  read_key(r, c, "fluid.eta_f");
   if (has_st) {
     double st = 0.0;
     r.positive("fluid", "stokes", st, "the Stokes number rho g a^2 / eta_f");
@@ -558,10 +551,8 @@ Config read(Reader& r, const std::string& name) {
       c.fluid.eta_f = c.system.density * c.flow.rate * c.system.radius * c.system.radius / st;
   }
 
-  read_key(r, c, "contacts.enabled");
   const bool has_kn = r.present("contacts", "k_n");
   const bool has_hat = r.present("contacts", "rate_hat");
-  read_key(r, c, "contacts.k_n");
   if (has_hat) {
     double hat = 0.0;
     r.positive("contacts", "rate_hat", hat, "the stiffness-scaled rate 2 g a / sqrt(k_n/(2 rho a))");
@@ -571,44 +562,25 @@ Config read(Reader& r, const std::string& name) {
       c.contacts.k_n = 2.0 * c.system.density * c.system.radius * s * s;
     }
   }
-  read_key(r, c, "contacts.kt_over_kn");
-  read_key(r, c, "contacts.mu");
-  read_key(r, c, "contacts.dashpot_n");
-  read_key(r, c, "contacts.dashpot_t");
-  read_key(r, c, "contacts.kr_over_kn");
-  read_key(r, c, "contacts.mu_roll");
   if (c.contacts.kr_over_kn > 0.0 && !(c.contacts.mu_roll > 0.0))
     r.error("contacts.mu_roll = " + exact_number(c.contacts.mu_roll) + ": expected a positive limit where "
             "contacts.kr_over_kn = " + exact_number(c.contacts.kr_over_kn) +
             " (rolling resistance on; with mu_roll = 0 it would resist nothing)");
 
-  read_key(r, c, "lubrication.enabled");
-  read_key(r, c, "lubrication.h_cut");
-  read_key(r, c, "lubrication.h_min");
   if (c.lubrication.h_min >= c.lubrication.h_cut)
     r.error("lubrication.h_min = " + exact_number(c.lubrication.h_min) +
             ": expected a gap below lubrication.h_cut = " + exact_number(c.lubrication.h_cut));
 
-  read_key(r, c, "repulsion.enabled");
-  read_key(r, c, "repulsion.F0");
-  read_key(r, c, "repulsion.debye_length");
-  read_key(r, c, "repulsion.h_cut");
   if (c.repulsion.enabled && !(c.repulsion.f0 > 0.0))
     r.error("repulsion.F0 = " + exact_number(c.repulsion.f0) +
             ": expected a positive force at contact where repulsion.enabled = true");
 
-  read_key(r, c, "run.integrator");
-  read_key(r, c, "run.strain");
   if (auto f = r.find("run", "dt")) {
     const toml::node& n = *f->first;
     if (n.is_string() && n.as_string()->get() == "auto") c.run.dt = 0.0;
     else if (n.is_number() && n.value<double>().value() > 0.0) c.run.dt = n.value<double>().value();
     else r.error(f->second, "run.dt", n, "\"auto\" or a positive time step");
   }
-  read_key(r, c, "run.contact_steps");
-  read_key(r, c, "run.damping_fraction");
-  read_key(r, c, "run.allow_unresolved_dt");
-  read_key(r, c, "run.end_at_box_limit");
   if (auto f = r.find("run", "window")) {
     const toml::node& n = *f->first;
     const toml::array* a = n.as_array();
@@ -621,11 +593,7 @@ Config read(Reader& r, const std::string& name) {
       c.run.window_end = (*a)[1].value<double>().value();
     }
   }
-  read_key(r, c, "run.max_overlap");
-  read_key(r, c, "run.threads");
-  read_key(r, c, "run.pin_threads");
 
-  read_key(r, c, "flow.control");
   r.positive("flow", "stress", c.flow.stress, "the flow's scalar stress held by flow.control = \"stress\"");
   r.positive("flow", "pressure", c.flow.pressure, "the pressure held by flow.control = \"pressure\"");
   for (const char* key : {"stress", "pressure"}) {
@@ -649,10 +617,6 @@ Config read(Reader& r, const std::string& name) {
               "\": the time step follows the solved rate (overdamped.strain_step per step); leave run.dt out");
   }
 
-  read_key(r, c, "overdamped.scheme");
-  read_key(r, c, "overdamped.solver");
-  read_key(r, c, "overdamped.tolerance");
-  read_key(r, c, "overdamped.springs");
   if (c.overdamped.springs == "exact" && c.flow.control == "pressure") {
     const auto f = r.find("overdamped", "springs");
     r.error((f ? f->second : name) +
@@ -660,28 +624,11 @@ Config read(Reader& r, const std::string& name) {
             "\"stress\"), not yet the pressure: the pressure at a step's end falls with the trial rate there "
             "(README, \"Exact implicit springs\"). Use overdamped.springs = \"implicit\"");
   }
-  read_key(r, c, "overdamped.strain_step");
-  read_key(r, c, "overdamped.max_displacement");
-  read_key(r, c, "overdamped.explicit_fraction");
 
-  read_key(r, c, "neighbours.skin");
-  read_key(r, c, "neighbours.sort");
-
-  read_key(r, c, "limits.enforce");
-  read_key(r, c, "limits.max_stokes");
-  read_key(r, c, "limits.max_rate_hat");
-
-  read_key(r, c, "init.overlap_tolerance");
-  read_key(r, c, "init.max_iterations");
-
-  read_key(r, c, "output.dir");
   // Unset: a directory of the configuration's own, so two configurations never share one.
   if (c.output.dir.empty())
     c.output.dir = name == "(defaults)" ? std::string("results/defaults")
                                         : "results/" + std::filesystem::path(name).stem().string();
-  read_key(r, c, "output.interval");
-  read_key(r, c, "output.dump_interval");
-  read_key(r, c, "output.checkpoint_interval");
   read_protocol(r, c);
   r.check_unknown();
   if (!r.errors().empty()) throw ConfigError(r.errors());
