@@ -66,6 +66,28 @@ void sanity_checks(DerivedNumbers& d, const Config& c, double g, double steps_pe
 }
 }  // namespace
 
+InteractionSettings interaction_settings(const Config& c) {
+  InteractionSettings i;
+  i.lubrication = c.lubrication.enabled;
+  i.contacts = c.contacts.enabled;
+  i.eta_f = c.fluid.eta_f;
+  i.lub.eta_f = c.fluid.eta_f;
+  i.lub.h_cut = c.lubrication.h_cut * c.system.radius;
+  i.lub.h_min = c.lubrication.h_min * c.system.radius;
+  i.repulsion = c.repulsion.enabled;
+  i.rep.f0 = c.repulsion.f0;
+  i.rep.debye_length = c.repulsion.debye_length * c.system.radius;
+  i.rep.h_cut = c.repulsion.h_cut * c.system.radius;
+  i.contact.k_n = c.contacts.k_n;
+  i.contact.k_t = c.contacts.kt_over_kn * c.contacts.k_n;
+  i.contact.mu = c.contacts.mu;
+  i.contact.gamma_n = c.contacts.dashpot_n;
+  i.contact.gamma_t = c.contacts.dashpot_t;
+  i.contact.k_r = c.contacts.kr_over_kn * c.contacts.k_n;
+  i.contact.mu_r = c.contacts.mu_roll;
+  return i;
+}
+
 DerivedNumbers derive(const Config& c) {
   DerivedNumbers d;
   const double a = c.system.radius;
@@ -110,13 +132,14 @@ DerivedNumbers derive(const Config& c) {
     d.relaxation_time =
         std::min(d.relaxation_time, 16.0 * kPi * c.fluid.eta_f * a / (c.contacts.kr_over_kn * c.contacts.k_n));
   const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
-  const double k_r = c.repulsion.enabled ? c.repulsion.f0 / (c.repulsion.debye_length * a) : 0.0;
+  // The stiffest central law (the repulsion), stiffest just outside contact.
+  const double k_r = central_max_stiffness(interaction_settings(c));
   d.repulsion_time = k_r > 0.0 ? kPi * std::sqrt(m_eff / k_r) : inf;
   d.repulsion_relaxation_time = k_r > 0.0 ? 6.0 * kPi * c.fluid.eta_f * a / k_r : inf;
   // Without inertia the repulsion is implicit only where the step's end is solved exactly
   // (overdamped.springs = "exact": Newton iterations on the forces at the step's end);
   // otherwise it is taken at the step's start, explicitly.
-  const bool explicit_repulsion = d.overdamped && c.repulsion.enabled && c.overdamped.springs != "exact";
+  const bool explicit_repulsion = d.overdamped && k_r > 0.0 && c.overdamped.springs != "exact";
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
   } else {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "config/config.hpp"
+#include "forces/pair_laws.hpp"
 
 namespace rheodem {
 
@@ -17,7 +18,7 @@ struct DerivedNumbers {
   bool overdamped = false;     // run.integrator = "overdamped": no inertia, St and t_c play no part
   double viscous_rate = 0.0;   // eta_f a g / k_n (the overdamped model's stiffness number)
   double relaxation_time = 0.0;  // 6 pi eta_f a / k_n: a small sphere on a normal spring, Stokes drag alone
-  // The repulsion (forces/repulsion.hpp), stiffest at contact, k_R = F0 / lambda_D:
+  // The stiffest central law (forces/pair_laws.hpp; the repulsion: F0 / lambda_D, at contact), k_R:
   double repulsion_time = 0.0;             // pi sqrt(m_eff / k_R), as the contact time (inf: off)
   double repulsion_relaxation_time = 0.0;  // 6 pi eta_f a / k_R (inf: off)
   double repulsion_steps = 0.0;            // repulsion_time / dt
@@ -50,6 +51,9 @@ inline constexpr double kMaxLinearisedOverlapError = 10.0;
 
 // The most time steps a run may take (a step count stays far inside a long).
 inline constexpr double kMaxSteps = 1e13;
+
+// The pair laws' settings of a configuration, in absolute units (forces/pair_laws.hpp).
+InteractionSettings interaction_settings(const Config& c);
 
 // The derived numbers; anything that makes the run impossible (a step count that would
 // overflow, a step that is not finite, an output interval shorter than a step, or one

@@ -108,7 +108,7 @@ struct PairBatch {
   std::vector<int> image;  // image_code of each pair's image of j
   std::vector<Vec3> r, torque1;
   std::vector<double> d2;
-  std::vector<int> within, lubricated, touching, repelled;  // pairs within reach / lubricated / in contact / repelled
+  std::vector<int> within, lubricated, touching, central;  // pairs within reach / lubricated / in contact / in a central law's range
   // The lubrication stage's inputs in the order of `lubricated`, and the contact stage's in
   // the order of `touching`, four consecutive pairs loaded into SIMD lanes at once: the
   // normal's components, the gap, xi and ln(1/xi); the overlap and (lanes) the radii.
@@ -120,17 +120,17 @@ struct PairBatch {
   std::vector<const LubricationCoefficients*> coefficients;
   std::vector<LubricationCoefficients> own_coefficients;  // untabulated radii
   std::vector<double> xi, log_inv_xi;
-  std::vector<double> repelled_nx, repelled_ny, repelled_nz, repelled_gap;  // in the order of `repelled`
+  std::vector<double> central_nx, central_ny, central_nz, central_gap;  // in the order of `central`
 
   // Room for m pairs and the lanes' stores of a last group of four.
   void reserve(int pairs) {
     const int m = pairs + 4;
     if (int(owner.size()) >= m) return;
-    for (auto* v : {&owner, &image, &within, &lubricated, &touching, &repelled}) v->resize(m);
+    for (auto* v : {&owner, &image, &within, &lubricated, &touching, &central}) v->resize(m);
     for (auto* v : {&r, &torque1}) v->resize(m);
     for (auto* v : {&d2, &nx, &ny, &nz, &lub_gap, &contact_nx, &contact_ny, &contact_nz, &overlap, &contact_a1,
                     &contact_a2, &xi, &log_inv_xi, &pair_nx, &pair_ny, &pair_nz, &pair_gap, &pair_xi, &pair_a1,
-                    &pair_a2, &repelled_nx, &repelled_ny, &repelled_nz, &repelled_gap})
+                    &pair_a2, &central_nx, &central_ny, &central_nz, &central_gap})
       v->resize(m);
     group_bits.resize(m / 2 + 2);
     coefficients.resize(m);
@@ -760,6 +760,13 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     buf.thread_seconds.assign(threads, 0.0);
   }
   const double h_reach = reach_beyond_contact(s);
+  const std::vector<const CentralLaw*> central = central_laws_in_use(s);
+  std::vector<double> central_ranges;
+  double central_reach_all = 0.0;
+  for (const CentralLaw* law : central) {
+    central_ranges.push_back(law->range(s));
+    central_reach_all = std::max(central_reach_all, central_ranges.back());
+  }
   double max_overlap = 0.0;
   int first_bad = n;
 
@@ -788,8 +795,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const Vec3* const velocity_shift_of = velocity_shift.data();
     const LubricationParams lub = s.lub;
     const ContactParams contact = s.contact;
-    const RepulsionParams rep = s.rep;
-    const bool lubrication = s.lubrication, contacts = s.contacts, repulsion = s.repulsion, by_table = tabulated;
+    const bool lubrication = s.lubrication, contacts = s.contacts, by_table = tabulated;
+    const InteractionSettings& settings = s;
+    const CentralLaw* const* const central_law = central.data();
+    const double* const central_range = central_ranges.data();
+    const int central_count = int(central.size());
+    const double central_reach = central_reach_all;
     const double reach_beyond_contact = h_reach, eta_f = s.eta_f, step = dt;
     const int pairs_total = npairs;
     const bool prefetch_pair_arrays = npairs >= kPrefetchPairArraysFrom;
@@ -835,7 +846,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const log_inv_xi = batch.log_inv_xi.data();
 
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
-      int lubricated = 0, touching = 0, repelled = 0;
+      int lubricated = 0, touching = 0, in_central = 0;
       if (prefetch_pair_arrays) {
         // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
         // kBatchPairs pairs, so the stretches of consecutive batches leave no gap).
@@ -865,15 +876,15 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   by_table ? class_radius : nullptr,
                                   rolling_springs != nullptr ? rolling_springs + q0 : nullptr};
         geometry_in_lanes(stage, m, lubricated, touching);
-        if (repulsion) {
+        if (central_count > 0) {
           const double* const gap = batch.pair_gap.data();
           for (int l = 0; l < m; ++l) {
-            batch.repelled[repelled] = l;
-            batch.repelled_nx[repelled] = batch.pair_nx[l];
-            batch.repelled_ny[repelled] = batch.pair_ny[l];
-            batch.repelled_nz[repelled] = batch.pair_nz[l];
-            batch.repelled_gap[repelled] = gap[l];
-            repelled += repulsion_acts(gap[l], rep) ? 1 : 0;
+            batch.central[in_central] = l;
+            batch.central_nx[in_central] = batch.pair_nx[l];
+            batch.central_ny[in_central] = batch.pair_ny[l];
+            batch.central_nz[in_central] = batch.pair_nz[l];
+            batch.central_gap[in_central] = gap[l];
+            in_central += gap[l] <= central_reach ? 1 : 0;
           }
         }
       } else {
@@ -902,12 +913,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           }
         }
         // 2. Distance, normal and gap of the pairs within reach; lubricated, touching and
-        // repelled ones listed.
-        int* const repelled_list = batch.repelled.data();
-        double* const repelled_nx = batch.repelled_nx.data();
-        double* const repelled_ny = batch.repelled_ny.data();
-        double* const repelled_nz = batch.repelled_nz.data();
-        double* const repelled_gap = batch.repelled_gap.data();
+        // central-law ones listed.
+        int* const central_list = batch.central.data();
+        double* const central_nx = batch.central_nx.data();
+        double* const central_ny = batch.central_ny.data();
+        double* const central_nz = batch.central_nz.data();
+        double* const central_gap = batch.central_gap.data();
         for (int k = 0; k < within; ++k) {
           const int l = within_list[k];
           const double dist = std::sqrt(d2[l]);
@@ -925,12 +936,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           contact_nz[touching] = nl.z;
           overlap[touching] = -g;
           touching += contacts && g < 0.0 ? 1 : 0;
-          repelled_list[repelled] = l;
-          repelled_nx[repelled] = nl.x;
-          repelled_ny[repelled] = nl.y;
-          repelled_nz[repelled] = nl.z;
-          repelled_gap[repelled] = g;
-          repelled += repulsion && repulsion_acts(g, rep) ? 1 : 0;
+          central_list[in_central] = l;
+          central_nx[in_central] = nl.x;
+          central_ny[in_central] = nl.y;
+          central_nz[in_central] = nl.z;
+          central_gap[in_central] = g;
+          in_central += central_count > 0 && g <= central_reach ? 1 : 0;
         }
       }
 
@@ -982,13 +993,16 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           torque1[l] += couple.torque1;
           share[q0 + l].torque2 += couple.torque2;
         }
-      // 4b. Repulsion (repulsion.hpp): a central force of the geometry alone, added to the
-      // pair's share after the other laws.
-      for (int k = 0; k < repelled; ++k) {
-        const int l = batch.repelled[k];
-        share[q0 + l].force += repulsion_force(Vec3{batch.repelled_nx[k], batch.repelled_ny[k], batch.repelled_nz[k]},
-                                               batch.repelled_gap[k], rep);
-      }
+      // 4b. The central laws (pair_laws.hpp: the repulsion), each on the listed pairs in its
+      // range, added to the pair's share after the other laws.
+      for (int c = 0; c < central_count; ++c)
+        for (int k = 0; k < in_central; ++k) {
+          const double g = batch.central_gap[k];
+          if (!(g <= central_range[c])) continue;
+          const int l = batch.central[k];
+          share[q0 + l].force += central_law[c]->magnitude(g, settings) *
+                                 Vec3{batch.central_nx[k], batch.central_ny[k], batch.central_nz[k]};
+        }
       // An open contact forgets its spring and kept force (with lanes the geometry stage has
       // done it). The spring is written for every pair, as a select: whether a pair touches
       // is a coin toss to the branch predictor.

@@ -1,7 +1,7 @@
 // The pair loop: evaluates the pair laws (pair_laws.hpp) on every listed pair once
 // (Newton's third law: particle j gets -F). It runs over batches of consecutive
 // particles, in stages across each batch's pairs (separations, then distances of the
-// pairs within reach, the lubrication law, the contact law, the repulsion), so that
+// pairs within reach, the lubrication law, the contact law, the central laws), so that
 // consecutive pairs' long chains of dependent operations overlap; where the CPU has AVX2
 // and FMA the stages take four pairs at a time in SIMD lanes. The geometry (distances,
 // gaps: which pairs touch) is bit for bit the scalar stages', so every part of the code

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <vector>
 
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
@@ -55,13 +56,54 @@ struct InteractionSettings {
   }
 };
 
+// A central law: a force F(h) n on particle 1 (n from 2 to 1) that depends on the gap h
+// alone, with no torques and no history. Registered below, such a law is evaluated by the
+// pair loop's central stage (interactions.cpp), has its part of the stress in its slot
+// (observables/stress.cpp), its stiffness in the inertialess step's Newton matrix
+// (overdamped/resistance_matrix.cpp) and in the explicit time step's bound (config/
+// derived.cpp), and its reach in the neighbour list: a new one is its own header, an
+// entry here, a PairLaw slot and its settings.
+struct CentralLaw {
+  PairLaw law;                                                  // its stress slot
+  bool (*on)(const InteractionSettings&);
+  double (*range)(const InteractionSettings&);                  // the largest gap it acts at
+  double (*magnitude)(double gap, const InteractionSettings&);  // F1 = magnitude n
+  double (*stiffness)(double gap, const InteractionSettings&);  // -d magnitude / d gap
+  double (*max_stiffness)(const InteractionSettings&);          // the largest, for explicit steps
+};
+
+inline constexpr CentralLaw kCentralLaws[] = {
+    {PairLaw::repulsion, [](const InteractionSettings& s) { return s.repulsion; },
+     [](const InteractionSettings& s) { return s.rep.h_cut; },
+     [](double gap, const InteractionSettings& s) { return repulsion_magnitude(gap, s.rep); },
+     [](double gap, const InteractionSettings& s) { return repulsion_stiffness(gap, s.rep); },
+     [](const InteractionSettings& s) { return repulsion_max_stiffness(s.rep); }},
+};
+
+// The central laws in use.
+inline std::vector<const CentralLaw*> central_laws_in_use(const InteractionSettings& s) {
+  std::vector<const CentralLaw*> out;
+  for (const CentralLaw& law : kCentralLaws)
+    if (law.on(s)) out.push_back(&law);
+  return out;
+}
+
 // How far beyond contact (a1 + a2) the laws in use reach: the pair loop evaluates the pairs
 // within it, and the neighbour list must list them.
 inline double reach_beyond_contact(const InteractionSettings& s) {
   double reach = 0.0;
   if (s.lubrication) reach = std::max(reach, s.lub.h_cut);
-  if (s.repulsion) reach = std::max(reach, s.rep.h_cut);
+  for (const CentralLaw& law : kCentralLaws)
+    if (law.on(s)) reach = std::max(reach, law.range(s));
   return reach;
+}
+
+// The stiffest central law's largest stiffness (0: none in use).
+inline double central_max_stiffness(const InteractionSettings& s) {
+  double k = 0.0;
+  for (const CentralLaw& law : kCentralLaws)
+    if (law.on(s)) k = std::max(k, law.max_stiffness(s));
+  return k;
 }
 
 // The laws that do not act through the fluid (no drag, lubrication or contact dashpots):

@@ -35,7 +35,7 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
                            "forces of this list (PairBuffers::keep_lubrication_forces)");
   Mat3& lubrication = s.of(PairLaw::lubrication);
   Mat3& contact_part = s.of(PairLaw::contact);
-  Mat3& repulsion = s.of(PairLaw::repulsion);
+  const std::vector<const CentralLaw*> central = central_laws_in_use(settings);
   for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
     if (settings.lubrication && lubrication_acts(g.gap, settings.lub)) {
       const Vec3& fh = buf.lubrication_force[std::size_t(g.q)];
@@ -47,8 +47,9 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
                                              : spring_contact_force(g.r, g.a1, g.a2, history.spring[g.q], contact);
       contact_part -= outer(fc, g.r);
     }
-    if (settings.repulsion && repulsion_acts(g.gap, settings.rep))
-      repulsion -= outer(repulsion_force(g.n, g.gap, settings.rep), g.r);
+    for (const CentralLaw* law : central)
+      if (g.gap <= law->range(settings))
+        s.of(law->law) -= outer(law->magnitude(g.gap, settings) * g.n, g.r);
   });
   for (Mat3& m : s.pair) m *= inv_v;
   return s;

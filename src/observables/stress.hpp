@@ -5,7 +5,8 @@
 //         + sum over the pair laws (forces/pair_laws.hpp) of their parts:
 //           (1/V) sum_pairs -(1/2)(F_h r^T + r F_h^T)        (lubrication)
 //           (1/V) sum_contacts -F_c r^T                      (contact)
-//           (1/V) sum_pairs -F_R r^T                         (repulsion: central, symmetric)
+//           (1/V) sum_pairs -F r^T                           (each central law, e.g. the
+//                                                             repulsion: symmetric)
 // with r = x1 - x2 and F the force on particle 1 of that law alone. The contact part is not
 // symmetric when contacts carry tangential forces; it is kept whole here. Each law's part
 // comes from that law's own force on the pair (never from the pair's total less the others).

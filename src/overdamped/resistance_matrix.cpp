@@ -211,12 +211,16 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
   });
 }
 
-void add_repulsion_stiffness(BlockMatrix& m, const Box& box, const Particles& p, const PairList& list, double h,
-                             const RepulsionParams& params) {
+void add_central_stiffness(BlockMatrix& m, const Box& box, const Particles& p, const PairList& list, double h,
+                           const InteractionSettings& settings) {
+  const std::vector<const CentralLaw*> central = central_laws_in_use(settings);
+  if (central.empty()) return;
   BlockMatrix pattern;
   const std::vector<int> block = pair_blocks(list, int(p.size()), pattern);
   for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
-    const double k = repulsion_stiffness(g.gap, params);
+    double k = 0.0;
+    for (const CentralLaw* law : central)
+      if (g.gap <= law->range(settings)) k += law->stiffness(g.gap, settings);
     if (k > 0.0)
       add_pair(m, block[std::size_t(g.q)], nullptr, nullptr, p, g.i, g.j, g.shift, g.r, g.n,
                contact_resistance_scalars(g.a1, g.a2, h * k, 0.0));

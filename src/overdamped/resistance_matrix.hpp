@@ -29,7 +29,7 @@
 #include "forces/contact.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/lubrication.hpp"
-#include "forces/repulsion.hpp"
+#include "forces/pair_laws.hpp"
 #include "neighbours/pair_list.hpp"
 #include "overdamped/block_matrix.hpp"
 #include "state/contact_history.hpp"
@@ -97,12 +97,12 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
                            double h, const ContactParams& params, const ContactHistory* grown = nullptr,
                            const std::vector<char>* also = nullptr, Eigen::VectorXd* virtual_force = nullptr);
 
-// Adds to m (of assemble_resistance's pattern for this list) the repulsion's stiffness over
-// a step h of every pair in its range (forces/repulsion.hpp): h k_R(gap) n n^T, the normal
-// block of a spring of stiffness k_R = -dF/dh (the turning of its direction is left out:
-// a Newton iteration's matrix need not be exact).
-void add_repulsion_stiffness(BlockMatrix& m, const Box& box, const Particles& p, const PairList& list, double h,
-                             const RepulsionParams& params);
+// Adds to m (of assemble_resistance's pattern for this list) the central laws' stiffness
+// over a step h (forces/pair_laws.hpp) of every pair in their ranges: h k(gap) n n^T, the
+// normal block of a spring of stiffness k = -dF/dh (the turning of its direction is left
+// out: a Newton iteration's matrix need not be exact).
+void add_central_stiffness(BlockMatrix& m, const Box& box, const Particles& p, const PairList& list, double h,
+                           const InteractionSettings& settings);
 
 // Full symmetric matrix from its lower triangle (for tests and dense checks).
 SparseMatrix symmetric_from_lower(const SparseMatrix& lower);

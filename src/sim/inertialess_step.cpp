@@ -218,7 +218,7 @@ void InertialessStep::step_overdamped() {
 
 bool InertialessStep::advance_overdamped(double t0, double t1) {
   if (sim_->s_.overdamped.exact_springs && sim_->s_.overdamped.implicit_springs &&
-      (sim_->s_.interactions.contacts || sim_->s_.interactions.repulsion))
+      (sim_->s_.interactions.contacts || !central_laws_in_use(sim_->s_.interactions).empty()))
     return advance_implicit(t0, t1);
   const Segment& seg = sim_->protocol_[sim_->seg_];
   const Vec3& x0 = sim_->flow_.stagnation_point;
@@ -492,8 +492,7 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     if (sim_->s_.interactions.contacts)
       add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, sim_->nl_.pairs(), trial_springs_, h,
                             sim_->s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
-    if (sim_->s_.interactions.repulsion)
-      add_repulsion_stiffness(J, trial_box_, trial_, sim_->nl_.pairs(), h, sim_->s_.interactions.rep);
+    add_central_stiffness(J, trial_box_, trial_, sim_->nl_.pairs(), h, sim_->s_.interactions);
     // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
     // of the Jacobian that makes it nonsymmetric.
     const std::vector<SlidingContact> sliding =

@@ -85,7 +85,7 @@ double fresh_box_limit(const Config& c) { return box_limit_from(c, initial_packi
 
 double list_range(const Config& c) {
   const double a = c.system.radius;
-  const double range = reach_beyond_contact(simulation_settings(c, 1.0).interactions);
+  const double range = reach_beyond_contact(interaction_settings(c));
   return 2.0 * a * c.system.radius_ratio + range + c.neighbours.skin * a;
 }
 
