@@ -57,15 +57,16 @@ LABEL = {"shear": "$\\sigma_{xy}$", "planar": "$\\sigma_{yy}-\\sigma_{xx}$",
 
 
 # Stress origins: the total, the fluid, the drag and one part per pair law (src/forces/
-# pair_laws.hpp); an optional law's columns (repulsion: "rep") are there only where the run
-# used it.
+# pair_laws.hpp): every "<stem>_xx" column but the fabric's. An optional law's columns
+# (the repulsion's "rep") are there only where the run used it.
 PARTS = ("sigma", "fluid", "drag", "lub", "contact")
-OPTIONAL_PARTS = ("rep",)
+LAW_TITLES = {"lub": "lubrication", "contact": "contact", "rep": "repulsion"}
 
 
 def parts_of(ts):
-    """The stress origins this series holds."""
-    return PARTS + tuple(p for p in OPTIONAL_PARTS if f"{p}_xx" in ts)
+    """The stress origins this series holds, the paper's model's first."""
+    stems = [c[:-3] for c in ts if c.endswith("_xx") and c != "A_xx"]
+    return PARTS + tuple(p for p in stems if p not in PARTS)
 
 
 def viscosity_parts(ts, rate, eta_f, flow="shear"):
@@ -135,11 +136,12 @@ def plot_run(run_dir):
     protocol = protocol_of(run_dir)
     parts = protocol_viscosity_parts(ts, protocol, eta_f) if protocol else viscosity_parts(ts, rate, eta_f, flow)
     fig, ax = plt.subplots(figsize=(6, 4))
-    labels = {"sigma": "total", "lub": "lubrication", "contact": "contact", "rep": "repulsion",
-              "fluid": "fluid (2 $\\eta_f$ E)", "drag": "drag (Einstein)"}
+    labels = dict(LAW_TITLES, sigma="total", fluid="fluid (2 $\\eta_f$ E)", drag="drag (Einstein)")
     skip = ts["strain"] > 0  # the first row holds the start-up relaxation of the packing
-    for part in ("sigma", "lub", "contact") + tuple(p for p in OPTIONAL_PARTS if p in parts) + ("fluid", "drag"):
-        ax.plot(ts["strain"][skip], parts[part][skip], label=labels[part], lw=1.2 if part == "sigma" else 0.9)
+    optional = tuple(p for p in parts if p not in PARTS)
+    for part in ("sigma", "lub", "contact") + optional + ("fluid", "drag"):
+        ax.plot(ts["strain"][skip], parts[part][skip], label=labels.get(part, part),
+                lw=1.2 if part == "sigma" else 0.9)
     ax.axvspan(window[0], window[1], color="0.9", zorder=0, label="averaging window")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("strain $\\dot\\gamma t$")

@@ -59,6 +59,10 @@ ConfigKey choice(std::string name, std::vector<std::string> choices, std::string
   k.choices = std::move(choices);
   return k;
 }
+ConfigKey optional_law(ConfigKey k) {
+  k.optional_law = true;
+  return k;
+}
 ConfigKey special(std::string name, std::string meaning) {
   ConfigKey k;
   k.name = std::move(name);
@@ -101,31 +105,31 @@ std::vector<ConfigKey> make_table() {
       non_negative("contacts.dashpot_t", "the tangential dashpot (force per unit velocity)",
                    "the tangential contact dashpot, force per unit slip velocity (as `contacts.dashpot_n`)",
                    RHEODEM_FIELD(double, contacts.dashpot_t)),
-      non_negative("contacts.kr_over_kn", "the rolling stiffness ratio k_r/k_n",
+      optional_law(non_negative("contacts.kr_over_kn", "the rolling stiffness ratio k_r/k_n",
                    "rolling resistance (not in the paper's model; 0: off): a rolling spring k_r = kr_over_kn k_n on "
                    "the rolling velocity R (W1 - W2) x n, R = a1 a2/(a1 + a2), its couple R n x (-k_r xi), as "
                    "LAMMPS's granular `rolling sds` without its dashpot (`src/forces/rolling_resistance.hpp`)",
-                   RHEODEM_FIELD(double, contacts.kr_over_kn)),
-      non_negative("contacts.mu_roll", "the rolling resistance's limit mu_r",
+                   RHEODEM_FIELD(double, contacts.kr_over_kn))),
+      optional_law(non_negative("contacts.mu_roll", "the rolling resistance's limit mu_r",
                    "the rolling spring's limit k_r abs(xi) <= mu_roll k_n delta (required > 0 with rolling resistance)",
-                   RHEODEM_FIELD(double, contacts.mu_roll)),
+                   RHEODEM_FIELD(double, contacts.mu_roll))),
       boolean("lubrication.enabled", "lubrication on or off", RHEODEM_FIELD(bool, lubrication.enabled)),
       positive("lubrication.h_cut", "the cutoff gap in units of a", "the cutoff gap, units of a",
                RHEODEM_FIELD(double, lubrication.h_cut)),
       positive("lubrication.h_min", "the regularisation gap in units of a", "the regularisation gap, units of a",
                RHEODEM_FIELD(double, lubrication.h_min)),
-      boolean("repulsion.enabled",
+      optional_law(boolean("repulsion.enabled",
               "a screened electrostatic repulsion F0 exp(-h/lambda_D) n between surfaces a gap h apart, F0 n in "
               "contact (not in the paper's model; as in Mari, Seto, Morris and Denn's shear-thickening model; "
               "`src/forces/repulsion.hpp`)",
-              RHEODEM_FIELD(bool, repulsion.enabled)),
-      non_negative("repulsion.F0", "the repulsive force at contact",
+              RHEODEM_FIELD(bool, repulsion.enabled))),
+      optional_law(non_negative("repulsion.F0", "the repulsive force at contact",
                    "the repulsion at contact, absolute units like `contacts.k_n` (required > 0 when enabled)",
-                   RHEODEM_FIELD(double, repulsion.f0)),
-      positive("repulsion.debye_length", "the screening length in units of a", "lambda_D, units of a",
-               RHEODEM_FIELD(double, repulsion.debye_length)),
-      positive("repulsion.h_cut", "the largest gap it acts at, in units of a", "the largest gap it acts at, units of a",
-               RHEODEM_FIELD(double, repulsion.h_cut)),
+                   RHEODEM_FIELD(double, repulsion.f0))),
+      optional_law(positive("repulsion.debye_length", "the screening length in units of a", "lambda_D, units of a",
+               RHEODEM_FIELD(double, repulsion.debye_length))),
+      optional_law(positive("repulsion.h_cut", "the largest gap it acts at, in units of a", "the largest gap it acts at, units of a",
+               RHEODEM_FIELD(double, repulsion.h_cut))),
       choice("flow.type", {"shear", "planar", "uniaxial", "biaxial", "general"},
              "\"shear\", \"planar\", \"uniaxial\", \"biaxial\", \"general\"", RHEODEM_FIELD(std::string, flow.type)),
       positive("flow.rate", "the deformation rate g", "g", RHEODEM_FIELD(double, flow.rate)),
@@ -222,6 +226,21 @@ const ConfigKey& config_key(std::string_view name) {
   for (const ConfigKey& k : config_keys())
     if (k.name == name) return k;
   throw std::out_of_range("no configuration key " + std::string(name));
+}
+
+std::string optional_law_signature(const Config& c) {
+  const toml::table now = toml::parse(to_toml(c)), defaults = toml::parse(to_toml(Config{}));
+  std::string out;
+  for (const ConfigKey& k : config_keys()) {
+    if (!k.optional_law) continue;
+    const toml::node* a = now.at_path(k.name).node();
+    const toml::node* b = defaults.at_path(k.name).node();
+    std::ostringstream va, vb;
+    if (a) a->visit([&](auto&& v) { va << v; });
+    if (b) b->visit([&](auto&& v) { vb << v; });
+    if (va.str() != vb.str()) out += " " + k.name + "=" + va.str();
+  }
+  return out;
 }
 
 namespace {

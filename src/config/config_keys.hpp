@@ -33,6 +33,9 @@ struct ConfigKey {
   std::string expected;              // what a value must be, in messages (real, integer)
   std::string meaning;               // what it sets (the README's table)
   Field field;                       // the Config field (not for special keys)
+  // A key of a law outside the paper's model: part of a run's identity (its trajectory
+  // signature) where it differs from its default.
+  bool optional_law = false;
 
   std::string section() const { return name.substr(0, name.find('.')); }
   std::string key() const { return name.substr(name.find('.') + 1); }
@@ -42,6 +45,11 @@ struct ConfigKey {
 const std::vector<ConfigKey>& config_keys();
 // The key of that name (std::out_of_range if none).
 const ConfigKey& config_key(std::string_view name);
+
+// " section.key=value" for every optional law's key (ConfigKey::optional_law) whose value
+// in c differs from its default: the part of a trajectory's signature the optional laws make
+// (empty for the paper's model, so older signatures stay valid).
+std::string optional_law_signature(const Config& c);
 
 // The README's key table (a Markdown table, header included): every key, its default as
 // the resolved TOML of the defaults writes it (— where the key is optional) and its meaning.

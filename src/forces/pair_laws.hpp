@@ -23,12 +23,13 @@ struct PairLawInfo {
   const char* column;  // the stem of its stress columns in the time series (lub_xy, ...)
   const char* title;   // in plots and messages
   bool hydrodynamic;   // depends on the velocities through the fluid (else: on positions and history)
+  bool optional;       // not in the paper's model: its columns only where a run uses it
 };
 
 inline constexpr std::array<PairLawInfo, kPairLaws> kPairLawInfo = {{
-    {PairLaw::lubrication, "lub", "lubrication", true},
-    {PairLaw::contact, "contact", "contact", false},
-    {PairLaw::repulsion, "rep", "repulsion", false},
+    {PairLaw::lubrication, "lub", "lubrication", true, false},
+    {PairLaw::contact, "contact", "contact", false, false},
+    {PairLaw::repulsion, "rep", "repulsion", false, true},
 }};
 
 inline constexpr int slot(PairLaw l) { return int(l); }

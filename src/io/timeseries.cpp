@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "config/derived.hpp"
+
 namespace rheodem {
 
 namespace {
@@ -95,8 +97,9 @@ std::vector<std::vector<double>> read_rows(const std::string& path, const TimeSe
 }  // namespace
 
 TimeSeriesLayout::TimeSeriesLayout(const Config& c) {
-  laws_ = {PairLaw::lubrication, PairLaw::contact};
-  if (c.repulsion.enabled) laws_.push_back(PairLaw::repulsion);
+  const InteractionSettings laws = interaction_settings(c);
+  for (const PairLawInfo& law : kPairLawInfo)
+    if (!law.optional || laws.acts(law.law)) laws_.push_back(law.law);
   columns_ = {"step", "strain", "time"};
   std::vector<std::string> parts = {"sigma", "fluid", "drag"};
   for (PairLaw law : laws_) parts.push_back(kPairLawInfo[std::size_t(slot(law))].column);

@@ -13,6 +13,7 @@
 
 #include <unistd.h>
 
+#include "config/config_keys.hpp"
 #include "init/packing.hpp"
 #include "io/checkpoint.hpp"
 #include "io/dump.hpp"
@@ -118,15 +119,9 @@ std::string trajectory_signature(const Config& c, double dt) {
     << (c.contacts.dashpot_n > 0.0 || c.contacts.dashpot_t > 0.0  // absent before dashpots: old checkpoints resume
             ? " dashpots=" + hexfloat(c.contacts.dashpot_n) + "," + hexfloat(c.contacts.dashpot_t)
             : std::string())
-    << (c.contacts.kr_over_kn > 0.0  // absent before rolling resistance: old checkpoints resume
-            ? " rolling=" + hexfloat(c.contacts.kr_over_kn) + "," + hexfloat(c.contacts.mu_roll)
-            : std::string())
     << " lubrication=" << c.lubrication.enabled << " h_cut=" << hexfloat(c.lubrication.h_cut)
     << " h_min=" << hexfloat(c.lubrication.h_min)
-    << (c.repulsion.enabled  // absent before the repulsion: old checkpoints resume
-            ? " repulsion=" + hexfloat(c.repulsion.f0) + "," + hexfloat(c.repulsion.debye_length) + "," +
-                  hexfloat(c.repulsion.h_cut)
-            : std::string())
+    << optional_law_signature(c)  // (empty for the paper's model: older checkpoints resume)
     << " flow=" << c.flow.type
     << " rate=" << hexfloat(c.flow.rate) << " boundaries=" << c.flow.boundaries << " dt=" << hexfloat(dt)
     << " protocol=" << protocol_signature(c)

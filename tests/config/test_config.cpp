@@ -164,6 +164,19 @@ TEST(Config, TheKeyTableHoldsEveryKeyAndTheReadmeShowsIt) {
   EXPECT_NE(md.find("| `fluid.stokes` | — |"), std::string::npos);
 }
 
+// The optional laws' keys are part of a run's identity only where they differ from their
+// defaults: the paper's model's signature (and so every older checkpoint's) is unchanged.
+TEST(Config, OptionalLawsEnterTheSignatureOnlyWhereUsed) {
+  EXPECT_EQ(optional_law_signature(Config{}), "");
+  EXPECT_EQ(optional_law_signature(parse_config("[contacts]\nmu = 0.0\n", "case.toml", {})), "");
+  const std::string rep =
+      optional_law_signature(parse_config("[repulsion]\nenabled = true\nF0 = 0.25\n", "case.toml", {}));
+  EXPECT_EQ(rep, " repulsion.enabled=true repulsion.F0=0.25");
+  const std::string roll = optional_law_signature(
+      parse_config("[contacts]\nkr_over_kn = 0.5\nmu_roll = 0.125\n", "case.toml", {}));
+  EXPECT_EQ(roll, " contacts.kr_over_kn=0.5 contacts.mu_roll=0.125");
+}
+
 // The resolved TOML reads back as the same configuration, key by key through the table.
 TEST(Config, ResolvedTomlReadsBackAsTheSameConfiguration) {
   const Config c = parse_config("[system]\nN = 300\nseed = 9007199254740993\nbox = [1.0, 2.0, 1.5]\n[contacts]\nmu = 0.3\n"
