@@ -21,6 +21,17 @@ inline std::string read_text(const std::filesystem::path& p) {
   return s.str();
 }
 
+// Two spheres (a = 0.5 and 0.7) overlapping by about 0.03, moving with `flow` and sphere 1
+// also approaching and sliding: a pair every law of the stress acts on.
+inline Particles touching_sliding_pair(const ImposedFlow& flow) {
+  Particles p;
+  p.add({0.47, 0.03, -0.01}, 0.5, 1, 1.0);
+  p.add({-0.45, 0.0, 0.02}, 0.7, 2, 1.0);
+  for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
+  p.velocity[0] += Vec3{-0.01, 0.002, 0.001};
+  return p;
+}
+
 // eta_f = 0.1, lubrication as in the paper (a = 0.5), soft contacts k_n = 2000, mu = 1.
 inline SimulationSettings model_settings(FlowKind k, double rate, double dt) {
   SimulationSettings s;

@@ -22,6 +22,7 @@
 #include "observables/contact_statistics.hpp"
 #include "observables/flow_observables.hpp"
 #include "observables/stress.hpp"
+#include "test_support.hpp"
 
 using namespace rheodem;
 
@@ -475,11 +476,7 @@ TEST(Stress, ContactAndLubricationPartsOfATouchingPairWithAndWithoutDashpots) {
   for (const bool dashpots : {false, true}) {
     SCOPED_TRACE(dashpots ? "dashpots" : "springs only");
     const ImposedFlow flow = ImposedFlow::simple_shear(0.1);
-    Particles p;
-    p.add({0.47, 0.03, -0.01}, kA, 1, 1.0);
-    p.add({-0.45, 0.0, 0.02}, 1.4 * kA, 2, 1.0);
-    for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
-    p.velocity[0] += Vec3{-0.01, 0.002, 0.001};
+    Particles p = fixtures::touching_sliding_pair(flow);
     p.angular_velocity[1] = {0.0, 0.0, 0.3};
     const Box box = Box::triclinic(8, 8, 8);
     NeighbourList nl(0.05 * kA, 0.2 * kA);

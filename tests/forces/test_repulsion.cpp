@@ -98,11 +98,7 @@ TEST(Repulsion, StressIsSplitByLawAndTheLawsAddUpToThePairForce) {
   s.repulsion = true;
   s.rep = params();
   const ImposedFlow flow = ImposedFlow::simple_shear(0.1);
-  Particles p;
-  p.add({0.47, 0.03, -0.01}, kA, 1, 1.0);
-  p.add({-0.45, 0.0, 0.02}, 1.4 * kA, 2, 1.0);
-  for (int i = 0; i < 2; ++i) p.velocity[i] = flow.velocity(p.position[i]);
-  p.velocity[0] += Vec3{-0.01, 0.002, 0.001};
+  Particles p = touching_sliding_pair(flow);
   const Box box = Box::triclinic(8, 8, 8);
   NeighbourList nl(reach_beyond_contact(s), 0.1);
   nl.build(box, p.position, p.radius);
