@@ -134,23 +134,23 @@ DerivedNumbers derive(const Config& c) {
   const bool explicit_springs = d.overdamped && c.contacts.enabled && c.overdamped.springs == "explicit";
   // The stiffest central law (the repulsion), stiffest just outside contact.
   const double k_r = central_max_stiffness(interaction_settings(c));
-  d.repulsion_time = k_r > 0.0 ? kPi * std::sqrt(m_eff / k_r) : inf;
-  d.repulsion_relaxation_time = k_r > 0.0 ? 6.0 * kPi * c.fluid.eta_f * a / k_r : inf;
-  // Without inertia the repulsion is implicit only where the step's end is solved exactly
+  d.central_time = k_r > 0.0 ? kPi * std::sqrt(m_eff / k_r) : inf;
+  d.central_relaxation_time = k_r > 0.0 ? 6.0 * kPi * c.fluid.eta_f * a / k_r : inf;
+  // Without inertia the central laws are implicit only where the step's end is solved exactly
   // (overdamped.springs = "exact": Newton iterations on the forces at the step's end);
   // otherwise it is taken at the step's start, explicitly.
-  const bool explicit_repulsion = d.overdamped && k_r > 0.0 && c.overdamped.springs != "exact";
+  const bool explicit_central = d.overdamped && k_r > 0.0 && c.overdamped.springs != "exact";
   if (c.run.dt > 0.0) {
     d.dt = c.run.dt;
   } else {
     // The largest stable (or, without inertia, accurate) step, shortened so that one
     // output interval is a whole number of steps (rows then fall exactly on the strain grid).
-    double raw = std::min({d.contact_time / c.run.contact_steps, d.repulsion_time / c.run.contact_steps,
+    double raw = std::min({d.contact_time / c.run.contact_steps, d.central_time / c.run.contact_steps,
                            c.run.damping_fraction * d.damping_time});
     if (d.overdamped) {
       raw = c.overdamped.strain_step / g;
       if (explicit_springs) raw = std::min(raw, c.overdamped.explicit_fraction * d.relaxation_time);
-      if (explicit_repulsion) raw = std::min(raw, c.overdamped.explicit_fraction * d.repulsion_relaxation_time);
+      if (explicit_central) raw = std::min(raw, c.overdamped.explicit_fraction * d.central_relaxation_time);
     }
     const double per_interval = std::max(1.0, std::ceil(c.output.interval / (g * raw) - 1e-9));
     d.dt = c.output.interval / (g * per_interval);
@@ -164,7 +164,7 @@ DerivedNumbers derive(const Config& c) {
     }
   }
   d.contact_steps = d.contact_time / d.dt;
-  d.repulsion_steps = d.repulsion_time / d.dt;
+  d.central_steps = d.central_time / d.dt;
   d.damping_steps = d.damping_time / d.dt;
   const double steps_per_strain = 1.0 / (g * d.dt);
   d.steps_per_strain = std::isfinite(steps_per_strain) && steps_per_strain < kMaxSteps
@@ -183,12 +183,12 @@ DerivedNumbers derive(const Config& c) {
              "dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
-    if (explicit_repulsion && !c.run.allow_unresolved_dt &&
-        d.dt > kMaxExplicitRelaxationSteps * d.repulsion_relaxation_time) {
+    if (explicit_central && !c.run.allow_unresolved_dt &&
+        d.dt > kMaxExplicitRelaxationSteps * d.central_relaxation_time) {
       msg.str("");
       msg << "run.dt = " << exact_number(d.dt) << " exceeds " << kMaxExplicitRelaxationSteps
-          << " x 6 pi eta_f a lambda_D / F0 = " << kMaxExplicitRelaxationSteps * d.repulsion_relaxation_time
-          << ": the repulsion, taken explicitly with overdamped.springs = \"" << c.overdamped.springs
+          << " x 6 pi eta_f a / k (the repulsion: k = F0 / lambda_D) = " << kMaxExplicitRelaxationSteps * d.central_relaxation_time
+          << ": the central laws (the repulsion), taken explicitly with overdamped.springs = \"" << c.overdamped.springs
           << "\", is unstable there. Use overdamped.springs = \"exact\", a smaller dt or \"auto\", or set "
              "run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
@@ -215,10 +215,10 @@ DerivedNumbers derive(const Config& c) {
           << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
-    if (d.repulsion_steps < kMinContactSteps) {
+    if (d.central_steps < kMinContactSteps) {
       msg.str("");
-      msg << "run.dt = " << exact_number(d.dt) << " does not resolve the repulsion's time pi sqrt(m_eff lambda_D / F0) = "
-          << d.repulsion_time << " (" << d.repulsion_steps << " steps; at least " << kMinContactSteps
+      msg << "run.dt = " << exact_number(d.dt) << " does not resolve the stiffest central law's time pi sqrt(m_eff / k) (the repulsion: k = F0 / lambda_D) = "
+          << d.central_time << " (" << d.central_steps << " steps; at least " << kMinContactSteps
           << " needed). Use a smaller dt or \"auto\", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
@@ -258,8 +258,8 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
       << (c.contacts.dashpot_n > 0.0 ? "  relaxation time (6 pi eta_f a + 2 gamma_n) / k_n = "
                                       : "  relaxation time 6 pi eta_f a / k_n        = ")
       << d.relaxation_time << "\n";
-    if (c.repulsion.enabled)
-      s << "  repulsion's relaxation 6 pi eta_f a lambda_D / F0 = " << d.repulsion_relaxation_time << "\n";
+    if (std::isfinite(d.central_relaxation_time))
+      s << "  central laws' relaxation 6 pi eta_f a / k    = " << d.central_relaxation_time << "\n";
     s << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = " << d.dt
       << "\n"
       << "  strain per step                           = " << 1.0 / double(d.steps_per_strain) << "\n"
@@ -281,8 +281,8 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
             ? "  damping time (lubrication and dashpots)   = "
             : "  damping time m_eff/(eta_f XA11(h_min))    = ")
     << d.damping_time << "\n";
-  if (c.repulsion.enabled)
-    s << "  repulsion time pi sqrt(m_eff lambda_D/F0) = " << d.repulsion_time << "\n";
+  if (std::isfinite(d.central_time))
+    s << "  central laws' time pi sqrt(m_eff/k)       = " << d.central_time << "\n";
   s << "  time step dt" << (c.run.dt > 0.0 ? " (given)" : " (auto)") << "                     = "
     << d.dt << "\n"
     << "  contact time / dt                         = " << d.contact_steps << "\n"

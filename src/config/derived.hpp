@@ -19,9 +19,9 @@ struct DerivedNumbers {
   double viscous_rate = 0.0;   // eta_f a g / k_n (the overdamped model's stiffness number)
   double relaxation_time = 0.0;  // 6 pi eta_f a / k_n: a small sphere on a normal spring, Stokes drag alone
   // The stiffest central law (forces/pair_laws.hpp; the repulsion: F0 / lambda_D, at contact), k_R:
-  double repulsion_time = 0.0;             // pi sqrt(m_eff / k_R), as the contact time (inf: off)
-  double repulsion_relaxation_time = 0.0;  // 6 pi eta_f a / k_R (inf: off)
-  double repulsion_steps = 0.0;            // repulsion_time / dt
+  double central_time = 0.0;             // pi sqrt(m_eff / k_R), as the contact time (inf: off)
+  double central_relaxation_time = 0.0;  // 6 pi eta_f a / k_R (inf: off)
+  double central_steps = 0.0;            // central_time / dt
   double linearised_overlap_error = 0.0;  // overdamped, implicit springs: (g dt)^2 / (3 pi eta_f a g / k_n)
   double dt = 0.0;             // the time step used
   double contact_steps = 0.0;  // contact_time / dt

@@ -115,8 +115,8 @@ TEST(Config, OptionalPairLawsNeedTheirParametersAndBoundTheTimeStep) {
   const Config plain = parse_config("", "case.toml", {});
   const Config strong = parse_config("[repulsion]\nenabled = true\nF0 = 1e4\ndebye_length = 0.01\n", "case.toml", {});
   const double m_eff = 0.5 * 4.0 / 3.0 * kPi * 0.125, k_r = 1e4 / (0.01 * 0.5);
-  EXPECT_NEAR(derive(strong).repulsion_time, kPi * std::sqrt(m_eff / k_r), 1e-15);
-  EXPECT_NEAR(derive(strong).dt, derive(strong).repulsion_time / 50.0, 0.02 * derive(strong).dt);  // shortened to fit rows
+  EXPECT_NEAR(derive(strong).central_time, kPi * std::sqrt(m_eff / k_r), 1e-15);
+  EXPECT_NEAR(derive(strong).dt, derive(strong).central_time / 50.0, 0.02 * derive(strong).dt);  // shortened to fit rows
   EXPECT_LT(derive(strong).dt, 0.5 * derive(plain).dt);
   const Config rolling = parse_config("[contacts]\nkr_over_kn = 4.0\nmu_roll = 0.1\n", "case.toml", {});
   EXPECT_NEAR(derive(rolling).contact_time, 0.5 * derive(plain).contact_time, 1e-15);  // 4 k_n: half the time
@@ -125,7 +125,7 @@ TEST(Config, OptionalPairLawsNeedTheirParametersAndBoundTheTimeStep) {
       "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"implicit\"\n[repulsion]\nenabled = true\n"
       "F0 = 1.0\n[contacts]\nk_n = 500.0\n[limits]\nenforce = false\n",
       "case.toml", {});
-  EXPECT_LE(derive(od).dt, derive(od).repulsion_relaxation_time * 1.0000001);
+  EXPECT_LE(derive(od).dt, derive(od).central_relaxation_time * 1.0000001);
 }
 
 namespace {
