@@ -189,7 +189,7 @@ DerivedNumbers derive(const Config& c) {
       msg << "run.dt = " << exact_number(d.dt) << " exceeds " << kMaxExplicitRelaxationSteps
           << " x 6 pi eta_f a / k (the repulsion: k = F0 / lambda_D) = " << kMaxExplicitRelaxationSteps * d.central_relaxation_time
           << ": the central laws (the repulsion), taken explicitly with overdamped.springs = \"" << c.overdamped.springs
-          << "\", is unstable there. Use overdamped.springs = \"exact\", a smaller dt or \"auto\", or set "
+          << "\", are unstable there. Use overdamped.springs = \"exact\", a smaller dt or \"auto\", or set "
              "run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
