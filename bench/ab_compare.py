@@ -15,9 +15,9 @@ every contact spring, and no revision, so they are equal exactly when the trajec
 are. Prints each cycle, then per state the median and range of the ratios (after /
 before) and whether the bits agree.
 
-Keys the build before does not know (sections added since) are removed from its copy of
-the configuration when they hold their defaults; a state that uses them cannot be
-compared.
+Keys the build before does not know (added since: INERT_KEYS) are removed from its copy of
+the configuration when they hold their inert defaults, and sections left empty with them;
+a state that uses them cannot be compared.
 """
 import argparse
 import filecmp
@@ -36,23 +36,34 @@ def read_summary(d):
         return json.load(f)
 
 
-# Sections of config.toml that older builds refuse, with the values that make them inert.
-INERT_SECTIONS = {"repulsion": {"enabled": "false"}}
+# Keys of config.toml that older builds refuse, by section, with the value that makes each
+# inert (None: any value, where another key already switches its law off).
+INERT_KEYS = {
+    "repulsion": {"enabled": "false", "F0": None, "debye_length": None, "h_cut": None},
+    "contacts": {"kr_over_kn": "0.0", "mu_roll": None},
+}
 
 
 def strip_inert_sections(text):
-    """config.toml without the sections of INERT_SECTIONS that hold their inert values."""
+    """config.toml without the keys of INERT_KEYS (exiting where one is not inert), and
+    without the sections that leaves empty."""
     out = []
-    blocks = re.split(r"(?m)^(?=\[)", text)
-    for block in blocks:
+    for block in re.split(r"(?m)^(?=\[)", text):
         m = re.match(r"\[([A-Za-z_]+)\]", block)
-        if m and m.group(1) in INERT_SECTIONS:
-            for key, value in INERT_SECTIONS[m.group(1)].items():
-                if not re.search(rf"(?m)^{key}\s*=\s*{value}\s*$", block):
-                    sys.exit(f"ab_compare: the state sets [{m.group(1)}] {key} != {value}; the build before "
-                             "cannot run it")
-            continue
-        out.append(block)
+        inert = INERT_KEYS.get(m.group(1), {}) if m else {}
+        lines = []
+        for line in block.splitlines(keepends=True):
+            kv = re.match(r"\s*([A-Za-z_0-9]+)\s*=\s*(.*?)\s*$", line)
+            if kv and kv.group(1) in inert:
+                want = inert[kv.group(1)]
+                if want is not None and kv.group(2) != want:
+                    sys.exit(f"ab_compare: the state sets [{m.group(1)}] {kv.group(1)} = {kv.group(2)}, not "
+                             f"{want}; the build before cannot run it")
+                continue
+            lines.append(line)
+        if m and not any(re.match(r"\s*[A-Za-z_0-9]+\s*=", l) for l in lines[1:]):
+            continue  # a section of inert keys only
+        out.extend(lines)
     return "".join(out)
 
 

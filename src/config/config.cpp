@@ -25,9 +25,6 @@ namespace rheodem {
 
 namespace {
 
-// Largest volume fraction a random packing of bidisperse spheres reaches by
-// relaxation (above random close packing ~0.65 it keeps finite overlaps).
-constexpr double kMaxPackingFraction = 0.70;
 
 std::string quote(const toml::node& n) {
   std::ostringstream s;

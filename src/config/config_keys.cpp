@@ -10,7 +10,8 @@ namespace rheodem {
 namespace {
 using Kind = ConfigKey::Kind;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// The densest random bidisperse packing a volume fraction may ask for.
+// Largest volume fraction a random packing of bidisperse spheres reaches by relaxation
+// (above random close packing ~0.65 it keeps finite overlaps).
 constexpr double kMaxPackingFraction = 0.70;
 
 #define RHEODEM_FIELD(T, path) static_cast<T& (*)(Config&)>([](Config& c) -> T& { return c.path; })

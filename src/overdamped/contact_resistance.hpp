@@ -55,12 +55,10 @@ inline Vec3 rolling_spring_of(const ContactHistory* h, int q) {
 inline LubricationScalars implicit_contact_and_rolling_scalars(double a1, double a2, double delta, const Vec3& spring,
                                                                const Vec3& rolling, double dt, const ContactParams& p) {
   LubricationScalars s = implicit_contact_scalars(a1, a2, delta, spring, dt, p);
-  if (p.rolls()) {
-    const LubricationScalars r = rolling_resistance_scalars(a1, a2, delta, rolling, dt, p);
-    s.yc11 += r.yc11;
-    s.yc22 += r.yc22;
-    s.yc12 += r.yc12;
-  }
+  const LubricationScalars r = rolling_resistance_scalars(a1, a2, delta, rolling, dt, p);  // (none without)
+  s.yc11 += r.yc11;
+  s.yc22 += r.yc22;
+  s.yc12 += r.yc12;
   return s;
 }
 

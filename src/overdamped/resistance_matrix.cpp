@@ -146,9 +146,8 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
     if (contacts.acts() && g.touching()) {
       const Vec3 spring = contacts.history ? contacts.history->spring[g.q] : Vec3{};
       sc = sc + contact_matrix_scalars(g.a1, g.a2, -g.gap, spring, contacts.dt, contacts.params);
-      if (contacts.params.rolls() && contacts.dt > 0.0)
-        sc = sc + rolling_resistance_scalars(g.a1, g.a2, -g.gap, rolling_spring_of(contacts.history, g.q), contacts.dt,
-                                             contacts.params);
+      sc = sc + rolling_resistance_scalars(g.a1, g.a2, -g.gap, rolling_spring_of(contacts.history, g.q), contacts.dt,
+                                           contacts.params);  // (none without rolling or with dt = 0)
       acts = true;
     }
     if (acts) add_pair(m, block[std::size_t(g.q)], &out.rhs_E, &flow, p, g.i, g.j, g.shift, g.r, g.n, sc);

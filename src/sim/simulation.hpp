@@ -5,7 +5,6 @@
 
 #include <limits>
 
-#include <Eigen/Dense>
 #include <memory>
 #include <stdexcept>
 #include <string>
