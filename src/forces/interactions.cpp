@@ -936,12 +936,14 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           contact_nz[touching] = nl.z;
           overlap[touching] = -g;
           touching += contacts && g < 0.0 ? 1 : 0;
-          central_list[in_central] = l;
-          central_nx[in_central] = nl.x;
-          central_ny[in_central] = nl.y;
-          central_nz[in_central] = nl.z;
-          central_gap[in_central] = g;
-          in_central += central_count > 0 && g <= central_reach ? 1 : 0;
+          if (central_count > 0) {  // (optional laws: nothing stored for the paper's model)
+            central_list[in_central] = l;
+            central_nx[in_central] = nl.x;
+            central_ny[in_central] = nl.y;
+            central_nz[in_central] = nl.z;
+            central_gap[in_central] = g;
+            in_central += g <= central_reach ? 1 : 0;
+          }
         }
       }
 
