@@ -104,6 +104,7 @@ rheodem_layer(observables physics
 rheodem_layer(overdamped observables
   src/overdamped/block_incomplete_cholesky.cpp
   src/overdamped/block_matrix.cpp
+  src/overdamped/contact_jacobian.cpp
   src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp

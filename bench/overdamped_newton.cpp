@@ -1,6 +1,7 @@
 // The exact implicit springs' Newton iterations on a run of a configuration: per block of
-// steps, the touching and sliding pairs, the Newton iterations (linear solves) per step,
-// the Krylov iterations per step and the wall time per step; with -v, each step's residual
+// steps, the touching and sliding pairs, the Newton iterations (linear solves) of each
+// step's last sub-step (mean and largest), the linear solves of the whole step (every
+// sub-step and every attempt), the Krylov iterations per step and the wall time per step; with -v, each step's residual
 // history (relative to |F_E| + |F_c|), which shows the order of convergence.
 // Usage: rheodem_overdamped_newton CONFIG STEPS [BLOCK=10] [-v] [--set section.key=value ...]
 #include <chrono>
@@ -60,9 +61,9 @@ int main(int argc, char** argv) {
   Simulation sim(simulation_settings(c, d.dt), init.particles, init.box);
   std::printf("N %d, phi %.3g, mu %.3g, k_n %.4g, strain per step %.3g\n", c.system.N, c.system.phi,
               c.contacts.mu, sim.settings().interactions.contact.k_n, d.dt * sim.settings().rate);
-  std::printf("%8s %8s %8s %8s %8s %8s %10s %10s\n", "strain", "contacts", "sliding", "newton", "max", "krylov",
-              "substeps", "ms/step");
-  long newton = 0, krylov = 0, substeps = 0;
+  std::printf("%8s %8s %8s %8s %8s %8s %8s %10s %10s\n", "strain", "contacts", "sliding", "newton", "max", "solves",
+              "krylov", "substeps", "ms/step");
+  long newton = 0, solves = 0, krylov = 0, substeps = 0;
   int worst = 0;
   Clock::time_point t = Clock::now();
   for (long k = 1; k <= steps; ++k) {
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
     }
     newton += sim.last_solve().newton;
     worst = std::max(worst, sim.last_solve().newton);
+    solves += sim.last_newton_solves();
     krylov += sim.last_solve().iterations;
     substeps += sim.last_substeps();
     if (verbose) {
@@ -87,11 +89,11 @@ int main(int argc, char** argv) {
       const double ms = 1e3 * std::chrono::duration<double>(Clock::now() - t).count() / double(block);
       int touching, sliding;
       count_contacts(sim, touching, sliding);
-      std::printf("%8.4f %8d %8d %8.2f %8d %8.1f %10.2f %10.2f\n", sim.strain(), touching, sliding,
-                  double(newton) / double(block), worst, double(krylov) / double(block),
+      std::printf("%8.4f %8d %8d %8.2f %8d %8.2f %8.1f %10.2f %10.2f\n", sim.strain(), touching, sliding,
+                  double(newton) / double(block), worst, double(solves) / double(block), double(krylov) / double(block),
                   double(substeps) / double(block), ms);
       std::fflush(stdout);
-      newton = krylov = substeps = 0;
+      newton = solves = krylov = substeps = 0;
       worst = 0;
       t = Clock::now();
     }

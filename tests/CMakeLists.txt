@@ -21,6 +21,7 @@ set(RHEODEM_TEST_SOURCES
   neighbours/test_neighbours.cpp
   observables/test_statistics.cpp
   overdamped/test_block_solver.cpp
+  overdamped/test_contact_jacobian.cpp
   overdamped/test_implicit_step.cpp
   overdamped/test_overdamped.cpp
   overdamped/test_resistance_matrix.cpp

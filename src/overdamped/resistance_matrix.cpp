@@ -92,14 +92,18 @@ std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m) {
 }
 
 namespace {
-// Adds the pair's 12x12 block of scalars `sc` (normal nrm) to m and, in `rhs`, the pair
-// law at the imposed velocities of the two (image) positions.
-void add_pair(BlockMatrix& m, int e, Eigen::VectorXd* rhs, const ImposedFlow* flow, const Particles& p, int i, int j,
-              const Vec3& shift, const Vec3& r, const Vec3& nrm, const LubricationScalars& sc) {
-  const Eigen::Matrix<double, 12, 12> b = pair_resistance(nrm, sc, 1.0);
+// Adds a pair's 12x12 block b (rows and columns U1, W1, U2, W2 of particles i, j; pair block e).
+void add_block(BlockMatrix& m, int e, int i, int j, const Eigen::Matrix<double, 12, 12>& b) {
   m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
   m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
   m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
+}
+
+// Adds the pair's 12x12 block of scalars `sc` (normal nrm) to m and, in `rhs`, the pair
+// law at the imposed velocities of the two (image) positions.
+void add_pair(BlockMatrix& m, int e, Eigen::VectorXd* rhs, const ImposedFlow* flow, const Particles& p, int i, int j,
+              const Vec3& shift, const Vec3& r, const Vec3& nrm, const LubricationScalars& sc, bool matrix = true) {
+  if (matrix) add_block(m, e, i, j, pair_resistance(nrm, sc, 1.0));
   if (!rhs) return;
   PairKinematics k;
   k.r = r;
@@ -156,11 +160,11 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
 }
 
 namespace {
-// h k_t rho w w^T of a sliding pair (add_contact_stiffness), into the pair's blocks.
-void add_sliding_turn(BlockMatrix& m, int e, int i, int j, const Vec3& n, const Vec3& capped, const Vec3& grown,
-                      double a1, double a2, double h, const ContactParams& params) {
+// h k_t rho w w^T of a sliding pair (add_contact_stiffness).
+Eigen::Matrix<double, 12, 12> sliding_turn(const Vec3& n, const Vec3& capped, const Vec3& grown, double a1, double a2,
+                                           double h, const ContactParams& params) {
   const double g = norm(grown);
-  if (!(g > 0.0)) return;
+  if (!(g > 0.0)) return Eigen::Matrix<double, 12, 12>::Zero();
   const double c = h * params.k_t * norm(capped) / g;
   const Vec3 t = capped / norm(capped);
   const Vec3 dir = cross(n, t);
@@ -168,12 +172,22 @@ void add_sliding_turn(BlockMatrix& m, int e, int i, int j, const Vec3& n, const 
   Eigen::Matrix<double, 12, 1> w;
   w << dir.x, dir.y, dir.z, -a1 * nxe.x, -a1 * nxe.y, -a1 * nxe.z, -dir.x, -dir.y, -dir.z, -a2 * nxe.x,
       -a2 * nxe.y, -a2 * nxe.z;
-  const Eigen::Matrix<double, 12, 12> b = c * (w * w.transpose());
-  m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
-  m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
-  m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
+  return c * (w * w.transpose());
 }
+
 }  // namespace
+
+Eigen::Matrix<double, 12, 12> contact_stiffness_block(const PairGeometry& g, const Vec3& spring, const Vec3* grown,
+                                                      bool grew, double h, const ContactParams& params) {
+  const double delta = -g.gap;
+  // A pair that touches only at the step's end has grown no spring over it: normal only.
+  if (!grew) return pair_resistance(g.n, contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0), 1.0);
+  Eigen::Matrix<double, 12, 12> b =
+      pair_resistance(g.n, implicit_contact_scalars(g.a1, g.a2, delta, spring, h, params), 1.0);
+  if (grown && params.mu > 0.0 && norm2(spring) > 0.0 && contact_at_coulomb_limit(spring, delta, params))
+    b += sliding_turn(g.n, spring, *grown, g.a1, g.a2, h, params);
+  return b;
+}
 
 void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const ImposedFlow* unit_flow,
                            const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
@@ -197,16 +211,19 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
       }
       return;
     }
-    // A pair that touches only at the step's end has grown no spring over it: normal only.
     const bool grew = !grown || grown->touching[q];
-    const LubricationScalars sc =
-        grew ? implicit_contact_and_rolling_scalars(g.a1, g.a2, delta, springs.spring[q],
-                                                    rolling_spring_of(&springs, g.q), h, params)
-             : contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0);
-    add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
-    if (grown && grew && params.mu > 0.0 && norm2(springs.spring[q]) > 0.0 &&
-        contact_at_coulomb_limit(springs.spring[q], delta, params))
-      add_sliding_turn(m, block[q], g.i, g.j, g.n, springs.spring[q], grown->spring[q], g.a1, g.a2, h, params);
+    // The springs' block, with the flow's response (unit_response) of its linear law; the
+    // rolling spring's (none without) on the same footing.
+    const Vec3* uncapped = grown ? &grown->spring[q] : nullptr;
+    add_block(m, block[q], g.i, g.j, contact_stiffness_block(g, springs.spring[q], uncapped, grew, h, params));
+    if (unit_response)
+      add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n,
+               grew ? implicit_contact_scalars(g.a1, g.a2, delta, springs.spring[q], h, params)
+                    : contact_resistance_scalars(g.a1, g.a2, h * params.k_n, 0.0),
+               /*matrix=*/false);
+    if (grew)
+      add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n,
+               rolling_resistance_scalars(g.a1, g.a2, delta, rolling_spring_of(&springs, g.q), h, params));
   });
 }
 

@@ -29,6 +29,7 @@
 #include "forces/contact.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/lubrication.hpp"
+#include "forces/pair_geometry.hpp"
 #include "forces/pair_laws.hpp"
 #include "neighbours/pair_list.hpp"
 #include "overdamped/block_matrix.hpp"
@@ -96,6 +97,13 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
                            const Box& box, const Particles& p, const PairList& list, const ContactHistory& springs,
                            double h, const ContactParams& params, const ContactHistory* grown = nullptr,
                            const std::vector<char>* also = nullptr, Eigen::VectorXd* virtual_force = nullptr);
+
+// The block add_contact_stiffness enters for a touching pair of geometry g (rows and
+// columns U1, W1, U2, W2; without the rolling spring): `spring` its capped spring, `grown`
+// (null: none given) the spring before the cap, `grew` false for a pair that touches only
+// at the step's end (normal only).
+Eigen::Matrix<double, 12, 12> contact_stiffness_block(const PairGeometry& g, const Vec3& spring, const Vec3* grown,
+                                                      bool grew, double h, const ContactParams& params);
 
 // Adds to m (of assemble_resistance's pattern for this list) the central laws' stiffness
 // over a step h (forces/pair_laws.hpp) of every pair in their ranges: h k(gap) n n^T, the

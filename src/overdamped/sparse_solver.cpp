@@ -183,7 +183,7 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
     // from an earlier Newton iterate, whose contacts had changed, stalled GMRES).
     if (!impl_->factor_exactly(a, r)) return r;
     const auto exact = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { z = impl_->cholmod.solve(v); };
-    it = gmres(a, extra, b, x, exact, target, kMaxIterations);
+    it = gmres(a, extra, b, x, exact, target, kMaxFactoredGmresIterations);
   } else {
     if (!impl_->precondition(a, reuse_preconditioner)) return r;
     r.shift = impl_->ic.shift();
@@ -191,7 +191,7 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
     it = gmres(a, extra, b, x, incomplete, target, kMaxIterations);
   }
   r.ok = it >= 0;
-  r.iterations = r.ok ? it : kMaxIterations;
+  r.iterations = r.ok ? it : impl_->kind == SolverKind::cholmod ? kMaxFactoredGmresIterations : kMaxIterations;
   Eigen::VectorXd ax;
   const double bn = b.norm();
   if (bn > 0.0) {

@@ -65,6 +65,10 @@ class ResistanceSolver {
 
   // Iterations a pcg solve may take before it is counted as failed.
   static constexpr int kMaxIterations = 5000;
+  // The same for GMRES preconditioned by the exact factor of the symmetric part (cholmod):
+  // ten restarts. Where the symmetric part is a good preconditioner it converges within
+  // one; where it is not, more restarts rarely help and the caller takes a shorter step.
+  static constexpr int kMaxFactoredGmresIterations = 600;
 
  private:
   // targets: absolute residual per column (null: tolerance times |b|).

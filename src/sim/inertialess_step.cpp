@@ -12,6 +12,7 @@
 #include "forces/pair_geometry.hpp"
 #include "integrate/velocity_verlet.hpp"
 #include "observables/stress.hpp"
+#include "overdamped/contact_jacobian.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
 #include "overdamped/stress_control.hpp"
@@ -199,6 +200,10 @@ void InertialessStep::step_overdamped() {
       if (newton_failed_)
         msg << ": the implicit springs' Newton iterations did not reach overdamped.tolerance in "
             << kMaxNewtonIterations << " solves even in sub-steps of 1/" << n << " of the step";
+      if (newton_failed_ && gmres_failed_)
+        msg << " (a GMRES solve of a Newton correction, with sliding contacts, did not reach "
+               "overdamped.tolerance either; residual "
+            << last_solve_.residual << ")";
       else
         msg << " of overdamped.max_displacement: particles move too fast relative to the flow (an unstable state?)";
       throw SimulationError(msg.str(), sim_->step_);
@@ -207,7 +212,8 @@ void InertialessStep::step_overdamped() {
       ++halvings;
       continue;
     }
-    halvings = 0;
+    // The next sub-step at most twice this one (the state that needed it is still near).
+    halvings = std::max(halvings - 1, 0);
     t = t1;
     ++taken;
   }
@@ -311,36 +317,6 @@ void set_velocities(const ImposedFlow& flow, const Eigen::VectorXd& u, Particles
     p.velocity[i] = flow.velocity(p.position[i]) + translation(u, i);
     p.angular_velocity[i] = flow.angular_velocity + rotation(u, i);
   }
-}
-
-// A touching pair at the Coulomb limit: its tangential force on i is -mu k_n delta t.
-struct SlidingContact {
-  int i = 0, j = 0;
-  Vec3 n, t, nxt;  // normal (from j to i), the spring's direction, n x t
-  double a1 = 0.0, a2 = 0.0;
-  double c = 0.0;  // mu k_n h
-};
-
-std::vector<SlidingContact> sliding_contacts(const Box& box, const Particles& p, const PairList& list,
-                                             const ContactHistory& springs, double h, const ContactParams& params) {
-  std::vector<SlidingContact> out;
-  if (!(params.mu > 0.0) || !(params.k_t > 0.0)) return out;
-  for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
-    const double delta = -g.gap;
-    const Vec3& u = springs.spring[g.q];
-    if (!(delta > 0.0) || !contact_at_coulomb_limit(u, delta, params) || norm2(u) == 0.0) return;
-    SlidingContact c;
-    c.i = g.i;
-    c.j = g.j;
-    c.n = g.n;
-    c.t = u / norm(u);
-    c.nxt = cross(c.n, c.t);
-    c.a1 = g.a1;
-    c.a2 = g.a2;
-    c.c = params.mu * params.k_n * h;
-    out.push_back(c);
-  });
-  return out;
 }
 
 // A lubricated pair of the Euler scheme's geometry g: its normal resistance XA (eta_f
@@ -493,30 +469,33 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
       add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, sim_->nl_.pairs(), trial_springs_, h,
                             sim_->s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
     add_central_stiffness(J, trial_box_, trial_, sim_->nl_.pairs(), h, sim_->s_.interactions);
-    // A sliding contact's tangential force mu k_n delta t grows with its overlap: the part
-    // of the Jacobian that makes it nonsymmetric.
-    const std::vector<SlidingContact> sliding =
-        sim_->s_.interactions.contacts
-            ? sliding_contacts(trial_box_, trial_, sim_->nl_.pairs(), trial_springs_, h, sim_->s_.interactions.contact)
-            : std::vector<SlidingContact>{};
-    const NonsymmetricPart coupling = [&sliding](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
-      for (const SlidingContact& c : sliding) {
-        const Eigen::Index i = 6 * Eigen::Index(c.i), j = 6 * Eigen::Index(c.j);
-        const double s = c.c * (c.n.x * (x(i) - x(j)) + c.n.y * (x(i + 1) - x(j + 1)) + c.n.z * (x(i + 2) - x(j + 2)));
-        for (int d = 0; d < 3; ++d) {
-          y(i + d) -= s * c.t[d];
-          y(j + d) += s * c.t[d];
-          y(i + 3 + d) += c.a1 * s * c.nxt[d];
-          y(j + 3 + d) += c.a2 * s * c.nxt[d];
-        }
-      }
-    };
+    // With friction, the rest of the contacts' exact derivative
+    // (overdamped/contact_jacobian.hpp): what the symmetric blocks above leave out (the
+    // Coulomb limit's growth with the overlap, the drift factor M, the turn of the normal
+    // and of the spring over the step), applied in the products only (GMRES), so that the
+    // preconditioner stays that of a positive-definite matrix. Without friction the rest is
+    // of relative size g h alone; the pcg on the symmetric blocks then takes a few more
+    // Newton solves but less time than GMRES on the exact matrix.
+    PairBlocks rest;
+    if (sim_->s_.interactions.contacts && sim_->s_.interactions.contact.mu > 0.0)
+      for_each_listed_pair(trial_box_, trial_, sim_->nl_.pairs(), [&](const PairGeometry& e) {
+        if (!e.touching()) return;
+        const std::size_t q = std::size_t(e.q);
+        const bool grew = trial_grown_.touching[q];
+        const Vec3 n_g = listed_pair_geometry(gbox, g, sim_->nl_.pairs(), e.i, e.q).n;
+        const Matrix12 exact = contact_newton_block(e.r, e.a1, e.a2, trial_grown_.spring[q], grew, n_g, M, h,
+                                                    sim_->s_.interactions.contact);
+        rest.add(e.i, e.j,
+                 exact - contact_stiffness_block(e, trial_springs_.spring[q], &trial_grown_.spring[q], grew, h,
+                                                 sim_->s_.interactions.contact));
+      });
+    const NonsymmetricPart coupling = [&rest](const Eigen::VectorXd& x, Eigen::VectorXd& y) { rest.multiply_add(x, y); };
     // The Newton correction J du = g, to half the tolerance. (Solved only to a share of |g|
     // that shrinks with it, the iterates took more solves and as many Krylov iterations.)
     const Eigen::VectorXd misfit = balance - Ru + virtual_force;
     const double target = 0.5 * tol * scale;
     Eigen::VectorXd du = Eigen::VectorXd::Zero(misfit.size());
-    const SolveReport r = sliding.empty()
+    const SolveReport r = rest.empty()
                               ? solver_->solve_to(J, misfit, du, target, /*reuse_preconditioner=*/k > 0)
                               : solver_->solve_to(J, coupling, misfit, du, target, k > 0);
     report.iterations += r.iterations;
@@ -524,22 +503,57 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     ++newton_solves_;
     if (!r.ok) {
       last_solve_ = r;
+      // GMRES on the nonsymmetric matrix of sliding contacts can stall where the step is
+      // long for the contact network (its matrix far from the symmetric part that
+      // preconditions it): a shorter step, as when Newton does not converge.
+      if (r.gmres) {
+        gmres_failed_ = true;
+        return NewtonOutcome::not_converged;
+      }
       check_solve();
     }
-    // The Newton step, halved while it does not lower the residual (a contact it opens or
-    // closes makes the balance only piecewise linear; the last halving is kept).
+    // The Newton step. A contact that opens or closes along it makes the balance only
+    // piecewise linear, so the full step may raise the residual. The balance is (nearly)
+    // the gradient of a convex function of u, Phi (drag and lubrication dissipation plus the
+    // springs' energy at the step's end over h), whose slope along the step is -r . du: a
+    // full step that raises |r| is kept while Phi still falls at its end (r . du >= 0),
+    // else cut to where Phi's slope along it vanishes (regula falsi, Illinois).
     const Eigen::VectorXd from = u, step = du;
-    double fraction = 1.0;
-    for (int halving = 0;; ++halving) {
-      u = from + fraction * step;
-      double tried = 0.0;
-      if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
-      if (tried < (1.0 - 1e-4 * fraction) * residual || halving == kMaxLineSearchHalvings) {
-        residual = tried;
-        break;
+    const double slope0 = (balance - Ru).dot(step);  // -dPhi/dalpha at alpha = 0
+    u = from + step;
+    double tried = 0.0;
+    if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
+    if (!(tried < (1.0 - 1e-4) * residual) && slope0 > 0.0) {
+      double lo = 0.0, s_lo = slope0, hi = 1.0, s_hi = (balance - Ru).dot(step);
+      int replaced = 0;  // the end the last point replaced (-1 lo, 1 hi; for Illinois' halving)
+      for (int cut = 0; s_hi < 0.0 && cut < kMaxLineSearchCuts; ++cut) {
+        const double alpha = lo + (hi - lo) * s_lo / (s_lo - s_hi);
+        u = from + alpha * step;
+        if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
+        const double s = (balance - Ru).dot(step);
+        if (s >= 0.0) {
+          lo = alpha;
+          s_lo = s;
+          if (replaced == -1) s_hi *= 0.5;
+          replaced = -1;
+        } else {
+          hi = alpha;
+          s_hi = s;
+          if (replaced == 1) s_lo *= 0.5;
+          replaced = 1;
+        }
+        if (std::abs(s) <= 1e-3 * slope0) break;
       }
-      fraction *= 0.5;
+    } else if (!(tried < (1.0 - 1e-4) * residual)) {
+      // Not a descent direction of Phi (the first iterate's kept springs): halve on |r|.
+      double fraction = 1.0;
+      for (int halving = 0; halving < kMaxLineSearchCuts && !(tried < (1.0 - 1e-4 * fraction) * residual); ++halving) {
+        fraction *= 0.5;
+        u = from + fraction * step;
+        if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
+      }
     }
+    residual = tried;
   }
 }
 
@@ -616,6 +630,7 @@ bool InertialessStep::advance_implicit(double t0, double t1) {
   const Segment& seg = sim_->protocol_[sim_->seg_];
   const bool ctl = sim_->controlled();
   newton_failed_ = false;
+  gmres_failed_ = false;
   double rate = sim_->rate_;
   for (int attempt = 0;; ++attempt) {
     const NewtonOutcome out = ctl ? solve_controlled_step(t0, t1, rate) : try_implicit_step(t0, t1, rate);

@@ -49,8 +49,8 @@ class InertialessStep final : public StepIntegrator {
   static constexpr int kMaxSubsteps = 1000;
   // Newton iterations (linear solves) an implicit step may take before it is halved.
   static constexpr int kMaxNewtonIterations = 25;
-  // Halvings of a Newton step that does not lower the residual.
-  static constexpr int kMaxLineSearchHalvings = 4;
+  // Line-search points a Newton step that does not lower the residual may take.
+  static constexpr int kMaxLineSearchCuts = 4;
   // Stress control with exact springs: secant iterations on the rate a step may take.
   static constexpr int kMaxRateIterations = 12;
 
@@ -125,6 +125,7 @@ class InertialessStep final : public StepIntegrator {
   ImposedFlow trial_flow_;
   // Why the last advance returned false (for the error when sub-steps run out).
   bool newton_failed_ = false;
+  bool gmres_failed_ = false;  // and a GMRES solve of the last attempt stalled
   std::unique_ptr<ResistanceSolver> solver_;
   SolveReport last_solve_;
   std::vector<double> newton_residuals_;
