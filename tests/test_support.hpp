@@ -8,10 +8,25 @@
 #include <sstream>
 #include <string>
 
+#include <Eigen/Dense>
+
 #include "init/packing.hpp"
 #include "sim/simulation.hpp"
 
 namespace rheodem::fixtures {
+
+// A pair's forces and torques as one vector [F1, G1, F2, G2], F2 = -F1 (the rows of a pair
+// block, overdamped/resistance_matrix.hpp).
+inline Eigen::Matrix<double, 12, 1> stacked(const PairForce& f) {
+  Eigen::Matrix<double, 12, 1> out;
+  for (int x = 0; x < 3; ++x) {
+    out(x) = f.force1[x];
+    out(3 + x) = f.torque1[x];
+    out(6 + x) = -f.force1[x];
+    out(9 + x) = f.torque2[x];
+  }
+  return out;
+}
 
 // The whole text of a file (empty if it cannot be read).
 inline std::string read_text(const std::filesystem::path& p) {

@@ -197,15 +197,16 @@ void InertialessStep::step_overdamped() {
     if (taken + n > kMaxSubsteps) {
       std::ostringstream msg;
       msg << "step " << sim_->step_ << " (strain " << sim_->strain() << ") needs more than " << kMaxSubsteps << " sub-steps";
-      if (newton_failed_)
+      if (!newton_failed_)
+        msg << " of overdamped.max_displacement: particles move too fast relative to the flow (an unstable state?)";
+      else {
         msg << ": the implicit springs' Newton iterations did not reach overdamped.tolerance in "
             << kMaxNewtonIterations << " solves even in sub-steps of 1/" << n << " of the step";
-      if (newton_failed_ && gmres_failed_)
-        msg << " (a GMRES solve of a Newton correction, with sliding contacts, did not reach "
-               "overdamped.tolerance either; residual "
-            << last_solve_.residual << ")";
-      else
-        msg << " of overdamped.max_displacement: particles move too fast relative to the flow (an unstable state?)";
+        if (gmres_failed_)
+          msg << " (a GMRES solve of a Newton correction, with sliding contacts, did not reach "
+                 "overdamped.tolerance either; residual "
+              << last_solve_.residual << ")";
+      }
       throw SimulationError(msg.str(), sim_->step_);
     }
     if (!advance_overdamped(t, t1)) {

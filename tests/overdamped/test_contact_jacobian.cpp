@@ -13,6 +13,7 @@
 #include "forces/contact.hpp"
 #include "overdamped/contact_jacobian.hpp"
 #include "overdamped/resistance_matrix.hpp"
+#include "test_support.hpp"
 
 using namespace rheodem;
 
@@ -52,14 +53,7 @@ struct Case {
     k.a2 = a2;
     const ContactResult c = contact_force(k, grown, 0.0, cp);
     if (sliding) *sliding = c.sliding;
-    Vec12 f;
-    for (int x = 0; x < 3; ++x) {
-      f(x) = c.force.force1[x];
-      f(3 + x) = c.force.torque1[x];
-      f(6 + x) = -c.force.force1[x];
-      f(9 + x) = c.force.torque2[x];
-    }
-    return f;
+    return fixtures::stacked(c.force);
   }
   Vec3 r_end() const { return (a1 + a2 - delta) * n_e + h * (M * (part(V0, 0) - part(V0, 6))); }
 };

@@ -31,14 +31,7 @@ Vec12 explicit_pair(const Vec3& n, double gap, double a1, double a2, const Vec12
   k.U2 = {v(6), v(7), v(8)};
   k.W2 = {v(9), v(10), v(11)};
   const PairForce f = lubrication_force(k, n, gap, lubrication_coefficients(a1, a2), p);
-  Vec12 out;
-  for (int x = 0; x < 3; ++x) {
-    out(x) = f.force1[x];
-    out(3 + x) = f.torque1[x];
-    out(6 + x) = -f.force1[x];
-    out(9 + x) = f.torque2[x];
-  }
-  return out;
+  return fixtures::stacked(f);
 }
 
 const LubricationParams kLub{0.1, 0.025, 0.0005};
@@ -245,14 +238,7 @@ TEST(ResistanceMatrix, SlidingContactStiffnessIsMinusTheDerivativeOfTheEndOfStep
     k.a1 = a1;
     k.a2 = a2;
     const ContactResult c = contact_force(k, grown, 0.0, cp);
-    Eigen::Matrix<double, 12, 1> f;
-    for (int x = 0; x < 3; ++x) {
-      f(x) = c.force.force1[x];
-      f(3 + x) = c.force.torque1[x];
-      f(6 + x) = -c.force.force1[x];
-      f(9 + x) = c.force.torque2[x];
-    }
-    return f;
+    return fixtures::stacked(c.force);
   };
   Vec3 grown, r_end;
   law(V0, grown, r_end);
