@@ -91,19 +91,19 @@ std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m) {
   return block;
 }
 
-namespace {
-// Adds a pair's 12x12 block b (rows and columns U1, W1, U2, W2 of particles i, j; pair block e).
-void add_block(BlockMatrix& m, int e, int i, int j, const Eigen::Matrix<double, 12, 12>& b) {
+void add_pair_block(BlockMatrix& m, int e, int i, int j, const Eigen::Matrix<double, 12, 12>& b) {
   m.diagonal[std::size_t(i)] += b.topLeftCorner<6, 6>();
   m.diagonal[std::size_t(j)] += b.bottomRightCorner<6, 6>();
   m.off[std::size_t(e)] += b.bottomLeftCorner<6, 6>();
 }
 
+namespace {
+
 // Adds the pair's 12x12 block of scalars `sc` (normal nrm) to m and, in `rhs`, the pair
 // law at the imposed velocities of the two (image) positions.
 void add_pair(BlockMatrix& m, int e, Eigen::VectorXd* rhs, const ImposedFlow* flow, const Particles& p, int i, int j,
               const Vec3& shift, const Vec3& r, const Vec3& nrm, const LubricationScalars& sc, bool matrix = true) {
-  if (matrix) add_block(m, e, i, j, pair_resistance(nrm, sc, 1.0));
+  if (matrix) add_pair_block(m, e, i, j, pair_resistance(nrm, sc, 1.0));
   if (!rhs) return;
   PairKinematics k;
   k.r = r;
@@ -215,7 +215,7 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
     // The springs' block, with the flow's response (unit_response) of its linear law; the
     // rolling spring's (none without) on the same footing.
     const Vec3* uncapped = grown ? &grown->spring[q] : nullptr;
-    add_block(m, block[q], g.i, g.j, contact_stiffness_block(g, springs.spring[q], uncapped, grew, h, params));
+    add_pair_block(m, block[q], g.i, g.j, contact_stiffness_block(g, springs.spring[q], uncapped, grew, h, params));
     if (unit_response)
       add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n,
                grew ? implicit_contact_scalars(g.a1, g.a2, delta, springs.spring[q], h, params)

@@ -75,6 +75,10 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
                                      const PairList& list, bool lubrication, const LubricationParams& lub,
                                      const ImplicitContacts& contacts = {});
 
+// Adds a pair's 12x12 block b (rows and columns U1, W1, U2, W2 of particles i and j) to m,
+// whose pair block e (pair_blocks) joins them.
+void add_pair_block(BlockMatrix& m, int e, int i, int j, const Eigen::Matrix<double, 12, 12>& b);
+
 // The off-diagonal block pattern of the listed pairs (one block per pair of particles, in
 // the order assemble_resistance makes them), set in m; returns each listed pair's block.
 std::vector<int> pair_blocks(const PairList& list, int n, BlockMatrix& m);

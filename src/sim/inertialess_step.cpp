@@ -441,6 +441,8 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
   touching_.assign(std::size_t(sim_->nl_.pairs().size()), 0);
   for_each_listed_pair(sim_->box_, sim_->p_, sim_->nl_.pairs(),
                        [&](const PairGeometry& pair) { touching_[std::size_t(pair.q)] = pair.touching(); });
+  BlockMatrix block_pattern;
+  const std::vector<int> pblock = pair_blocks(sim_->nl_.pairs(), int(g.size()), block_pattern);
   double residual = 0.0;
   if (!evaluate(u, residual)) return NewtonOutcome::left_list;
   for (int k = 0;; ++k) {
@@ -452,6 +454,11 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
       return NewtonOutcome::converged;
     }
     if (k == kMaxNewtonIterations) return NewtonOutcome::not_converged;
+    // A stalled Newton solve gives up early: the shorter step it then takes is cheaper than
+    // the iterations left (Newton that converges halves its residual at least every few).
+    if (k >= 2 * kStallWindow &&
+        newton_residuals_.back() > 0.5 * newton_residuals_[std::size_t(k - kStallWindow)])
+      return NewtonOutcome::not_converged;
     // Nothing acts at this trial (no pair touches or is lubricated): R u = 0 has the solution
     // u = 0 exactly, the affine motion.
     if (balance.isZero(0.0) && k == 0) {
@@ -478,17 +485,23 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     // of relative size g h alone; the pcg on the symmetric blocks then takes a few more
     // Newton solves but less time than GMRES on the exact matrix.
     PairBlocks rest;
-    if (sim_->s_.interactions.contacts && sim_->s_.interactions.contact.mu > 0.0)
+    struct SlidingPair {
+      PairGeometry e;
+      Vec3 n_g;
+      std::size_t slot = 0;  // its block in rest
+    };
+    std::vector<SlidingPair> sliding;
+    const ContactParams& cp = sim_->s_.interactions.contact;
+    if (sim_->s_.interactions.contacts && cp.mu > 0.0)
       for_each_listed_pair(trial_box_, trial_, sim_->nl_.pairs(), [&](const PairGeometry& e) {
         if (!e.touching()) return;
         const std::size_t q = std::size_t(e.q);
         const bool grew = trial_grown_.touching[q];
         const Vec3 n_g = listed_pair_geometry(gbox, g, sim_->nl_.pairs(), e.i, e.q).n;
-        const Matrix12 exact = contact_newton_block(e.r, e.a1, e.a2, trial_grown_.spring[q], grew, n_g, M, h,
-                                                    sim_->s_.interactions.contact);
-        rest.add(e.i, e.j,
-                 exact - contact_stiffness_block(e, trial_springs_.spring[q], &trial_grown_.spring[q], grew, h,
-                                                 sim_->s_.interactions.contact));
+        const Matrix12 exact = contact_newton_block(e.r, e.a1, e.a2, trial_grown_.spring[q], grew, n_g, M, h, cp);
+        if (grew && contact_at_coulomb_limit(trial_springs_.spring[q], -e.gap, cp) && norm2(trial_grown_.spring[q]) > 0.0)
+          sliding.push_back({e, n_g, rest.block.size()});
+        rest.add(e.i, e.j, exact - contact_stiffness_block(e, trial_springs_.spring[q], &trial_grown_.spring[q], grew, h, cp));
       });
     const NonsymmetricPart coupling = [&rest](const Eigen::VectorXd& x, Eigen::VectorXd& y) { rest.multiply_add(x, y); };
     // The Newton correction J du = g, to half the tolerance. (Solved only to a share of |g|
@@ -502,6 +515,68 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     report.iterations += r.iterations;
     report.shift = std::max(report.shift, r.shift);
     ++newton_solves_;
+    // A sliding contact's linearisation holds only while its slip keeps its direction: the
+    // tangential force mu k_n delta t does not resist more slip along t, so a correction may
+    // carry the slip back through zero, where the law sticks. Such contacts (the
+    // correction's linearised spring reversed or back inside the Coulomb limit) are
+    // linearised on the sticking branch instead, k_t times the uncapped spring, and the
+    // correction solved again (a primal-dual active-set step).
+    if (r.ok && !sliding.empty()) {
+      ContactParams stick = cp;
+      stick.mu = std::numeric_limits<double>::infinity();
+      BlockMatrix J2;
+      PairBlocks rest2;
+      Eigen::VectorXd misfit2;
+      std::vector<char> on_stick(sliding.size(), 0);
+      int switched = 0;
+      for (int pass = 0; pass < kMaxActiveSetPasses; ++pass) {
+        int added = 0;
+        for (std::size_t s = 0; s < sliding.size(); ++s) {
+          if (on_stick[s]) continue;
+          const SlidingPair& sp = sliding[s];
+          const PairGeometry& e = sp.e;
+          const std::size_t q = std::size_t(e.q), i = std::size_t(e.i), j = std::size_t(e.j);
+          const Vec3& grown = trial_grown_.spring[q];
+          const Vec3 slip = translation(du, i) - translation(du, j) -
+                            cross(e.a1 * rotation(du, i) + e.a2 * rotation(du, j), sp.n_g);
+          const Vec3 pred = grown + h * (slip - dot(slip, sp.n_g) * sp.n_g);
+          const double limit = cp.mu * cp.k_n * (-e.gap);
+          if (dot(pred, grown) > 0.0 && cp.k_t * norm(pred) > limit) continue;
+          if (switched == 0) {
+            J2 = J;
+            rest2 = rest;
+            misfit2 = misfit;
+          }
+          ++switched;
+          ++added;
+          on_stick[s] = 1;
+          const Vec3 p_end = project_spring(grown, e.n);
+          const Matrix12 sym_slide = contact_stiffness_block(e, trial_springs_.spring[q], &grown, true, h, cp);
+          const Matrix12 sym_stick = contact_stiffness_block(e, p_end, &p_end, true, h, stick);
+          add_pair_block(J2, pblock[q], e.i, e.j, sym_stick - sym_slide);
+          rest2.block[sp.slot] = contact_newton_block(e.r, e.a1, e.a2, grown, true, sp.n_g, M, h, stick) - sym_stick;
+          const Vec3 d = cp.k_t * (p_end - trial_springs_.spring[q]);  // the sticking branch's extra force
+          const Vec3 t1 = e.a1 * cross(e.n, d), t2 = e.a2 * cross(e.n, d);
+          for (int x = 0; x < 3; ++x) {
+            misfit2(6 * e.i + x) -= d[x];
+            misfit2(6 * e.i + 3 + x) += t1[x];
+            misfit2(6 * e.j + x) += d[x];
+            misfit2(6 * e.j + 3 + x) += t2[x];
+          }
+        }
+        if (added == 0) break;
+        const NonsymmetricPart coupling2 = [&rest2](const Eigen::VectorXd& x, Eigen::VectorXd& y) { rest2.multiply_add(x, y); };
+        du.setZero();
+        const SolveReport r2 = solver_->solve_to(J2, coupling2, misfit2, du, target, false);
+        report.iterations += r2.iterations;
+        ++newton_solves_;
+        if (!r2.ok) {
+          last_solve_ = r2;
+          gmres_failed_ = true;
+          return NewtonOutcome::not_converged;
+        }
+      }
+    }
     if (!r.ok) {
       last_solve_ = r;
       // GMRES on the nonsymmetric matrix of sliding contacts can stall where the step is
@@ -519,11 +594,21 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     // springs' energy at the step's end over h), whose slope along the step is -r . du: a
     // full step that raises |r| is kept while Phi still falls at its end (r . du >= 0),
     // else cut to where Phi's slope along it vanishes (regula falsi, Illinois).
-    const Eigen::VectorXd from = u, step = du;
-    const double slope0 = (balance - Ru).dot(step);  // -dPhi/dalpha at alpha = 0
-    u = from + step;
+    // A step whose end leaves the neighbour list's reach (particles carried far by sliding
+    // contacts' slip) is shortened until it stays inside.
+    const Eigen::VectorXd from = u;
+    Eigen::VectorXd step = du;
+    const Eigen::VectorXd r0 = balance - Ru;
     double tried = 0.0;
-    if (!evaluate(u, tried)) return NewtonOutcome::not_converged;
+    u = from + step;
+    bool inside = evaluate(u, tried);
+    for (int cut = 0; !inside; ++cut) {
+      if (cut == kMaxLineSearchCuts) return NewtonOutcome::not_converged;
+      step *= 0.25;
+      u = from + step;
+      inside = evaluate(u, tried);
+    }
+    const double slope0 = r0.dot(step);  // -dPhi/dalpha at alpha = 0
     if (!(tried < (1.0 - 1e-4) * residual) && slope0 > 0.0) {
       double lo = 0.0, s_lo = slope0, hi = 1.0, s_hi = (balance - Ru).dot(step);
       int replaced = 0;  // the end the last point replaced (-1 lo, 1 hi; for Illinois' halving)

@@ -51,6 +51,12 @@ class InertialessStep final : public StepIntegrator {
   static constexpr int kMaxNewtonIterations = 25;
   // Line-search points a Newton step that does not lower the residual may take.
   static constexpr int kMaxLineSearchCuts = 4;
+  // Re-solves of a Newton correction with more sliding contacts moved to the sticking
+  // branch (inertialess_step.cpp), at most.
+  static constexpr int kMaxActiveSetPasses = 3;
+  // A Newton solve whose residual has not halved over this many iterations (from the
+  // 2 x this-th on) is given up for a shorter step.
+  static constexpr int kStallWindow = 4;
   // Stress control with exact springs: secant iterations on the rate a step may take.
   static constexpr int kMaxRateIterations = 12;
 

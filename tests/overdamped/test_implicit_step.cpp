@@ -145,6 +145,33 @@ TEST(ImplicitStep, NewtonIterationsConvergeInAFewSolvesOnADensePacking) {
   EXPECT_LT(mean_newton_iterations(OverdampedScheme::euler), 4.5);
 }
 
+TEST(ImplicitStep, FrictionalNewtonCorrectionsMoveReversingContactsToTheStickingBranch) {
+  // N = 100, phi = 0.55, mu = 1, the paper's stiffness and rate (strain 1e-3 per step),
+  // steps 1-10 from the packing. A sliding contact's Newton linearisation offers no
+  // resistance to more slip along its direction, so the plain correction reverses the slip
+  // of several contacts per iterate (a half turn of their force); the line search then
+  // keeps alpha ~ 1e-3 and the step is halved again and again. Measured: 178 linear solves
+  // (8.3 sub-steps) per step with the plain Newton correction, 80 (5.6) with the contacts
+  // whose linearised slip reverses moved to the sticking branch.
+  SimulationSettings s = exact_shear(0.001, 1.0, OverdampedScheme::midpoint, 1e-6);
+  s.interactions.contact.mu = 1.0;
+  const PackingResult init = packing(100, 0.55, 1);
+  Simulation sim(s, init.particles, init.box);
+  int solves = 0;
+  for (int k = 0; k < 10; ++k) {
+    sim.step();
+    EXPECT_LE(sim.last_newton_residuals().back(), 1e-6) << "step " << k + 1;
+    solves += sim.last_newton_solves();
+  }
+  EXPECT_LT(solves / 10.0, 125.0);
+  // Every contact within its Coulomb limit at the end.
+  const ContactParams& cp = sim.settings().interactions.contact;
+  for_each_listed_pair(sim.box(), sim.particles(), sim.neighbours().pairs(), [&](const PairGeometry& g) {
+    if (!g.touching()) return;
+    EXPECT_LE(cp.k_t * norm(sim.history().spring[std::size_t(g.q)]), (1.0 + 1e-9) * cp.mu * cp.k_n * (-g.gap));
+  });
+}
+
 namespace {
 struct RunEnd {
   Particles p;  // in id order
