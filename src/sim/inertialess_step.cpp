@@ -189,7 +189,7 @@ void InertialessStep::step_overdamped() {
     end = std::min({sim_->s_.strain_step / sim_->rate_, kMaxStepGrowth * sim_->last_dt_, sim_->s_.max_dt});
   }
   double t = start;
-  int taken = 0, halvings = 0;
+  int taken = 0, halvings = 0, streak = 0;  // streak: sub-steps in a row since the last halving or growth
   newton_solves_ = 0;
   while (t < end) {
     const int n = std::max(substeps(end - t), 1 << halvings);
@@ -200,8 +200,9 @@ void InertialessStep::step_overdamped() {
       if (!newton_failed_)
         msg << " of overdamped.max_displacement: particles move too fast relative to the flow (an unstable state?)";
       else {
-        msg << ": the implicit springs' Newton iterations did not reach overdamped.tolerance in "
-            << kMaxNewtonIterations << " solves even in sub-steps of 1/" << n << " of the step";
+        msg << ": the implicit springs' Newton iterations did not reach overdamped.tolerance (in "
+            << kMaxNewtonIterations << " iterations, or their residual stopped falling) even in sub-steps of 1/" << n
+            << " of the remaining step";
         if (gmres_failed_)
           msg << " (a GMRES solve of a Newton correction, with sliding contacts, did not reach "
                  "overdamped.tolerance either; residual "
@@ -211,10 +212,16 @@ void InertialessStep::step_overdamped() {
     }
     if (!advance_overdamped(t, t1)) {
       ++halvings;
+      streak = 0;
       continue;
     }
-    // The next sub-step at most twice this one (the state that needed it is still near).
-    halvings = std::max(halvings - 1, 0);
+    // The next sub-step at most twice this one (the state that needed it is still near),
+    // and only after kGrowthStreak sub-steps in a row succeeded at this division: a sub-step
+    // that had to be halved is most often followed by another that has to be.
+    if (++streak >= kGrowthStreak) {
+      halvings = std::max(halvings - 1, 0);
+      streak = 0;
+    }
     t = t1;
     ++taken;
   }

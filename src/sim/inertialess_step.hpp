@@ -56,7 +56,9 @@ class InertialessStep final : public StepIntegrator {
   static constexpr int kMaxActiveSetPasses = 3;
   // A Newton solve whose residual has not halved over this many iterations (from the
   // 2 x this-th on) is given up for a shorter step.
-  static constexpr int kStallWindow = 4;
+  static constexpr int kStallWindow = 3;
+  // Sub-steps in a row that must succeed before the next may grow (by 2).
+  static constexpr int kGrowthStreak = 3;
   // Stress control with exact springs: secant iterations on the rate a step may take.
   static constexpr int kMaxRateIterations = 12;
 

@@ -152,7 +152,8 @@ TEST(ImplicitStep, FrictionalNewtonCorrectionsMoveReversingContactsToTheSticking
   // of several contacts per iterate (a half turn of their force); the line search then
   // keeps alpha ~ 1e-3 and the step is halved again and again. Measured: 178 linear solves
   // (8.3 sub-steps) per step with the plain Newton correction, 80 (5.6) with the contacts
-  // whose linearised slip reverses moved to the sticking branch.
+  // whose linearised slip reverses moved to the sticking branch, 55 with also the stalled
+  // solves cut short and sub-steps grown only after three in a row succeeded.
   SimulationSettings s = exact_shear(0.001, 1.0, OverdampedScheme::midpoint, 1e-6);
   s.interactions.contact.mu = 1.0;
   const PackingResult init = packing(100, 0.55, 1);
