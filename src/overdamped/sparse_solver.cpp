@@ -188,10 +188,10 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
     if (!impl_->precondition(a, reuse_preconditioner)) return r;
     r.shift = impl_->ic.shift();
     const auto incomplete = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->ic.solve(v, z); };
-    it = gmres(a, extra, b, x, incomplete, target, kMaxIterations);
+    it = gmres(a, extra, b, x, incomplete, target, kMaxIncompleteGmresIterations);
   }
   r.ok = it >= 0;
-  r.iterations = r.ok ? it : impl_->kind == SolverKind::cholmod ? kMaxFactoredGmresIterations : kMaxIterations;
+  r.iterations = r.ok ? it : impl_->kind == SolverKind::cholmod ? kMaxFactoredGmresIterations : kMaxIncompleteGmresIterations;
   Eigen::VectorXd ax;
   const double bn = b.norm();
   if (bn > 0.0) {

@@ -69,6 +69,10 @@ class ResistanceSolver {
   // ten restarts. Where the symmetric part is a good preconditioner it converges within
   // one; where it is not, more restarts rarely help and the caller takes a shorter step.
   static constexpr int kMaxFactoredGmresIterations = 600;
+  // GMRES preconditioned by the incomplete factor (pcg): a converging solve takes about 220
+  // iterations on average (N = 1000, mu = 1, the paper's stiffness); the few that stall
+  // spent half of all iterations at the pcg cap, where a shorter step costs less.
+  static constexpr int kMaxIncompleteGmresIterations = 500;
 
  private:
   // targets: absolute residual per column (null: tolerance times |b|).
