@@ -448,8 +448,11 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
   touching_.assign(std::size_t(sim_->nl_.pairs().size()), 0);
   for_each_listed_pair(sim_->box_, sim_->p_, sim_->nl_.pairs(),
                        [&](const PairGeometry& pair) { touching_[std::size_t(pair.q)] = pair.touching(); });
+  // Each listed pair's block of the matrix (for the active-set step, friction only).
   BlockMatrix block_pattern;
-  const std::vector<int> pblock = pair_blocks(sim_->nl_.pairs(), int(g.size()), block_pattern);
+  const std::vector<int> pblock = sim_->s_.interactions.contacts && sim_->s_.interactions.contact.mu > 0.0
+                                      ? pair_blocks(sim_->nl_.pairs(), int(g.size()), block_pattern)
+                                      : std::vector<int>{};
   double residual = 0.0;
   if (!evaluate(u, residual)) return NewtonOutcome::left_list;
   for (int k = 0;; ++k) {
