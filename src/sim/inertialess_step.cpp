@@ -495,11 +495,6 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     // of relative size g h alone; the pcg on the symmetric blocks then takes a few more
     // Newton solves but less time than GMRES on the exact matrix.
     PairBlocks rest;
-    struct SlidingPair {
-      PairGeometry e;
-      Vec3 n_g;
-      std::size_t slot = 0;  // its block in rest
-    };
     std::vector<SlidingPair> sliding;
     const ContactParams& cp = sim_->s_.interactions.contact;
     if (sim_->s_.interactions.contacts && cp.mu > 0.0)
@@ -525,68 +520,9 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     report.iterations += r.iterations;
     report.shift = std::max(report.shift, r.shift);
     ++newton_solves_;
-    // A sliding contact's linearisation holds only while its slip keeps its direction: the
-    // tangential force mu k_n delta t does not resist more slip along t, so a correction may
-    // carry the slip back through zero, where the law sticks. Such contacts (the
-    // correction's linearised spring reversed or back inside the Coulomb limit) are
-    // linearised on the sticking branch instead, k_t times the uncapped spring, and the
-    // correction solved again (a primal-dual active-set step).
-    if (r.ok && !sliding.empty()) {
-      ContactParams stick = cp;
-      stick.mu = std::numeric_limits<double>::infinity();
-      BlockMatrix J2;
-      PairBlocks rest2;
-      Eigen::VectorXd misfit2;
-      std::vector<char> on_stick(sliding.size(), 0);
-      int switched = 0;
-      for (int pass = 0; pass < kMaxActiveSetPasses; ++pass) {
-        int added = 0;
-        for (std::size_t s = 0; s < sliding.size(); ++s) {
-          if (on_stick[s]) continue;
-          const SlidingPair& sp = sliding[s];
-          const PairGeometry& e = sp.e;
-          const std::size_t q = std::size_t(e.q), i = std::size_t(e.i), j = std::size_t(e.j);
-          const Vec3& grown = trial_grown_.spring[q];
-          const Vec3 slip = translation(du, i) - translation(du, j) -
-                            cross(e.a1 * rotation(du, i) + e.a2 * rotation(du, j), sp.n_g);
-          const Vec3 pred = grown + h * (slip - dot(slip, sp.n_g) * sp.n_g);
-          const double limit = cp.mu * cp.k_n * (-e.gap);
-          if (dot(pred, grown) > 0.0 && cp.k_t * norm(pred) > limit) continue;
-          if (switched == 0) {
-            J2 = J;
-            rest2 = rest;
-            misfit2 = misfit;
-          }
-          ++switched;
-          ++added;
-          on_stick[s] = 1;
-          const Vec3 p_end = project_spring(grown, e.n);
-          const Matrix12 sym_slide = contact_stiffness_block(e, trial_springs_.spring[q], &grown, true, h, cp);
-          const Matrix12 sym_stick = contact_stiffness_block(e, p_end, &p_end, true, h, stick);
-          add_pair_block(J2, pblock[q], e.i, e.j, sym_stick - sym_slide);
-          rest2.block[sp.slot] = contact_newton_block(e.r, e.a1, e.a2, grown, true, sp.n_g, M, h, stick) - sym_stick;
-          const Vec3 d = cp.k_t * (p_end - trial_springs_.spring[q]);  // the sticking branch's extra force
-          const Vec3 t1 = e.a1 * cross(e.n, d), t2 = e.a2 * cross(e.n, d);
-          for (int x = 0; x < 3; ++x) {
-            misfit2(6 * e.i + x) -= d[x];
-            misfit2(6 * e.i + 3 + x) += t1[x];
-            misfit2(6 * e.j + x) += d[x];
-            misfit2(6 * e.j + 3 + x) += t2[x];
-          }
-        }
-        if (added == 0) break;
-        const NonsymmetricPart coupling2 = [&rest2](const Eigen::VectorXd& x, Eigen::VectorXd& y) { rest2.multiply_add(x, y); };
-        du.setZero();
-        const SolveReport r2 = solver_->solve_to(J2, coupling2, misfit2, du, target, false);
-        report.iterations += r2.iterations;
-        ++newton_solves_;
-        if (!r2.ok) {
-          last_solve_ = r2;
-          gmres_failed_ = true;
-          return NewtonOutcome::not_converged;
-        }
-      }
-    }
+    if (r.ok && !sliding.empty() &&
+        !stick_reversing_contacts(sliding, pblock, J, rest, misfit, target, h, M, du, report))
+      return NewtonOutcome::not_converged;
     if (!r.ok) {
       last_solve_ = r;
       // GMRES on the nonsymmetric matrix of sliding contacts can stall where the step is
@@ -651,6 +587,68 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     }
     residual = tried;
   }
+}
+
+bool InertialessStep::stick_reversing_contacts(const std::vector<SlidingPair>& sliding, const std::vector<int>& pblock,
+                                               const BlockMatrix& J, const PairBlocks& rest,
+                                               const Eigen::VectorXd& misfit, double target, double h, const Mat3& M,
+                                               Eigen::VectorXd& du, SolveReport& report) {
+  const ContactParams& cp = sim_->s_.interactions.contact;
+  ContactParams stick = cp;
+  stick.mu = std::numeric_limits<double>::infinity();
+  BlockMatrix J2;
+  PairBlocks rest2;
+  Eigen::VectorXd misfit2;
+  std::vector<char> on_stick(sliding.size(), 0);
+  bool copied = false;  // J2, rest2 and misfit2 made (at the first contact moved)
+  for (int pass = 0; pass < kMaxActiveSetPasses; ++pass) {
+    int added = 0;
+    for (std::size_t s = 0; s < sliding.size(); ++s) {
+      if (on_stick[s]) continue;
+      const SlidingPair& sp = sliding[s];
+      const PairGeometry& e = sp.e;
+      const std::size_t q = std::size_t(e.q), i = std::size_t(e.i), j = std::size_t(e.j);
+      const Vec3& grown = trial_grown_.spring[q];
+      const Vec3 slip = translation(du, i) - translation(du, j) -
+                        cross(e.a1 * rotation(du, i) + e.a2 * rotation(du, j), sp.n_g);
+      const Vec3 pred = grown + h * (slip - dot(slip, sp.n_g) * sp.n_g);
+      const double limit = cp.mu * cp.k_n * (-e.gap);
+      if (dot(pred, grown) > 0.0 && cp.k_t * norm(pred) > limit) continue;
+      if (!copied) {
+        J2 = J;
+        rest2 = rest;
+        misfit2 = misfit;
+        copied = true;
+      }
+      ++added;
+      on_stick[s] = 1;
+      const Vec3 p_end = project_spring(grown, e.n);
+      const Matrix12 sym_slide = contact_stiffness_block(e, trial_springs_.spring[q], &grown, true, h, cp);
+      const Matrix12 sym_stick = contact_stiffness_block(e, p_end, &p_end, true, h, stick);
+      add_pair_block(J2, pblock[q], e.i, e.j, sym_stick - sym_slide);
+      rest2.block[sp.slot] = contact_newton_block(e.r, e.a1, e.a2, grown, true, sp.n_g, M, h, stick) - sym_stick;
+      const Vec3 d = cp.k_t * (p_end - trial_springs_.spring[q]);  // the sticking branch's extra force
+      const Vec3 t1 = e.a1 * cross(e.n, d), t2 = e.a2 * cross(e.n, d);
+      for (int x = 0; x < 3; ++x) {
+        misfit2(6 * e.i + x) -= d[x];
+        misfit2(6 * e.i + 3 + x) += t1[x];
+        misfit2(6 * e.j + x) += d[x];
+        misfit2(6 * e.j + 3 + x) += t2[x];
+      }
+    }
+    if (added == 0) break;
+    const NonsymmetricPart coupling2 = [&rest2](const Eigen::VectorXd& x, Eigen::VectorXd& y) { rest2.multiply_add(x, y); };
+    du.setZero();
+    const SolveReport r2 = solver_->solve_to(J2, coupling2, misfit2, du, target, false);
+    report.iterations += r2.iterations;
+    ++newton_solves_;
+    if (!r2.ok) {
+      last_solve_ = r2;
+      gmres_failed_ = true;
+      return false;
+    }
+  }
+  return true;
 }
 
 InertialessStep::NewtonOutcome InertialessStep::try_implicit_step(double t0, double t1, double rate) {

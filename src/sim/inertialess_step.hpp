@@ -15,6 +15,8 @@
 #include "box/box.hpp"
 #include "flow/imposed_flow.hpp"
 #include "forces/interactions.hpp"
+#include "forces/pair_geometry.hpp"
+#include "overdamped/contact_jacobian.hpp"
 #include "overdamped/resistance_matrix.hpp"
 #include "overdamped/sparse_solver.hpp"
 #include "sim/step_integrator.hpp"
@@ -86,6 +88,26 @@ class InertialessStep final : public StepIntegrator {
   // drift's factor on the velocities relative to gflow (the midpoint's half affine step).
   NewtonOutcome solve_implicit_step(const Box& gbox, const ImposedFlow& gflow, const Particles& g, double h,
                                     const ImposedFlow& next, const Mat3& affine, const Mat3& M);
+  // A touching pair at the Coulomb limit in the trial (its spring grown in the step): its
+  // geometry at the end, its normal at the growth geometry and its block in the Newton
+  // matrix's nonsymmetric rest.
+  struct SlidingPair {
+    PairGeometry e;
+    Vec3 n_g;
+    std::size_t slot = 0;
+  };
+  // A sliding contact's linearisation holds only while its slip keeps its direction: the
+  // tangential force mu k_n delta t does not resist more slip along t, so the correction
+  // du may carry the slip back through zero, where the law sticks. Such contacts (the
+  // correction's linearised spring reversed, or back inside the Coulomb limit) are
+  // linearised on the sticking branch instead, k_t times the uncapped spring, with the
+  // difference of that branch's force to the capped one on the right side, and du is
+  // solved again with J, rest and misfit so changed (pblock: each listed pair's block), up
+  // to kMaxActiveSetPasses times (a primal-dual active-set step). False when a re-solve
+  // failed (last_solve_ holds it).
+  bool stick_reversing_contacts(const std::vector<SlidingPair>& sliding, const std::vector<int>& pblock,
+                                const BlockMatrix& J, const PairBlocks& rest, const Eigen::VectorXd& misfit,
+                                double target, double h, const Mat3& M, Eigen::VectorXd& du, SolveReport& report);
   // One attempt at the step from segment time t0 to t1 (stress control: at `rate`).
   NewtonOutcome try_implicit_step(double t0, double t1, double rate);
   // Stress control: the rate (from `rate` on) whose step ends at the target; on convergence
