@@ -108,6 +108,7 @@ rheodem_layer(overdamped observables
   src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp
+  src/overdamped/network_preconditioner.cpp
   src/overdamped/stress_control.cpp)
 target_include_directories(rheodem_layer_overdamped SYSTEM PUBLIC ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(rheodem_layer_overdamped PRIVATE ${CHOLMOD_LIBRARY})

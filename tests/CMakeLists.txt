@@ -23,6 +23,7 @@ set(RHEODEM_TEST_SOURCES
   overdamped/test_block_solver.cpp
   overdamped/test_contact_jacobian.cpp
   overdamped/test_implicit_step.cpp
+  overdamped/test_network_preconditioner.cpp
   overdamped/test_overdamped.cpp
   overdamped/test_resistance_matrix.cpp
   overdamped/test_stress_control.cpp

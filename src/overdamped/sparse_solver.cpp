@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "overdamped/block_incomplete_cholesky.hpp"
+#include "overdamped/network_preconditioner.hpp"
 
 namespace rheodem {
 
@@ -14,22 +15,39 @@ struct ResistanceSolver::Impl {
   double tolerance;
   Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
   BlockIncompleteCholesky ic;
+  NetworkPreconditioner network;
 
   // The pattern of the last analysed matrix (outer index and inner indices).
   std::vector<int> outer, inner;
   bool analysed = false;
-  // pcg: a factor is held (of a matrix of ic_size block rows) for solves that reuse it.
-  bool factored = false;
-  int ic_size = 0;
+  // pcg: the preconditioner held (of a matrix of `held_size` block rows) for solves that
+  // reuse it.
+  enum class Held { none, network, incomplete } held = Held::none;
+  int held_size = 0;
 
-  // The incomplete factor of a, or with `reuse` the one held (if of a matrix of a's size);
-  // false if a cannot be factorised.
-  bool precondition(const BlockMatrix& a, bool reuse) {
-    if (reuse && factored && ic_size == a.n) return true;
-    factored = ic.compute(a);
-    ic_size = a.n;
-    return factored;
+  // The conjugate gradient's preconditioner of a (the network preconditioner, or the
+  // incomplete factor where it cannot be made), or with `reuse` the one held; false if
+  // neither can be made.
+  bool precondition_symmetric(const BlockMatrix& a, bool reuse) {
+    if (reuse && held != Held::none && held_size == a.n) return true;
+    held_size = a.n;
+    held = network.compute(a) ? Held::network : ic.compute(a) ? Held::incomplete : Held::none;
+    return held != Held::none;
   }
+  // GMRES's (the incomplete factor of the symmetric part), or with `reuse` the one held.
+  bool precondition_incomplete(const BlockMatrix& a, bool reuse) {
+    if (reuse && held == Held::incomplete && held_size == a.n) return true;
+    held_size = a.n;
+    held = ic.compute(a) ? Held::incomplete : Held::none;
+    return held != Held::none;
+  }
+  void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
+    if (held == Held::network)
+      network.solve(r, z);
+    else
+      ic.solve(r, z);
+  }
+  double shift() const { return held == Held::incomplete ? ic.shift() : 0.0; }
 
   // cholmod: the Cholesky factor of a (its analysis reused while the pattern holds; sets
   // r.analysed when it was redone); false if a is not positive definite.
@@ -66,8 +84,9 @@ ResistanceSolver::~ResistanceSolver() = default;
 namespace {
 // Preconditioned conjugate gradient (Hestenes-Stiefel) to a residual of at most `target`;
 // -1 if it does not converge. A zero right-hand side has the solution zero, exactly.
+template <class Preconditioner>
 int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                       const BlockIncompleteCholesky& m, double target, int max_iterations) {
+                       const Preconditioner& m, double target, int max_iterations) {
   if (b.isZero(0.0)) {
     x.setZero();
     return 0;
@@ -76,7 +95,7 @@ int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::Ve
   a.multiply(x, q);
   Eigen::VectorXd r = b - q;
   if (r.norm() <= target) return 0;
-  m.solve(r, z);
+  m(r, z);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
   for (int it = 1; it <= max_iterations; ++it) {
@@ -85,7 +104,7 @@ int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::Ve
     x += alpha * p;
     r -= alpha * q;
     if (r.norm() <= target) return it;
-    m.solve(r, z);
+    m(r, z);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
     rz = rz_next;
@@ -185,9 +204,9 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
     const auto exact = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { z = impl_->cholmod.solve(v); };
     it = gmres(a, extra, b, x, exact, target, kMaxFactoredGmresIterations);
   } else {
-    if (!impl_->precondition(a, reuse_preconditioner)) return r;
-    r.shift = impl_->ic.shift();
-    const auto incomplete = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->ic.solve(v, z); };
+    if (!impl_->precondition_incomplete(a, reuse_preconditioner)) return r;
+    r.shift = impl_->shift();
+    const auto incomplete = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->apply(v, z); };
     it = gmres(a, extra, b, x, incomplete, target, kMaxIncompleteGmresIterations);
   }
   r.ok = it >= 0;
@@ -224,12 +243,13 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
     }
     r.ok = true;
   } else {
-    if (!impl_->precondition(a, reuse_preconditioner)) return r;
-    r.shift = impl_->ic.shift();
+    if (!impl_->precondition_symmetric(a, reuse_preconditioner)) return r;
+    r.shift = impl_->shift();
+    const auto preconditioner = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->apply(v, z); };
     r.ok = true;
     for (int c = 0; c < count && r.ok; ++c) {
       const double target = targets ? targets[c] : impl_->tolerance * b[c]->norm();
-      const int it = conjugate_gradient(a, *b[c], *x[c], impl_->ic, target, kMaxIterations);
+      const int it = conjugate_gradient(a, *b[c], *x[c], preconditioner, target, kMaxIterations);
       r.ok = it >= 0;
       r.iterations += r.ok ? it : kMaxIterations;
     }

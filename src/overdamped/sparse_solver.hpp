@@ -5,12 +5,19 @@
 //            elimination tree) is reused while the sparsity pattern is unchanged
 //            (between neighbour-list rebuilds);
 //   pcg:     conjugate gradient on the block form to a relative residual `tolerance`,
-//            started from the caller's guess, preconditioned by the incomplete block
-//            Cholesky factor of R (block_incomplete_cholesky.hpp), factorised at every
-//            solve (it costs about as much as a few iterations, and a factor of the
-//            matrix being solved needs far fewer iterations than one kept from the last
-//            neighbour-list rebuild: 62 against 150 per solve at N = 3000, phi = 0.55,
-//            mu = 1).
+//            started from the caller's guess, preconditioned by the network
+//            preconditioner (network_preconditioner.hpp: the pairs' stiff normal
+//            couplings solved exactly, the rest by its block diagonal), made afresh at
+//            every solve that does not reuse it; where it cannot be made (a block of the
+//            diagonal's remainder not positive definite), by the incomplete block Cholesky
+//            factor of R (block_incomplete_cholesky.hpp). A preconditioner of the matrix
+//            being solved needs far fewer iterations than one kept from the last
+//            neighbour-list rebuild (incomplete factor: 62 against 150 per solve at
+//            N = 3000, phi = 0.55, mu = 1). The nonsymmetric Newton systems of frictional
+//            contacts (GMRES) are preconditioned by the incomplete factor of their
+//            symmetric part: the network preconditioner, which holds only the normal
+//            couplings, not the sticking contacts' tangential ones, took twice the
+//            sub-steps there.
 // Which is faster depends on N and density: bench/ measures both.
 #pragma once
 

@@ -103,9 +103,8 @@ TEST(BlockIncompleteCholesky, EqualsTheMatrixOnItsPatternAndDropsFillOnlyOffIt) 
 }
 
 TEST(BlockIncompleteCholesky, AChainInItsOwnOrderIsFactorisedExactly) {
-  // Eliminating an end of the chain creates no fill, so L L^T = A and the preconditioned
-  // conjugate gradient converges in one iteration. With the middle sphere first the
-  // fill between the two ends is dropped.
+  // Eliminating an end of the chain creates no fill, so L L^T = A. With the middle sphere
+  // first the fill between the two ends is dropped.
   const ResistanceSystem chain = chain_system(1);
   ASSERT_EQ(chain.R.blocks(), 2);
   BlockIncompleteCholesky ic;
@@ -114,14 +113,11 @@ TEST(BlockIncompleteCholesky, AChainInItsOwnOrderIsFactorisedExactly) {
   const Eigen::MatrixXd a = dense(chain.R);
   const Eigen::MatrixXd l = ic.dense_factor();
   EXPECT_LT((l * l.transpose() - a).norm(), 1e-13 * a.norm());
-  ResistanceSolver solver(SolverKind::pcg, 1e-10);
-  Eigen::VectorXd b = Eigen::VectorXd::Zero(18), x = b;
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(18), x;
   b(0) = 1.0;
   b(13) = -0.5;
-  const SolveReport r = solver.solve(chain.R, b, x);
-  ASSERT_TRUE(r.ok);
-  EXPECT_LE(r.iterations, 1);
-  EXPECT_LT((a * x - b).norm(), 1e-10 * b.norm());
+  ic.solve(b, x);
+  EXPECT_LT((a * x - b).norm(), 1e-12 * b.norm());
 
   const ResistanceSystem centre_first = chain_system(0);
   ASSERT_TRUE(ic.compute(centre_first.R));
@@ -139,7 +135,9 @@ TEST(BlockIncompleteCholesky, ABreakdownIsShiftedAwayAndTheSolveStaysExact) {
   // A positive-definite matrix (smallest eigenvalue 0.12) on the cycle 0-1-3-2-0 whose
   // IC(0) meets a negative pivot: eliminating 0 drops the fill between 1 and 2. With the
   // diagonal raised by 10 % (the first shift of the sequence that works, checked with an
-  // independent scalar IC(0)) it factorises; CG then still solves A x = b exactly.
+  // independent scalar IC(0)) it factorises; the Krylov solve it preconditions (GMRES,
+  // that of the frictional Newton systems, here with no nonsymmetric part) still solves
+  // A x = b exactly.
   BlockMatrix a;
   a.n = 4;
   a.diagonal.assign(4, Block6::Identity());
@@ -158,7 +156,8 @@ TEST(BlockIncompleteCholesky, ABreakdownIsShiftedAwayAndTheSolveStaysExact) {
   ResistanceSolver solver(SolverKind::pcg, 1e-12);
   Eigen::VectorXd b(24), x = Eigen::VectorXd::Zero(24);
   for (int k = 0; k < 24; ++k) b(k) = 1.0 + 0.1 * k;
-  const SolveReport r = solver.solve(a, b, x);
+  const NonsymmetricPart none = [](const Eigen::VectorXd&, Eigen::VectorXd&) {};
+  const SolveReport r = solver.solve_to(a, none, b, x, 1e-12 * b.norm());
   ASSERT_TRUE(r.ok);
   EXPECT_EQ(r.shift, 0.1);
   EXPECT_LT((x - m.ldlt().solve(b)).norm(), 1e-10 * x.norm());

@@ -1,0 +1,128 @@
+// The network preconditioner (overdamped/network_preconditioner.hpp): exact for a matrix
+// that is a block diagonal plus stiff normal springs (the Woodbury identity, the normals
+// and stiffnesses read off the blocks, the signs of C), and on a packing at the paper's
+// stiffness a conjugate gradient that needs a small fraction of the incomplete factor's
+// iterations.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "neighbours/pair_list.hpp"
+#include "overdamped/block_incomplete_cholesky.hpp"
+#include "overdamped/network_preconditioner.hpp"
+#include "overdamped/resistance_matrix.hpp"
+#include "overdamped/sparse_solver.hpp"
+#include "test_support.hpp"
+
+using namespace rheodem;
+
+namespace {
+Eigen::MatrixXd dense(const BlockMatrix& a) { return symmetric_from_lower(lower_triangle(a)); }
+
+// Preconditioned conjugate gradient on a dense matrix, to |r| <= tol |b|; its iterations.
+template <class Apply>
+int pcg_iterations(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const Apply& m, double tol) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(b.size()), r = b, z;
+  m(r, z);
+  Eigen::VectorXd p = z;
+  double rz = r.dot(z);
+  for (int it = 1; it <= 20000; ++it) {
+    const Eigen::VectorXd q = a * p;
+    const double alpha = rz / p.dot(q);
+    x += alpha * p;
+    r -= alpha * q;
+    if (r.norm() <= tol * b.norm()) return it;
+    m(r, z);
+    const double next = r.dot(z);
+    p = z + (next / rz) * p;
+    rz = next;
+  }
+  return -1;
+}
+}  // namespace
+
+TEST(NetworkPreconditioner, IsTheExactInverseOfDragAndStiffNormalSprings) {
+  // Six particles, each with its own positive-definite 6x6 block (translation-rotation
+  // coupled, unlike scales), joined by seven springs of stiffness 1e5 along random
+  // normals: A = D + sum_p K_p c_p c_p^T, c_p = (n_p on i, -n_p on j). The preconditioner
+  // must invert it exactly (it reads K_p and n_p off the off-diagonal blocks and D off
+  // the diagonal), and a wrong sign of C or a missing row leaves B A far from I.
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g;
+  BlockMatrix a;
+  a.n = 6;
+  for (int i = 0; i < a.n; ++i) {
+    Block6 m;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) m(r, c) = g(rng);
+    Vector6 scale;
+    scale << 1.0, 1.0, 1.0, 0.3, 0.3, 0.3;  // rotations on another scale
+    a.diagonal.push_back(scale.asDiagonal() * (m * m.transpose() + Block6::Identity()) * scale.asDiagonal());
+  }
+  const int pi[7] = {1, 2, 3, 4, 5, 3, 5}, pj[7] = {0, 1, 2, 3, 4, 0, 1};
+  for (int p = 0; p < 7; ++p) {
+    Eigen::Vector3d n(g(rng), g(rng), g(rng));
+    n.normalize();
+    const double k = 1e5 * (1.0 + p);
+    const Eigen::Matrix3d knn = k * n * n.transpose();
+    a.diagonal[std::size_t(pi[p])].topLeftCorner<3, 3>() += knn;
+    a.diagonal[std::size_t(pj[p])].topLeftCorner<3, 3>() += knn;
+    Block6 off = Block6::Zero();
+    off.topLeftCorner<3, 3>() = -knn;
+    a.row.push_back(pi[p]);
+    a.col.push_back(pj[p]);
+    a.off.push_back(off);
+  }
+  NetworkPreconditioner b;
+  ASSERT_TRUE(b.compute(a));
+  EXPECT_EQ(b.rows(), 7);
+  const Eigen::MatrixXd m = dense(a);
+  const Eigen::MatrixXd ba = b.dense() * m;
+  EXPECT_LT((ba - Eigen::MatrixXd::Identity(36, 36)).norm(), 1e-8);
+  // The solver's conjugate gradient then converges in one iteration.
+  ResistanceSolver solver(SolverKind::pcg, 1e-10);
+  Eigen::VectorXd rhs(36), x = Eigen::VectorXd::Zero(36);
+  for (int k = 0; k < 36; ++k) rhs(k) = std::sin(1.0 + k);
+  const SolveReport r = solver.solve(a, rhs, x);
+  ASSERT_TRUE(r.ok);
+  EXPECT_LE(r.iterations, 1);
+  EXPECT_LT((m * x - rhs).norm(), 1e-10 * rhs.norm());
+}
+
+TEST(NetworkPreconditioner, SolvesAPackingAtThePaperStiffnessInAFractionOfTheIterations) {
+  // 150 particles at phi = 0.55 swollen by 1 % so that ~200 pairs overlap, with
+  // lubrication and the paper's implicit springs over one step of strain 1e-3 at rate
+  // 1e-3 (dt = 1: k_n dt / (6 pi eta_f a) = 5.3e4). The incomplete factor leaves the
+  // contact network's soft modes (spheres sliding past each other) to the iterations; the
+  // network preconditioner solves the normal couplings exactly, so what the conjugate
+  // gradient sees is drag and tangential lubrication, within a few times its block
+  // diagonal. Both to a relative residual of 1e-10 on the same right-hand side (measured:
+  // 62 against 662 iterations).
+  auto init = fixtures::packing(150, 0.55, 3);
+  for (double& r : init.particles.radius) r *= 1.01;
+  const LubricationParams lub{0.1, 0.025, 0.0005};
+  NeighbourList nl(lub.h_cut, 0.05);
+  nl.build(init.box, init.particles.position, init.particles.radius);
+  ImplicitContacts ic;
+  ic.dt = 1.0;
+  ic.params = ContactParams{50000.0, 0.0, 0.0};
+  const ResistanceSystem sys =
+      assemble_resistance(init.box, ImposedFlow::simple_shear(1e-3), init.particles, nl.pairs(), true, lub, ic);
+  const Eigen::MatrixXd m = dense(sys.R);
+  Eigen::VectorXd rhs(m.rows());
+  for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs(k) = std::cos(0.3 * double(k));
+
+  BlockIncompleteCholesky incomplete;
+  ASSERT_TRUE(incomplete.compute(sys.R));
+  NetworkPreconditioner network;
+  ASSERT_TRUE(network.compute(sys.R));
+  EXPECT_GT(network.rows(), 150);  // every touching pair at least
+  const int with_incomplete =
+      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { incomplete.solve(r, z); }, 1e-10);
+  const int with_network =
+      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { network.solve(r, z); }, 1e-10);
+  ASSERT_GT(with_incomplete, 0);
+  ASSERT_GT(with_network, 0);
+  EXPECT_LT(5 * with_network, with_incomplete) << with_network << " against " << with_incomplete;
+}
