@@ -62,7 +62,8 @@ void InertialessStep::check_solve() const {
       << (sim_->s_.overdamped.solver == SolverKind::cholmod && last_solve_.iterations == 0
               ? "the Cholesky factorisation failed (the resistance matrix is not positive definite)"
           : last_solve_.iterations == 0
-              ? "the incomplete Cholesky preconditioner could not be factorised, even with its diagonal doubled"
+              ? "no preconditioner could be made (the network preconditioner's diagonal remainder is not positive "
+                "definite, and the incomplete Cholesky factor fails even with its diagonal doubled)"
           : last_solve_.gmres
               ? "GMRES (the Newton iterations' nonsymmetric solve, with sliding contacts) did not reach "
                 "overdamped.tolerance"
