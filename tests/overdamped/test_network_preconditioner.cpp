@@ -2,7 +2,8 @@
 // that is a block diagonal plus stiff normal springs (the Woodbury identity, the normals
 // and stiffnesses read off the blocks, the signs of C), and on a packing at the paper's
 // stiffness a conjugate gradient that needs a small fraction of the incomplete factor's
-// iterations.
+// iterations, and the incomplete factor taking over where the remainder D is not
+// positive definite.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -125,4 +126,31 @@ TEST(NetworkPreconditioner, SolvesAPackingAtThePaperStiffnessInAFractionOfTheIte
   ASSERT_GT(with_incomplete, 0);
   ASSERT_GT(with_network, 0);
   EXPECT_LT(5 * with_network, with_incomplete) << with_network << " against " << with_incomplete;
+}
+
+TEST(NetworkPreconditioner, WhereItsRemainderIsIndefiniteTheSolverFallsBackToTheIncompleteFactor) {
+  // Three particles on a line, 1 - 0 - 2, each pair coupled by -0.6 along x, unit
+  // diagonals: A is positive definite (its x part has eigenvalues 1 and 1 +- 0.6 sqrt 2),
+  // but taking both couplings out of particle 0's diagonal leaves 1 - 1.2 < 0 there, so
+  // the network preconditioner cannot be made and the conjugate gradient must be
+  // preconditioned by the incomplete factor instead, and still solve A x = b.
+  BlockMatrix a;
+  a.n = 3;
+  a.diagonal.assign(3, Block6::Identity());
+  Block6 off = Block6::Zero();
+  off(0, 0) = -0.6;
+  for (int j : {1, 2}) {
+    a.row.push_back(j);
+    a.col.push_back(0);
+    a.off.push_back(off);
+  }
+  NetworkPreconditioner network;
+  EXPECT_FALSE(network.compute(a));
+  const Eigen::MatrixXd m = dense(a);
+  ResistanceSolver solver(SolverKind::pcg, 1e-12);
+  Eigen::VectorXd b(18), x = Eigen::VectorXd::Zero(18);
+  for (int k = 0; k < 18; ++k) b(k) = 1.0 + 0.1 * k;
+  const SolveReport r = solver.solve(a, b, x);
+  ASSERT_TRUE(r.ok);
+  EXPECT_LT((x - m.ldlt().solve(b)).norm(), 1e-10 * x.norm());
 }
