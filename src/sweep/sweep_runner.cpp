@@ -171,6 +171,17 @@ std::vector<std::string> run_overrides(const SweepSpec& spec, const std::vector<
   return o;
 }
 
+std::string portable_signature(const std::string& signature) {
+  const std::string key = " state=";
+  const auto b = signature.find(key);
+  if (b == std::string::npos) return signature;
+  const auto e = signature.find(" eta_f=", b);
+  if (e == std::string::npos) return signature;
+  const fs::path state(signature.substr(b + key.size(), e - b - key.size()));
+  const std::string tail = state.empty() ? std::string() : (state.parent_path().filename() / state.filename()).string();
+  return signature.substr(0, b + key.size()) + tail + signature.substr(e);
+}
+
 bool summary_finished(const json& s, double requested_strain) {
   const std::string stop = s.at("run").at("stop").get<std::string>();
   const double reached = s.at("run").at("final_strain").get<double>();
@@ -191,7 +202,8 @@ DirectoryState directory_state(const std::string& dir, const Config& c) {
       // The run's identity: the trajectory it follows (summaries of earlier rheodems,
       // without one, are taken as the same run).
       const std::string stored = s.at("run").value("trajectory_signature", std::string());
-      if (!stored.empty() && stored != trajectory_signature(c, derive(c).dt)) return DirectoryState::other;
+      if (!stored.empty() && portable_signature(stored) != portable_signature(trajectory_signature(c, derive(c).dt)))
+        return DirectoryState::other;
       if (summary_finished(s, c.run.strain)) return DirectoryState::finished;
     } catch (const ConfigError&) {
       throw;

@@ -38,6 +38,11 @@ std::vector<std::string> run_overrides(const SweepSpec& spec, const std::vector<
 enum class DirectoryState { empty, leftovers, resumable, finished, other };
 DirectoryState directory_state(const std::string& dir, const Config& c);
 
+// A trajectory signature with its initial state's path cut to its last two components (a
+// chained run's "uniaxial_run/checkpoint.bin"): what directory_state compares, so that
+// finished chained runs committed from one checkout count as finished in another.
+std::string portable_signature(const std::string& signature);
+
 // True if a run's summary says it completed `requested_strain` or ended at its box limit.
 bool summary_finished(const nlohmann::json& summary, double requested_strain);
 

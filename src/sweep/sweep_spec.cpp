@@ -107,6 +107,63 @@ std::vector<std::string> range_values(const toml::table& t, const std::string& a
   for (long k = 0; k < count; ++k) out.push_back(number_literal(a + double(k) * s));
   return out;
 }
+
+// A table of "section.key" = value overrides (a [fixed] table, or a part's fixed).
+void read_fixed(const toml::node& node, const std::string& at, const std::string& part, const std::string& path,
+                std::vector<std::string>& fixed, std::vector<std::string>& errors) {
+  const toml::table* f = node.as_table();
+  if (!f) {
+    errors.push_back(at + ": " + part + "fixed must be a table of \"section.key\" = value");
+    return;
+  }
+  for (const auto& [fk, fv] : *f) {
+    const std::string lit = fixed_literal(fv);
+    if (lit.empty())
+      errors.push_back(where(path, fk.source()) + ": " + part + "fixed." + std::string(fk.str()) +
+                       ": expected a number, string, boolean or an array of them");
+    else fixed.push_back(std::string(fk.str()) + "=" + lit);
+  }
+}
+
+// A table of axes, "section.key" = [values] or {from, to, step} (a [grid] or a part's grid),
+// in file order.
+void read_grid(const toml::node& node, const std::string& at, const std::string& part, const std::string& path,
+               std::vector<SweepAxis>& out, std::vector<std::string>& errors) {
+  const toml::table* g = node.as_table();
+  if (!g) {
+    errors.push_back(at + ": " + part + "grid must be a table of \"section.key\" = [values] or {from, to, step}");
+    return;
+  }
+  std::vector<std::pair<std::pair<int, int>, SweepAxis>> axes;
+  for (const auto& [gk, gv] : *g) {
+    SweepAxis a;
+    a.key = std::string(gk.str());
+    const std::string gat = where(path, gk.source()) + (part.empty() ? "" : ": " + part.substr(0, part.size() - 2));
+    if (const toml::array* arr = gv.as_array()) {
+      for (const auto& e : *arr) {
+        const std::string lit = literal(e);
+        if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": values must be numbers, strings or booleans");
+        else a.values.push_back(lit);
+      }
+    } else if (const toml::table* r = gv.as_table()) {
+      a.values = range_values(*r, gat, a.key, errors);
+    } else {
+      const std::string lit = literal(gv);
+      if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": expected a list or a range");
+      else a.values.push_back(lit);
+    }
+    if (a.values.empty()) errors.push_back(gat + ": grid." + a.key + ": no values");
+    for (const auto& v : a.values) a.tokens.push_back(axis_token(a.key, v));
+    std::vector<std::string> sorted = a.values;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+      errors.push_back(gat + ": grid." + a.key + ": a value is listed twice");
+    axes.push_back({{int(gk.source().begin.line), int(gk.source().begin.column)}, std::move(a)});
+  }
+  // File order (toml++ iterates a table by key): by line, then column (an inline table).
+  std::stable_sort(axes.begin(), axes.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (auto& [line, a] : axes) out.push_back(std::move(a));
+}
 }  // namespace
 
 std::string axis_token(const std::string& key, const std::string& literal) {
@@ -178,64 +235,65 @@ SweepSpec load_sweep(const std::string& path) {
       if (auto v = node.value<bool>()) s.chain_biaxial = *v;
       else errors.push_back(at + ": chain_biaxial: expected true or false");
     } else if (key == "fixed") {
-      const toml::table* f = node.as_table();
-      if (!f) {
-        errors.push_back(at + ": [fixed] must be a table of \"section.key\" = value");
-        continue;
-      }
-      for (const auto& [fk, fv] : *f) {
-        const std::string lit = fixed_literal(fv);
-        if (lit.empty())
-          errors.push_back(where(path, fk.source()) + ": fixed." + std::string(fk.str()) +
-                           ": expected a number, string, boolean or an array of them");
-        else s.fixed.push_back(std::string(fk.str()) + "=" + lit);
-      }
+      read_fixed(node, at, "", path, s.fixed, errors);
     } else if (key == "grid") {
-      const toml::table* g = node.as_table();
-      if (!g) {
-        errors.push_back(at + ": [grid] must be a table of \"section.key\" = [values] or {from, to, step}");
+      read_grid(node, at, "", path, s.axes, errors);
+    } else if (key == "part") {
+      const toml::array* parts = node.as_array();
+      if (!parts || !parts->is_array_of_tables()) {
+        errors.push_back(at + ": part: expected [[part]] tables, each with a grid and optionally fixed values");
         continue;
       }
-      std::vector<std::pair<int, SweepAxis>> axes;
-      for (const auto& [gk, gv] : *g) {
-        SweepAxis a;
-        a.key = std::string(gk.str());
-        const std::string gat = where(path, gk.source());
-        if (const toml::array* arr = gv.as_array()) {
-          for (const auto& e : *arr) {
-            const std::string lit = literal(e);
-            if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": values must be numbers, strings or booleans");
-            else a.values.push_back(lit);
-          }
-        } else if (const toml::table* r = gv.as_table()) {
-          a.values = range_values(*r, gat, a.key, errors);
-        } else {
-          const std::string lit = literal(gv);
-          if (lit.empty()) errors.push_back(gat + ": grid." + a.key + ": expected a list or a range");
-          else a.values.push_back(lit);
+      for (std::size_t n = 0; n < parts->size(); ++n) {
+        const toml::table& pt = *parts->get(n)->as_table();
+        const std::string name = "part " + std::to_string(n + 1) + ": ";
+        SweepPart part;
+        for (const auto& [pk, pv] : pt) {
+          const std::string pat = where(path, pk.source());
+          if (pk.str() == "fixed") read_fixed(pv, pat, name, path, part.fixed, errors);
+          else if (pk.str() == "grid") read_grid(pv, pat, name, path, part.axes, errors);
+          else
+            errors.push_back(pat + ": " + name + "unknown key '" + std::string(pk.str()) + "'; known: fixed, grid");
         }
-        if (a.values.empty()) errors.push_back(gat + ": grid." + a.key + ": no values");
-        for (const auto& v : a.values) a.tokens.push_back(axis_token(a.key, v));
-        std::vector<std::string> sorted = a.values;
-        std::sort(sorted.begin(), sorted.end());
-        if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-          errors.push_back(gat + ": grid." + a.key + ": a value is listed twice");
-        axes.push_back({int(gk.source().begin.line), std::move(a)});
+        if (part.axes.empty())
+          errors.push_back(where(path, pt.source()) + ": " + name + "the part needs a grid");
+        s.parts.push_back(std::move(part));
       }
-      std::stable_sort(axes.begin(), axes.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
-      for (auto& [line, a] : axes) s.axes.push_back(std::move(a));
     } else {
       errors.push_back(at + ": unknown key '" + key +
-                       "'; known: base, output, workers, threads_per_run, chain_biaxial, [fixed], [grid]");
+                       "'; known: base, output, workers, threads_per_run, chain_biaxial, [fixed], [grid], [[part]]");
     }
   }
   if (s.output.empty()) errors.push_back(path + ": output: the sweep needs an output directory");
-  if (s.axes.empty()) errors.push_back(path + ": [grid]: the sweep needs at least one axis");
-  for (const auto& a : s.axes)
-    if (a.key == "output.dir")
-      errors.push_back(path + ": grid.output.dir: run directories are named by the sweep");
-  double runs_asked = 1.0;
-  for (const auto& a : s.axes) runs_asked *= double(a.values.size());
+  if (!s.parts.empty() && !s.axes.empty())
+    errors.push_back(path + ": [grid] and [[part]]: a sweep has one grid or parts, not both");
+  if (!s.parts.empty()) {
+    s.axes = s.parts.front().axes;
+    auto keys = [](const std::vector<SweepAxis>& axes) {
+      std::vector<std::string> k;
+      for (const auto& a : axes) k.push_back(a.key);
+      std::sort(k.begin(), k.end());
+      return k;
+    };
+    for (std::size_t k = 1; k < s.parts.size(); ++k)
+      if (!s.parts[k].axes.empty() && keys(s.parts[k].axes) != keys(s.axes))
+        errors.push_back(path + ": part " + std::to_string(k + 1) +
+                         ": every part must list the same grid keys as the first (one results column per key)");
+  }
+  if (s.axes.empty() && s.parts.empty()) errors.push_back(path + ": [grid]: the sweep needs at least one axis");
+  std::vector<const std::vector<SweepAxis>*> grids;
+  if (s.parts.empty()) grids.push_back(&s.axes);
+  for (const auto& part : s.parts) grids.push_back(&part.axes);
+  double runs_asked = 0.0;
+  for (const auto* g : grids) {
+    double product = 1.0;
+    for (const auto& a : *g) {
+      product *= double(a.values.size());
+      if (a.key == "output.dir")
+        errors.push_back(path + ": grid.output.dir: run directories are named by the sweep");
+    }
+    runs_asked += product;
+  }
   if (runs_asked > kMaxRuns)
     errors.push_back(path + ": the grid has " + std::to_string(long(runs_asked)) + " runs, more than " +
                      std::to_string(long(kMaxRuns)));
@@ -249,8 +307,10 @@ SweepSpec load_sweep(const std::string& path) {
     const auto dup = std::adjacent_find(names.begin(), names.end());
     if (dup != names.end())
       errors.push_back(path + ": two runs would share the directory name " + *dup);
-    for (const SweepRun& r : runs) {
-      if (r.index != 0 && r.index + 1 != int(runs.size())) continue;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+      const SweepRun& r = runs[k];
+      // The first and last run of every part.
+      if (k != 0 && k + 1 != runs.size() && runs[k - 1].part == r.part && runs[k + 1].part == r.part) continue;
       try {
         load_config(s.base, r.overrides);
       } catch (const ConfigError& e) {
@@ -264,28 +324,35 @@ SweepSpec load_sweep(const std::string& path) {
 
 std::vector<SweepRun> expand_sweep(const SweepSpec& spec) {
   std::vector<SweepRun> runs;
-  std::size_t total = 1;
-  for (const auto& a : spec.axes) total *= a.values.size();
+  std::vector<SweepPart> parts = spec.parts;
+  if (parts.empty()) parts.push_back({{}, spec.axes});
   std::map<std::string, int> by_name;
-  for (std::size_t k = 0; k < total; ++k) {
-    SweepRun r;
-    r.index = int(k);
-    r.overrides = spec.fixed;
-    std::size_t rest = k;
-    std::vector<std::size_t> choice(spec.axes.size());
-    for (std::size_t ax = spec.axes.size(); ax-- > 0;) {
-      choice[ax] = rest % spec.axes[ax].values.size();
-      rest /= spec.axes[ax].values.size();
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    const std::vector<SweepAxis>& axes = parts[p].axes;
+    std::size_t total = 1;
+    for (const auto& a : axes) total *= a.values.size();
+    for (std::size_t k = 0; k < total; ++k) {
+      SweepRun r;
+      r.index = int(runs.size());
+      r.part = int(p);
+      r.overrides = spec.fixed;
+      r.overrides.insert(r.overrides.end(), parts[p].fixed.begin(), parts[p].fixed.end());
+      std::size_t rest = k;
+      std::vector<std::size_t> choice(axes.size());
+      for (std::size_t ax = axes.size(); ax-- > 0;) {
+        choice[ax] = rest % axes[ax].values.size();
+        rest /= axes[ax].values.size();
+      }
+      for (std::size_t ax = 0; ax < axes.size(); ++ax) {
+        const SweepAxis& a = axes[ax];
+        const std::string& v = a.values[choice[ax]];
+        r.overrides.push_back(a.key + "=" + v);
+        r.point.push_back({a.key, v});
+        r.name += (r.name.empty() ? "" : "_") + a.tokens[choice[ax]];
+        if (a.key == "flow.type") r.flow = v.substr(1, v.size() - 2);
+      }
+      runs.push_back(std::move(r));
     }
-    for (std::size_t ax = 0; ax < spec.axes.size(); ++ax) {
-      const SweepAxis& a = spec.axes[ax];
-      const std::string& v = a.values[choice[ax]];
-      r.overrides.push_back(a.key + "=" + v);
-      r.point.push_back({a.key, v});
-      r.name += (r.name.empty() ? "" : "_") + a.tokens[choice[ax]];
-      if (a.key == "flow.type") r.flow = v.substr(1, v.size() - 2);
-    }
-    runs.push_back(std::move(r));
   }
   for (auto& r : runs) by_name[r.name] = r.index;
   for (auto& r : runs) r.group = r.index;
@@ -294,7 +361,7 @@ std::vector<SweepRun> expand_sweep(const SweepSpec& spec) {
       if (r.flow != "biaxial") continue;
       // The same point with flow.type = "uniaxial".
       std::string name;
-      for (std::size_t ax = 0; ax < spec.axes.size(); ++ax) {
+      for (std::size_t ax = 0; ax < r.point.size(); ++ax) {
         const auto& [key, v] = r.point[ax];
         name += (name.empty() ? "" : "_") + axis_token(key, key == "flow.type" ? "\"uniaxial\"" : v);
       }

@@ -13,6 +13,16 @@
 //   "contacts.mu" = {from = 0.0, to = 1.0, step = 0.5}
 //   "system.seed" = {from = 1, to = 3}
 //
+// Or, instead of [grid], parts: grids of their own, each with its own overrides, whose
+// runs follow one another (all the first part's, then the second's). Every part lists
+// the same grid keys, so that the results table has one column per key:
+//   [[part]]
+//   fixed = {"run.integrator" = "overdamped"}
+//   grid = {"contacts.mu" = [0.0], "system.phi" = [0.58, 0.62]}
+//   [[part]]
+//   fixed = {"run.integrator" = "verlet"}
+//   grid = {"contacts.mu" = [1.0], "system.phi" = [0.53, 0.56]}
+//
 // Runs are the Cartesian product of the axes, in the order the axes appear in the file
 // (the first axis varies slowest). A run's directory name joins one readable token per
 // axis (phi0.5_shear_mu1_seed2): stable for a given file, so a sweep run again finds
@@ -38,6 +48,13 @@ struct SweepRun {
   std::string flow;                     // the run's flow.type, if the grid sets it
   int depends_on = -1;                  // index of the run whose final state it starts from
   int group = 0;                        // runs of one chain share a group (same MPI rank)
+  int part = 0;                         // the [[part]] it comes from (0 without parts)
+};
+
+// One grid: its own overrides (after the sweep's [fixed]) and axes.
+struct SweepPart {
+  std::vector<std::string> fixed;  // key=value overrides
+  std::vector<SweepAxis> axes;
 };
 
 struct SweepSpec {
@@ -48,7 +65,8 @@ struct SweepSpec {
   int threads_per_run = 1;
   bool chain_biaxial = false;
   std::vector<std::string> fixed;  // key=value overrides
-  std::vector<SweepAxis> axes;
+  std::vector<SweepAxis> axes;     // [grid]; with parts, the first part's (every part has their keys)
+  std::vector<SweepPart> parts;    // [[part]] (empty: the one grid above)
 };
 
 // Reads a sweep file; throws ConfigError naming the file, line, key and what was expected.

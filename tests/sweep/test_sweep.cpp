@@ -122,3 +122,83 @@ TEST(Sweep, ARunIsFinishedWhenItCompletedTheStrainItWasAskedFor) {
   EXPECT_FALSE(summary_finished(summary("interrupted", 0.1, 0.2442478), 0.2442478));
   EXPECT_TRUE(summary_finished(summary("ended at the box limit: ...", 2.9, 4.5), 4.5));
 }
+
+TEST(Sweep, PartsAreGridsOfTheirOwnRunOneAfterTheOther) {
+  // Two frictions with their own integrator and volume fractions: every run gets the
+  // sweep's [fixed], then its part's fixed, then its grid values; the first part's runs
+  // come first; biaxial chains stay within their part.
+  const std::string path = write_file("parts.toml", R"(output = "out"
+chain_biaxial = true
+[fixed]
+"run.strain" = 0.5
+[[part]]
+fixed = {"run.integrator" = "overdamped"}
+grid = {"contacts.mu" = [0.0], "system.phi" = [0.5, 0.625], "flow.type" = ["uniaxial", "biaxial"]}
+[[part]]
+fixed = {"run.integrator" = "verlet"}
+[part.grid]
+"contacts.mu" = [1.0]
+"system.phi" = [0.5]
+"flow.type" = ["uniaxial", "biaxial"]
+)");
+  const SweepSpec s = load_sweep(path);
+  ASSERT_EQ(s.parts.size(), 2u);
+  ASSERT_EQ(s.axes.size(), 3u);  // the first part's keys: the results table's columns
+  const std::vector<SweepRun> runs = expand_sweep(s);
+  ASSERT_EQ(runs.size(), 4u + 2u);
+  EXPECT_EQ(runs[0].name, "mu0_phi0.5_uniaxial");  // file order within an inline table too
+  EXPECT_EQ(runs[3].name, "mu0_phi0.625_biaxial");
+  EXPECT_EQ(runs[4].name, "mu1_phi0.5_uniaxial");
+  EXPECT_EQ(runs[4].index, 4);
+  EXPECT_EQ(runs[4].part, 1);
+  EXPECT_EQ(runs[0].overrides,
+            (std::vector<std::string>{"run.strain=0.5", "run.integrator=\"overdamped\"", "contacts.mu=0.0",
+                                      "system.phi=0.5", "flow.type=\"uniaxial\""}));
+  EXPECT_EQ(runs[5].overrides[1], "run.integrator=\"verlet\"");
+  EXPECT_EQ(runs[1].depends_on, 0);
+  EXPECT_EQ(runs[3].depends_on, 2);
+  EXPECT_EQ(runs[5].depends_on, 4);
+
+  // Parts must share their keys, and a sweep has a [grid] or parts, not both.
+  EXPECT_NE(first_error(write_file("p1.toml", R"(output = "o"
+[[part]]
+grid = {"system.phi" = [0.5]}
+[[part]]
+grid = {"system.seed" = [1]}
+)")).find("part 2: every part must list the same grid keys"),
+            std::string::npos);
+  EXPECT_NE(first_error(write_file("p2.toml", R"(output = "o"
+[grid]
+"system.seed" = [1]
+[[part]]
+grid = {"system.phi" = [0.5]}
+)")).find("not both"),
+            std::string::npos);
+  EXPECT_NE(first_error(write_file("p3.toml", R"(output = "o"
+[[part]]
+grid = {"system.phi" = [0.5]}
+fixd = {"run.strain" = 1.0}
+)")).find("p3.toml:4: part 1: unknown key 'fixd'"),
+            std::string::npos);
+  // A typo in a later part's key is caught before any run starts.
+  EXPECT_NE(first_error(write_file("p4.toml", R"(output = "o"
+[[part]]
+grid = {"system.phi" = [0.5]}
+[[part]]
+fixed = {"run.integratr" = "verlet"}
+grid = {"system.phi" = [0.55]}
+)")).find("integratr"),
+            std::string::npos);
+}
+
+TEST(Sweep, AChainedRunIsRecognisedFromAnotherCheckout) {
+  // The signature of a biaxial run started from /a/runs/u/checkpoint.bin matches the same
+  // run from /b/elsewhere/runs/u/checkpoint.bin, but not one started from another run.
+  const std::string head = "N=100 phi=0x1p-1 seed=1 state=", tail = " eta_f=0x1.999999999999ap-4 flow=biaxial";
+  EXPECT_EQ(portable_signature(head + "/a/runs/u/checkpoint.bin" + tail),
+            portable_signature(head + "/b/elsewhere/runs/u/checkpoint.bin" + tail));
+  EXPECT_NE(portable_signature(head + "/a/runs/u/checkpoint.bin" + tail),
+            portable_signature(head + "/a/runs/v/checkpoint.bin" + tail));
+  EXPECT_NE(portable_signature(head + tail), portable_signature(head + "/a/runs/u/checkpoint.bin" + tail));
+  EXPECT_EQ(portable_signature(head + tail), head + tail);
+}
