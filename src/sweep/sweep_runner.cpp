@@ -265,8 +265,6 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   sigaction(SIGINT, &sa, &old_int);
   sigaction(SIGTERM, &sa, &old_term);
 
-  const double t0 = now();
-  double done_cost = 0.0;
   auto count = [&](RunState s) {
     int n = 0;
     for (const Job& j : jobs) n += j.mine && j.state == s;
@@ -275,22 +273,43 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
   auto progress = [&](const std::string& event) {
     write_status(status_path, spec, jobs, rank, ranks);
     if (opt.verbosity <= 0) return;
-    const double elapsed = now() - t0;
-    double remaining = 0.0;
-    for (const Job& j : jobs)
-      if (j.mine && (j.state == RunState::pending || j.state == RunState::waiting || j.state == RunState::running))
-        remaining += j.cost;
-    std::string eta = "ETA after the first finished run";
-    if (done_cost > 0.0 && elapsed > 0.0) {
-      const double throughput = done_cost / elapsed;  // particle-steps per second, all workers
-      double running_done = 0.0;
-      for (const Job& j : jobs)
-        if (j.mine && j.state == RunState::running)
-          running_done += std::min(j.cost, (now() - j.started) * throughput / spec.workers);
-      eta = "ETA " + duration_text((remaining - running_done) / throughput) + " at " +
-            [&] { char b[32]; std::snprintf(b, sizeof b, "%.3g", throughput); return std::string(b); }() +
-            " particle-steps/s";
+    // Per integrator (their steps cost very differently): the throughput of its runs
+    // finished here (particle-steps per second of one worker), and what is left of them.
+    struct Kind {
+      double done = 0.0, wall = 0.0, remaining = 0.0;
+    };
+    std::map<std::string, Kind> kinds;
+    for (const Job& j : jobs) {
+      if (!j.mine) continue;
+      Kind& k = kinds[j.config.run.integrator];
+      if (j.state == RunState::done && j.wall > 0.0) {
+        k.done += j.cost;
+        k.wall += j.wall;
+      }
+      if (j.state == RunState::pending || j.state == RunState::waiting || j.state == RunState::running) {
+        double left = j.cost;
+        if (j.state == RunState::running && k.wall > 0.0) left -= std::min(j.cost, (now() - j.started) * k.done / k.wall);
+        k.remaining += left;
+      }
     }
+    double seconds = 0.0;
+    std::string unknown, rates;
+    for (const auto& [name, k] : kinds) {
+      if (!(k.remaining > 0.0)) continue;
+      if (k.wall > 0.0 && k.done > 0.0) {
+        const double rate = k.done / k.wall;
+        seconds += k.remaining / rate / spec.workers;
+        char b[64];
+        std::snprintf(b, sizeof b, "%s%s %.3g", rates.empty() ? "" : ", ", name.c_str(), rate);
+        rates += b;
+      } else {
+        unknown += (unknown.empty() ? "" : ", ") + name;
+      }
+    }
+    std::string eta = "ETA after the first finished " + (unknown.empty() ? std::string() : unknown + " ") + "run";
+    if (!rates.empty())
+      eta = "ETA " + duration_text(seconds) + (unknown.empty() ? "" : " + the " + unknown + " runs (none finished yet)") +
+            " at " + rates + " particle-steps/s per worker";
     int mine = 0;
     for (const Job& j : jobs) mine += j.mine;
     std::fprintf(stderr, "sweep: %s | %d done, %d running, %d failed, %d to go of %d%s | %s\n",
@@ -398,7 +417,6 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
       j.exit_code = code;
       if (code == 0 && directory_state(j.dir, j.config) == DirectoryState::finished) {
         j.state = RunState::done;
-        done_cost += j.cost;
         progress("finished " + j.run.name + " in " + duration_text(j.wall));
       } else if (interrupted && code == 130) {
         j.state = RunState::pending;  // resumable from its checkpoint next time
