@@ -4,6 +4,7 @@
 // which no pair interacts give the affine motion, exactly, in both spring modes.
 #include <gtest/gtest.h>
 
+
 #include <cmath>
 
 #include "core/constants.hpp"
@@ -182,9 +183,10 @@ struct RunEnd {
 
 // Shear at the paper's stiffness and rate of a dense frictionless packing (N = 100,
 // phi = 0.55) to strain 0.02 at `strain_step` per step, without sub-steps.
-RunEnd dense_shear(double strain_step, OverdampedScheme scheme) {
+RunEnd dense_shear(double strain_step, OverdampedScheme scheme, double mu = 0.0) {
   SimulationSettings s = exact_shear(0.001, strain_step / 0.001, scheme, 1e-10);
   s.overdamped.max_displacement = 0.0;
+  s.interactions.contact.mu = mu;
   const PackingResult init = packing(100, 0.55, 1);
   Simulation sim(s, init.particles, init.box);
   const long steps = std::lround(0.02 / strain_step);
@@ -218,6 +220,19 @@ TEST(ImplicitStep, WithContactsBothSchemesAreFirstOrderAndTheDefaultStepIsWithin
     EXPECT_LT(ratio, 2.6) << int(scheme);
     EXPECT_LT(std::abs(coarse.shear_stress / ref.shear_stress - 1.0), 0.01) << int(scheme);
   }
+}
+
+TEST(ImplicitStep, WithFrictionTheDefaultStepsStressIsWithinOnePercentOfTheConverged) {
+  // The same packing with mu = 1 (midpoint, the default scheme), against 1e-5 strain per
+  // step; 2e-5 per step is within 7e-6 of it in the positions and 1e-5 in the stress, so
+  // the reference has converged. The shear stress at the default 1e-3 per step is 0.08 %
+  // off (measured). The positions, unlike the frictionless ones, do not converge with the
+  // step between 1e-3 and 5e-5: RMS 2.5-3.2e-4 at every step in that range, median per
+  // particle 2.5-2.9e-4 (README, "Accuracy"); so only the stress is held here.
+  const RunEnd ref = dense_shear(1e-5, OverdampedScheme::midpoint, 1.0);
+  const RunEnd coarse = dense_shear(1e-3, OverdampedScheme::midpoint, 1.0);
+  EXPECT_LT(std::abs(coarse.shear_stress / ref.shear_stress - 1.0), 0.01);
+  EXPECT_GT(ref.shear_stress, 0.0);
 }
 
 TEST(ImplicitStep, StressControlHoldsItsTargetAtEveryStepAtThePapersStiffness) {
