@@ -202,3 +202,28 @@ TEST(Sweep, AChainedRunIsRecognisedFromAnotherCheckout) {
   EXPECT_NE(portable_signature(head + tail), portable_signature(head + "/a/runs/u/checkpoint.bin" + tail));
   EXPECT_EQ(portable_signature(head + tail), head + tail);
 }
+
+TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
+  // The presets' sweep files (presets/*/sweep.toml and the paper preset's size check): each
+  // parses, and every run's configuration loads (load_sweep checks each part's first and
+  // last run; here all of them), so a preset cannot fail on a typo hours into its sweep.
+  // The paper preset is the paper's parameters: N = 3000, strain 4.5 with the window
+  // 1-4.5, the inertialess integrator without friction and velocity-Verlet with it, and
+  // extension in the generalised Kraynik-Reinelt cell.
+  const std::string root = RHEODEM_SOURCE_DIR;
+  for (const std::string name : {"quick/sweep.toml", "reproduce/sweep.toml", "paper/sweep.toml", "paper/size_check.toml"}) {
+    const SweepSpec s = load_sweep(root + "/presets/" + name);
+    const std::vector<SweepRun> runs = expand_sweep(s);
+    ASSERT_FALSE(runs.empty()) << name;
+    for (const SweepRun& r : runs) {
+      const Config c = load_config(s.base, r.overrides);
+      if (name != "paper/sweep.toml") continue;
+      EXPECT_EQ(c.system.N, 3000) << r.name;
+      EXPECT_EQ(c.run.strain, 4.5) << r.name;
+      EXPECT_EQ(c.run.window_start, 1.0) << r.name;
+      EXPECT_EQ(c.run.integrator, c.contacts.mu > 0.0 ? "verlet" : "overdamped") << r.name;
+      EXPECT_EQ(c.flow.boundaries, c.flow.type == "shear" ? "auto" : "generalised-kraynik-reinelt") << r.name;
+    }
+  }
+  EXPECT_EQ(expand_sweep(load_sweep(root + "/presets/paper/sweep.toml")).size(), 168u);
+}
