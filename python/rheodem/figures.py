@@ -30,7 +30,8 @@ NEWTONIAN_TR = {"planar": 4.0, "uniaxial": 3.0, "biaxial": 6.0}
 
 
 def read_table(path):
-    """Rows of a results.csv / ensemble.csv as dicts of floats (strings where not numeric)."""
+    """Rows of a results.csv / ensemble.csv as dicts of floats (strings where not numeric).
+    A relative run `directory` (as the sweep writes it) is resolved against the table's own."""
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     out = []
@@ -44,6 +45,8 @@ def read_table(path):
                 d[k] = float(v)
             except ValueError:
                 d[k] = v
+        if isinstance(d.get("directory"), str) and not os.path.isabs(d["directory"]):
+            d["directory"] = os.path.join(os.path.dirname(os.path.abspath(path)), d["directory"])
         out.append(d)
     return out
 

@@ -88,6 +88,23 @@ if __name__ == "__main__":
     unittest.main()
 
 
+class Table(unittest.TestCase):
+    def test_a_relative_run_directory_is_read_against_the_table(self):
+        # The sweep writes each run's directory relative to its output directory (where the
+        # table lives), so a committed table finds its runs from any checkout.
+        with tempfile.TemporaryDirectory() as d:
+            path = os.path.join(d, "results.csv")
+            with open(path, "w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(["run", "directory", "eta_rel"])
+                w.writerow(["a", "a", "2.5"])
+                w.writerow(["b", "/elsewhere/b", "3.5"])
+            rows = figures.read_table(path)
+            self.assertEqual(rows[0]["directory"], os.path.join(d, "a"))
+            self.assertEqual(rows[1]["directory"], "/elsewhere/b")
+            self.assertEqual(rows[0]["eta_rel"], 2.5)
+
+
 class RunLevelFigures(unittest.TestCase):
     def test_strain_series_and_contact_directions_come_from_the_run_directories(self):
         import matplotlib.image as mpimg

@@ -104,7 +104,10 @@ ResultsTable results_table(const SweepSpec& spec, const std::vector<SweepRun>& r
     }
     std::map<std::string, Cell> row;
     row["run"] = runs[k].name;
-    row["directory"] = dirs[k];
+    // Relative to the table (which lives in the sweep's output directory), so a committed
+    // table still points at its runs from another checkout.
+    const fs::path rel = fs::path(dirs[k]).lexically_normal().lexically_relative(fs::path(spec.output).lexically_normal());
+    row["directory"] = rel.empty() || *rel.begin() == ".." ? dirs[k] : rel.string();
     for (const auto& [key, lit] : runs[k].point) row[key] = literal_cell(lit);
     for (const auto& [key, v] : s["parameters"].items()) {
       row["param." + key] = cell_of(v);
