@@ -3,34 +3,13 @@
 #include <algorithm>
 #include <cmath>
 
-#include <Eigen/CholmodSupport>
 #include <Eigen/Eigenvalues>
+
+#include "overdamped/cholmod_factor.hpp"
 
 namespace rheodem {
 
-struct NetworkPreconditioner::Factor {
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> llt;
-  std::vector<int> outer, inner;  // the pattern of the last analysed S
-  bool analysed = false;
-
-  bool same_pattern(const SparseMatrix& m) const {
-    return analysed && int(outer.size()) == m.outerSize() + 1 && int(inner.size()) == m.nonZeros() &&
-           std::equal(outer.begin(), outer.end(), m.outerIndexPtr()) &&
-           std::equal(inner.begin(), inner.end(), m.innerIndexPtr());
-  }
-  bool factorise(const SparseMatrix& m) {
-    if (!same_pattern(m)) {
-      llt.analyzePattern(m);
-      outer.assign(m.outerIndexPtr(), m.outerIndexPtr() + m.outerSize() + 1);
-      inner.assign(m.innerIndexPtr(), m.innerIndexPtr() + m.nonZeros());
-      analysed = true;
-    }
-    llt.factorize(m);
-    return llt.info() == Eigen::Success;
-  }
-};
-
-NetworkPreconditioner::NetworkPreconditioner() : factor_(std::make_unique<Factor>()) {}
+NetworkPreconditioner::NetworkPreconditioner() : factor_(std::make_unique<CholmodFactor>()) {}
 NetworkPreconditioner::~NetworkPreconditioner() = default;
 
 bool NetworkPreconditioner::compute(const BlockMatrix& a) {
@@ -117,7 +96,7 @@ void NetworkPreconditioner::solve(const Eigen::VectorXd& r, Eigen::VectorXd& z) 
   s_.resize(rows);
   for (int p = 0; p < rows; ++p)
     s_(p) = normal_[std::size_t(p)].dot(y_.segment<3>(6 * first_[std::size_t(p)]) - y_.segment<3>(6 * second_[std::size_t(p)]));
-  s_ = factor_->llt.solve(s_);
+  s_ = factor_->solve(s_);
   y_.setZero();
   for (int p = 0; p < rows; ++p) {
     const Eigen::Vector3d f = s_(p) * normal_[std::size_t(p)];

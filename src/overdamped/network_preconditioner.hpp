@@ -39,6 +39,8 @@
 
 namespace rheodem {
 
+class CholmodFactor;
+
 class NetworkPreconditioner {
  public:
   NetworkPreconditioner();
@@ -60,13 +62,12 @@ class NetworkPreconditioner {
   Eigen::MatrixXd dense() const;
 
  private:
-  struct Factor;
   int n_ = 0;
   std::vector<int> pair_;                       // per row: the off-diagonal block it reads
   std::vector<int> first_, second_;             // per row: particles i (+n) and j (-n)
   std::vector<Eigen::Vector3d> normal_;         // per row: n_p
   std::vector<Block6> inv_d_;                   // per particle: D_i^-1
-  std::unique_ptr<Factor> factor_;
+  std::unique_ptr<CholmodFactor> factor_;     // of S
   mutable Eigen::VectorXd y_, s_;               // work space of solve
 };
 

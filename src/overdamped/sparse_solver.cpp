@@ -1,11 +1,10 @@
 #include "overdamped/sparse_solver.hpp"
 
-#include <Eigen/CholmodSupport>
-
 #include <algorithm>
 #include <vector>
 
 #include "overdamped/block_incomplete_cholesky.hpp"
+#include "overdamped/cholmod_factor.hpp"
 #include "overdamped/network_preconditioner.hpp"
 
 namespace rheodem {
@@ -13,13 +12,10 @@ namespace rheodem {
 struct ResistanceSolver::Impl {
   SolverKind kind;
   double tolerance;
-  Eigen::CholmodSupernodalLLT<SparseMatrix, Eigen::Lower> cholmod;
+  CholmodFactor cholmod;
   BlockIncompleteCholesky ic;
   NetworkPreconditioner network;
 
-  // The pattern of the last analysed matrix (outer index and inner indices).
-  std::vector<int> outer, inner;
-  bool analysed = false;
   // pcg: the preconditioner held (of a matrix of `held_size` block rows) for solves that
   // reuse it.
   enum class Held { none, network, incomplete } held = Held::none;
@@ -51,27 +47,7 @@ struct ResistanceSolver::Impl {
 
   // cholmod: the Cholesky factor of a (its analysis reused while the pattern holds; sets
   // r.analysed when it was redone); false if a is not positive definite.
-  bool factor_exactly(const BlockMatrix& a, SolveReport& r) {
-    const SparseMatrix m = lower_triangle(a);
-    if (!same_pattern(m)) {
-      r.analysed = true;
-      cholmod.analyzePattern(m);
-      remember(m);
-    }
-    cholmod.factorize(m);
-    return cholmod.info() == Eigen::Success;
-  }
-
-  bool same_pattern(const SparseMatrix& m) const {
-    if (!analysed || int(outer.size()) != m.outerSize() + 1 || int(inner.size()) != m.nonZeros()) return false;
-    return std::equal(outer.begin(), outer.end(), m.outerIndexPtr()) &&
-           std::equal(inner.begin(), inner.end(), m.innerIndexPtr());
-  }
-  void remember(const SparseMatrix& m) {
-    outer.assign(m.outerIndexPtr(), m.outerIndexPtr() + m.outerSize() + 1);
-    inner.assign(m.innerIndexPtr(), m.innerIndexPtr() + m.nonZeros());
-    analysed = true;
-  }
+  bool factor_exactly(const BlockMatrix& a, SolveReport& r) { return cholmod.factorise(lower_triangle(a), &r.analysed); }
 };
 
 ResistanceSolver::ResistanceSolver(SolverKind kind, double tolerance) : impl_(std::make_unique<Impl>()) {
@@ -239,7 +215,7 @@ SolveReport ResistanceSolver::solve_columns(const BlockMatrix& a, const Eigen::V
     if (!impl_->factor_exactly(a, r)) return r;
     for (int c = 0; c < count; ++c) {
       *x[c] = impl_->cholmod.solve(*b[c]);
-      if (impl_->cholmod.info() != Eigen::Success) return r;
+      if (!impl_->cholmod.ok()) return r;
     }
     r.ok = true;
   } else {

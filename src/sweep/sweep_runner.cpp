@@ -279,13 +279,15 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
       double done = 0.0, wall = 0.0, remaining = 0.0;
     };
     std::map<std::string, Kind> kinds;
-    for (const Job& j : jobs) {
-      if (!j.mine) continue;
-      Kind& k = kinds[j.config.run.integrator];
-      if (j.state == RunState::done && j.wall > 0.0) {
+    for (const Job& j : jobs)
+      if (j.mine && j.state == RunState::done && j.wall > 0.0) {
+        Kind& k = kinds[j.config.run.integrator];
         k.done += j.cost;
         k.wall += j.wall;
       }
+    for (const Job& j : jobs) {
+      if (!j.mine) continue;
+      Kind& k = kinds[j.config.run.integrator];
       if (j.state == RunState::pending || j.state == RunState::waiting || j.state == RunState::running) {
         double left = j.cost;
         if (j.state == RunState::running && k.wall > 0.0) left -= std::min(j.cost, (now() - j.started) * k.done / k.wall);
