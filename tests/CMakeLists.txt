@@ -27,6 +27,7 @@ set(RHEODEM_TEST_SOURCES
   overdamped/test_overdamped.cpp
   overdamped/test_resistance_matrix.cpp
   overdamped/test_stress_control.cpp
+  state/test_pair_state.cpp
   sim/test_extension.cpp
   sim/test_protocol.cpp
   sim/test_runner.cpp

@@ -311,7 +311,10 @@ struct GeometryStage {
   // cache, where the radii's own is 8 bytes per particle and its lines miss at large N).
   const std::uint8_t* radius_class;
   const double* class_radius;
-  Vec3* rolling;  // the history's rolling springs (null: no rolling resistance)
+  // The history's states of the laws with one of their own in use (pair_laws.hpp,
+  // HistoryLaw), from the batch's first pair.
+  Vec3* const* states;
+  int state_count;
 };
 
 // The geometry pass of geometry_in_lanes for pairs l..l+3 (Full) or l..m-1, the lanes
@@ -369,7 +372,7 @@ template <bool Full, bool ByClass>
       st.spring[l + s] = Vec3{};
       st.sliding_flag[l + s] = 0;
       if (st.contact_force != nullptr) st.contact_force[l + s] = Vec3{};
-      if (st.rolling != nullptr) st.rolling[l + s] = Vec3{};
+      for (int k = 0; k < st.state_count; ++k) st.states[k][l + s] = Vec3{};
     }
   }
 }
@@ -740,9 +743,10 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
   // springs (dashpots: they depend on the velocities of the evaluation).
   const bool keep_contact_forces = s.contacts && s.contact.has_dashpots();
   if (keep_contact_forces && int(history.force.size()) != npairs) history.force.assign(npairs, Vec3{});
-  // Rolling springs are kept only where the contacts roll against resistance.
-  const bool rolls = s.contacts && s.contact.rolls();
-  if (rolls && int(history.rolling.size()) != npairs) history.rolling.assign(npairs, Vec3{});
+  // The laws with a history of their own (the rolling spring) keep it only where they act.
+  const std::vector<const HistoryLaw*> history_laws = history_laws_in_use(s.contacts, s.contact);
+  for (const HistoryLaw* law : history_laws)
+    if (int(history.of(law->state).size()) != npairs) history.of(law->state).assign(npairs, Vec3{});
   const bool tabulated = classify_radii(p, buf);
   // Position and imposed-velocity offsets of the 27 neighbouring images.
   std::array<Vec3, 27> shift, velocity_shift;
@@ -787,7 +791,10 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     std::uint8_t* const touching_flag = history.touching.data();
     std::uint8_t* const sliding_flag = history.sliding.data();
     Vec3* const contact_force = keep_contact_forces ? history.force.data() : nullptr;
-    Vec3* const rolling_springs = rolls ? history.rolling.data() : nullptr;
+    const HistoryLaw* const* const history_law = history_laws.data();
+    const int history_count = int(history_laws.size());
+    std::array<Vec3*, kPairStateSlots> law_state{};  // each history law's states, from pair 0
+    for (int k = 0; k < history_count; ++k) law_state[std::size_t(k)] = history.of(history_law[k]->state).data();
     const std::uint8_t* const radius_class = buf.radius_class.data();
     const double* const class_radius = buf.radii.data();
     const LubricationTable::View table = buf.table.view();
@@ -846,6 +853,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const log_inv_xi = batch.log_inv_xi.data();
 
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
+      std::array<Vec3*, kPairStateSlots> law_state_of_batch{};
+      for (int k = 0; k < history_count; ++k) law_state_of_batch[std::size_t(k)] = law_state[std::size_t(k)] + q0;
       int lubricated = 0, touching = 0, in_central = 0;
       if (prefetch_pair_arrays) {
         // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
@@ -873,8 +882,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
                                   batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
                                   batch.group_bits.data(), by_table ? radius_class : nullptr,
-                                  by_table ? class_radius : nullptr,
-                                  rolling_springs != nullptr ? rolling_springs + q0 : nullptr};
+                                  by_table ? class_radius : nullptr, law_state_of_batch.data(), history_count};
         geometry_in_lanes(stage, m, lubricated, touching);
         if (central_count > 0) {
           const double* const gap = batch.pair_gap.data();
@@ -982,18 +990,18 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
-      // 4a. Rolling resistance (rolling_resistance.hpp): a couple on each touching pair.
-      if (rolling_springs != nullptr)
+      // 4a. The laws with a history of their own (pair_laws.hpp: rolling resistance), each
+      // on every touching pair, added to the pair's share after the contact springs.
+      for (int c = 0; c < history_count; ++c)
         for (int k = 0; k < touching; ++k) {
           const int l = touching_list[k];
-          const int i = owner[l], j = partner[q0 + l];
-          const Vec3 normal{contact_nx[k], contact_ny[k], contact_nz[k]};
-          const double R = rolling_radius(pv.a[i], pv.a[j]);
-          Vec3& roll = rolling_springs[q0 + l];
-          roll = rolling_spring(roll, normal, rolling_velocity(pv.W[i], pv.W[j], normal, R), overlap[k], step, contact);
-          const PairForce couple = rolling_couple(roll, normal, R, contact);
-          torque1[l] += couple.torque1;
-          share[q0 + l].torque2 += couple.torque2;
+          const PairKinematics kin = kinematics(pv, owner[l], partner[q0 + l], velocity_shift_of[image_code[l]]);
+          const PairForce f = history_law[c]->evaluate(law_state_of_batch[std::size_t(c)][l],
+                                                        kin, Vec3{contact_nx[k], contact_ny[k], contact_nz[k]},
+                                                        overlap[k], step, contact);
+          share[q0 + l].force += f.force1;
+          torque1[l] += f.torque1;
+          share[q0 + l].torque2 += f.torque2;
         }
       // 4b. The central laws (pair_laws.hpp: the repulsion), each on the listed pairs in its
       // range, added to the pair's share after the other laws.
@@ -1014,7 +1022,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const Vec3 u = spring[q];
           spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
           if (contact_force != nullptr && !keep) contact_force[q] = Vec3{};
-          if (rolling_springs != nullptr && !keep) rolling_springs[q] = Vec3{};
+          for (int c = 0; c < history_count; ++c)
+            if (!keep) law_state[std::size_t(c)][q] = Vec3{};
           sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
         }
 

@@ -35,6 +35,12 @@ struct LubricationScalarsOf {
 };
 using LubricationScalars = LubricationScalarsOf<double>;
 
+// The scalars of two resistances acting together on one pair (they add).
+inline LubricationScalars operator+(const LubricationScalars& x, const LubricationScalars& y) {
+  return {x.xa + y.xa,     x.ya + y.ya,     x.yb11 + y.yb11, x.yb21 + y.yb21,
+          x.yc11 + y.yc11, x.yc22 + y.yc22, x.yc12 + y.yc12};
+}
+
 // In two parts, so the pair loop can compute xi where it has the gap: the dimensionless
 // gap xi = max(gap, h_min) / mean radius, and the scalars from xi and L = ln(1/xi)
 // (natural_log, core/natural_log.hpp: the same operations for one pair or four in lanes).

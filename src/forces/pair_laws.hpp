@@ -11,7 +11,10 @@
 
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
+#include "forces/pair_kinematics.hpp"
 #include "forces/repulsion.hpp"
+#include "forces/rolling_resistance.hpp"
+#include "state/pair_state.hpp"
 
 namespace rheodem {
 
@@ -86,6 +89,44 @@ inline std::vector<const CentralLaw*> central_laws_in_use(const InteractionSetti
   std::vector<const CentralLaw*> out;
   for (const CentralLaw& law : kCentralLaws)
     if (law.on(s)) out.push_back(&law);
+  return out;
+}
+
+// A law on touching pairs with a state of its own per pair (state/pair_state.hpp), its
+// parameters among the contact's (ContactParams): a force and torques, evaluated after the
+// contact springs, from the pair's velocities and its state, which the evaluation advances
+// over the step. Registered below, such a law is evaluated by the pair loop (interactions.cpp,
+// with its part of the stress in the contact's slot), its state is kept where it is on,
+// carried through rebuilds and checkpoints and forgotten when the contact opens
+// (ContactHistory), and its resistance over an implicit step enters the inertialess step's
+// matrix (overdamped/contact_resistance.hpp): a new one is its own header, an entry here
+// and a PairStateSlot.
+struct HistoryLaw {
+  PairStateSlot state;
+  bool (*on)(const ContactParams&);
+  // F and torques of a touching pair (normal n from 2 to 1, overlap delta; k.r unused),
+  // with its state advanced over dt.
+  PairForce (*evaluate)(Vec3& state, const PairKinematics& k, const Vec3& n, double delta, double dt,
+                        const ContactParams&);
+  // Its force on particle 1 from the state it left (for the stress, observables/stress.cpp).
+  Vec3 (*force)(const Vec3& state, const Vec3& n, double delta, double a1, double a2, const ContactParams&);
+  // Its resistance scalars (force per velocity, as lubrication's) over an implicit step h.
+  LubricationScalars (*resistance)(double a1, double a2, double delta, const Vec3& state, double h,
+                                   const ContactParams&);
+};
+
+inline constexpr HistoryLaw kHistoryLaws[] = {
+    {PairStateSlot::rolling_spring, [](const ContactParams& p) { return p.rolls(); }, rolling_resistance_step,
+     [](const Vec3&, const Vec3&, double, double, double, const ContactParams&) { return Vec3{}; },  // a couple
+     rolling_resistance_scalars},
+};
+
+// The laws with a history of their own in use (none without contacts).
+inline std::vector<const HistoryLaw*> history_laws_in_use(bool contacts, const ContactParams& p) {
+  std::vector<const HistoryLaw*> out;
+  if (contacts)
+    for (const HistoryLaw& law : kHistoryLaws)
+      if (law.on(p)) out.push_back(&law);
   return out;
 }
 

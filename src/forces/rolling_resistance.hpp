@@ -19,6 +19,7 @@
 
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
+#include "forces/pair_kinematics.hpp"
 
 namespace rheodem {
 
@@ -51,6 +52,15 @@ inline PairForce rolling_couple(const Vec3& xi, const Vec3& n, double R, const C
   f.torque1 = R * cross(n, -p.k_r * xi);
   f.torque2 = -1.0 * f.torque1;
   return f;
+}
+
+// One step of the law on a touching pair (normal n, overlap delta; k.r unused): its spring
+// xi advanced over dt at the pair's velocities, and the couple of the new spring.
+inline PairForce rolling_resistance_step(Vec3& xi, const PairKinematics& k, const Vec3& n, double delta, double dt,
+                                         const ContactParams& p) {
+  const double R = rolling_radius(k.a1, k.a2);
+  xi = rolling_spring(xi, n, rolling_velocity(k.W1, k.W2, n, R), delta, dt, p);
+  return rolling_couple(xi, n, R, p);
 }
 
 // Its resistance over a step h (see above): rotational scalars only; none where the spring

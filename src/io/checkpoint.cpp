@@ -22,9 +22,11 @@ constexpr char kMagic[8] = {'R', 'H', 'E', 'O', 'C', 'K', 'P', 'T'};
 // Version 6 appends the number of time-series rows the run had written, and ends with
 // the CRC-32 (zlib) of every byte before it.
 // Version 7 adds, after the contacts, each contact's rolling spring (rolling resistance).
-// A checkpoint is written in the oldest version that holds its state: a run without
-// rolling springs writes version 6, which earlier builds read.
-constexpr std::uint32_t kVersion = 7;
+// Version 8 stores instead the pair laws' own states (state/pair_state.hpp) by name: their
+// count, then for each its name and a vector per contact. Version 7 files are still read.
+// A checkpoint is written in the oldest version that holds its state: a run whose laws
+// keep no state of their own writes version 6, which earlier builds read.
+constexpr std::uint32_t kVersion = 8;
 constexpr std::uint32_t kOldestVersion = 3;
 
 class Writer {
@@ -124,11 +126,14 @@ std::string read_all(const std::string& path) {
 
 void write_checkpoint(const std::string& path, const SimulationSnapshot& s, const std::string& signature,
                       long series_rows) {
-  bool rolling = false;
-  for (const StoredContact& c : s.contacts) rolling = rolling || c.rolling != Vec3{};
+  std::vector<int> kept;  // the state slots held by some contact
+  for (int k = 0; k < kPairStateSlots; ++k)
+    if (std::any_of(s.contacts.begin(), s.contacts.end(),
+                    [k](const StoredContact& c) { return c.state[std::size_t(k)] != Vec3{}; }))
+      kept.push_back(k);
   Writer w;
   w.raw(kMagic, sizeof kMagic);
-  w.pod(rolling ? kVersion : std::uint32_t(6));
+  w.pod(kept.empty() ? std::uint32_t(6) : kVersion);
   w.str(signature);
   w.pod(s.step);
   w.pod(s.initial_lattice);
@@ -157,8 +162,13 @@ void write_checkpoint(const std::string& path, const SimulationSnapshot& s, cons
     w.pod(c.touching);
     w.pod(c.sliding);
   }
-  if (rolling)
-    for (const StoredContact& c : s.contacts) w.pod(c.rolling);
+  if (!kept.empty()) {
+    w.pod(std::uint32_t(kept.size()));
+    for (const int k : kept) {
+      w.str(kPairStateInfo[std::size_t(k)].name);
+      for (const StoredContact& c : s.contacts) w.pod(c.state[std::size_t(k)]);
+    }
+  }
   w.pod(s.time);
   w.pod(s.strain);
   w.pod(s.dt);
@@ -245,10 +255,26 @@ SimulationSnapshot read_checkpoint(const std::string& path, const std::string& s
     c.touching = r.pod<std::uint8_t>();
     c.sliding = r.pod<std::uint8_t>();
   }
-  if (version >= 7) {
+  // The pair laws' own states: version 7 holds the rolling springs alone, version 8 names them.
+  const auto read_state = [&](int k, const std::string& name) {
     if (ncontacts > r.left() / sizeof(Vec3))
-      throw std::runtime_error(path + ": checkpoint is truncated or damaged (rolling springs)");
-    for (StoredContact& c : s.contacts) c.rolling = r.pod<Vec3>();
+      throw std::runtime_error(path + ": checkpoint is truncated or damaged (" + name + ")");
+    for (StoredContact& c : s.contacts) c.state[std::size_t(k)] = r.pod<Vec3>();
+  };
+  if (version == 7) read_state(state_index(PairStateSlot::rolling_spring), "rolling springs");
+  if (version >= 8) {
+    const auto slots = r.pod<std::uint32_t>();
+    if (slots > std::uint32_t(kPairStateSlots))
+      throw std::runtime_error(path + ": checkpoint is damaged (" + std::to_string(slots) +
+                               " per-pair states; this rheodem knows " + std::to_string(kPairStateSlots) + ")");
+    for (std::uint32_t m = 0; m < slots; ++m) {
+      const std::string name = r.str();
+      const int k = pair_state_index(name);
+      if (k < 0)
+        throw std::runtime_error(path + ": checkpoint holds the per-pair state '" + name +
+                                 "' of a pair law this rheodem does not know (src/state/pair_state.hpp)");
+      read_state(k, name);
+    }
   }
   if (version >= 5) {
     s.time = r.pod<double>();

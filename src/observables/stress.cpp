@@ -36,6 +36,10 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
   Mat3& lubrication = s.of(PairLaw::lubrication);
   Mat3& contact_part = s.of(PairLaw::contact);
   const std::vector<const CentralLaw*> central = central_laws_in_use(settings);
+  const std::vector<const HistoryLaw*> history_laws = history_laws_in_use(contacts, contact);
+  for (const HistoryLaw* law : history_laws)
+    if (int(history.of(law->state).size()) != list.size())
+      throw std::logic_error("measure_stress: the contact history holds no state of a pair law in use for this list");
   for_each_listed_pair(box, p, list, [&](const PairGeometry& g) {
     if (settings.lubrication && lubrication_acts(g.gap, settings.lub)) {
       const Vec3& fh = buf.lubrication_force[std::size_t(g.q)];
@@ -46,6 +50,8 @@ StressParts measure_stress(const Box& box, const ImposedFlow& flow, const Partic
       const Vec3 fc = contact.has_dashpots() ? history.force[std::size_t(g.q)]
                                              : spring_contact_force(g.r, g.a1, g.a2, history.spring[g.q], contact);
       contact_part -= outer(fc, g.r);
+      for (const HistoryLaw* law : history_laws)  // (in the contact's slot)
+        contact_part -= outer(law->force(history.of(law->state)[std::size_t(g.q)], g.n, -g.gap, g.a1, g.a2, contact), g.r);
     }
     for (const CentralLaw* law : central)
       if (g.gap <= law->range(settings))

@@ -21,7 +21,7 @@
 
 #include "forces/contact.hpp"
 #include "forces/lubrication.hpp"
-#include "forces/rolling_resistance.hpp"
+#include "forces/pair_laws.hpp"
 #include "state/contact_history.hpp"
 
 namespace rheodem {
@@ -46,20 +46,23 @@ inline LubricationScalars contact_matrix_scalars(double a1, double a2, double de
   return contact_resistance_scalars(a1, a2, dt * p.k_n + p.gamma_n, sliding ? 0.0 : dt * p.k_t + p.gamma_t);
 }
 
-// The rolling spring of listed pair q in `h` (zero where it keeps none).
-inline Vec3 rolling_spring_of(const ContactHistory* h, int q) {
-  return h && !h->rolling.empty() ? h->rolling[std::size_t(q)] : Vec3{};
+// The resistance over a step dt of the laws with a history of their own in use (pair_laws.hpp,
+// HistoryLaw: the rolling spring) on touching pair q of overlap delta, from their states in
+// `h` (zero where it keeps none; null: every state zero).
+inline LubricationScalars history_laws_scalars(double a1, double a2, double delta, const ContactHistory* h, int q,
+                                               double dt, const ContactParams& p) {
+  LubricationScalars s;
+  for (const HistoryLaw& law : kHistoryLaws)
+    if (law.on(p)) s = s + law.resistance(a1, a2, delta, h ? h->at(law.state, q) : Vec3{}, dt, p);
+  return s;
 }
 
-// The implicit springs' scalars with the rolling spring's (rolling_resistance.hpp) over dt.
-inline LubricationScalars implicit_contact_and_rolling_scalars(double a1, double a2, double delta, const Vec3& spring,
-                                                               const Vec3& rolling, double dt, const ContactParams& p) {
-  LubricationScalars s = implicit_contact_scalars(a1, a2, delta, spring, dt, p);
-  const LubricationScalars r = rolling_resistance_scalars(a1, a2, delta, rolling, dt, p);  // (none without)
-  s.yc11 += r.yc11;
-  s.yc22 += r.yc22;
-  s.yc12 += r.yc12;
-  return s;
+// The implicit springs' scalars with those of the laws with a history of their own over dt.
+inline LubricationScalars implicit_contact_and_history_scalars(double a1, double a2, double delta,
+                                                               const ContactHistory& h, int q, double dt,
+                                                               const ContactParams& p) {
+  return implicit_contact_scalars(a1, a2, delta, h.spring[std::size_t(q)], dt, p) +
+         history_laws_scalars(a1, a2, delta, &h, q, dt, p);
 }
 
 }  // namespace rheodem

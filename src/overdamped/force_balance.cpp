@@ -65,8 +65,7 @@ void subtract_contact_growth(const Box& box, const ImposedFlow& flow, const Pair
     if (!(delta > 0.0)) return;
     const PairForce f = pair_resistance_force(
         pair_kinematics(g, flow, p), g.n,
-        implicit_contact_and_rolling_scalars(g.a1, g.a2, delta, history.spring[g.q], rolling_spring_of(&history, g.q),
-                                             dt, params),
+        implicit_contact_and_history_scalars(g.a1, g.a2, delta, history, g.q, dt, params),
         1.0);
     p.force[g.i] -= f.force1;
     p.force[g.j] += f.force1;

@@ -54,10 +54,6 @@ Eigen::Matrix<double, 12, 12> pair_resistance(const Vec3& n, double gap, const L
 }
 
 namespace {
-LubricationScalars operator+(const LubricationScalars& x, const LubricationScalars& y) {
-  return {x.xa + y.xa,     x.ya + y.ya,     x.yb11 + y.yb11, x.yb21 + y.yb21,
-          x.yc11 + y.yc11, x.yc22 + y.yc22, x.yc12 + y.yc12};
-}
 LubricationScalars operator*(double f, const LubricationScalars& x) {
   return {f * x.xa, f * x.ya, f * x.yb11, f * x.yb21, f * x.yc11, f * x.yc22, f * x.yc12};
 }
@@ -150,8 +146,8 @@ ResistanceSystem assemble_resistance(const Box& box, const ImposedFlow& flow, co
     if (contacts.acts() && g.touching()) {
       const Vec3 spring = contacts.history ? contacts.history->spring[g.q] : Vec3{};
       sc = sc + contact_matrix_scalars(g.a1, g.a2, -g.gap, spring, contacts.dt, contacts.params);
-      sc = sc + rolling_resistance_scalars(g.a1, g.a2, -g.gap, rolling_spring_of(contacts.history, g.q), contacts.dt,
-                                           contacts.params);  // (none without rolling or with dt = 0)
+      sc = sc + history_laws_scalars(g.a1, g.a2, -g.gap, contacts.history, g.q, contacts.dt,
+                                     contacts.params);  // (none without such laws or with dt = 0)
       acts = true;
     }
     if (acts) add_pair(m, block[std::size_t(g.q)], &out.rhs_E, &flow, p, g.i, g.j, g.shift, g.r, g.n, sc);
@@ -213,7 +209,7 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
     }
     const bool grew = !grown || grown->touching[q];
     // The springs' block, with the flow's response (unit_response) of its linear law; the
-    // rolling spring's (none without) on the same footing.
+    // laws' with a history of their own (none without) on the same footing.
     const Vec3* uncapped = grown ? &grown->spring[q] : nullptr;
     add_pair_block(m, block[q], g.i, g.j, contact_stiffness_block(g, springs.spring[q], uncapped, grew, h, params));
     if (unit_response)
@@ -223,7 +219,7 @@ void add_contact_stiffness(BlockMatrix& m, Eigen::VectorXd* unit_response, const
                /*matrix=*/false);
     if (grew)
       add_pair(m, block[q], unit_response, unit_flow, p, g.i, g.j, g.shift, g.r, g.n,
-               rolling_resistance_scalars(g.a1, g.a2, delta, rolling_spring_of(&springs, g.q), h, params));
+               history_laws_scalars(g.a1, g.a2, delta, &springs, g.q, h, params));
   });
 }
 

@@ -30,9 +30,12 @@ std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHi
       if (h.touching[p]) {
         // Canonical form: the smaller id first, the spring as seen from it.
         const int a = id[i], b = id[list.partner[p]];
-        const Vec3 u = a < b ? h.spring[p] : -1.0 * h.spring[p];
-        out.push_back({std::min(a, b), std::max(a, b), u, h.touching[p], h.sliding[p],
-                       h.rolling.empty() ? Vec3{} : h.rolling[p]});
+        const double sign = a < b ? 1.0 : -1.0;
+        StoredContact c{std::min(a, b), std::max(a, b), sign * h.spring[p], h.touching[p], h.sliding[p], {}};
+        for (int k = 0; k < kPairStateSlots; ++k)
+          if (!h.state[std::size_t(k)].empty())
+            c.state[std::size_t(k)] = (a < b ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * h.state[std::size_t(k)][p];
+        out.push_back(c);
       }
   return out;
 }
@@ -40,11 +43,12 @@ std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHi
 int restore_contacts(const PairList& list, const std::vector<StoredContact>& stored,
                      const std::vector<int>& index_of_id, ContactHistory& h) {
   h.resize(list.size());
-  for (const auto& c : stored)
-    if (c.rolling != Vec3{}) {
-      h.rolling.assign(std::size_t(list.size()), Vec3{});
-      break;
-    }
+  for (int k = 0; k < kPairStateSlots; ++k)
+    for (const auto& c : stored)
+      if (c.state[std::size_t(k)] != Vec3{}) {
+        h.state[std::size_t(k)].assign(std::size_t(list.size()), Vec3{});
+        break;
+      }
   int lost = 0;
   for (const auto& c : stored) {
     const auto [p, sign] = find_either(list, index_of_id[c.i], index_of_id[c.j]);
@@ -55,7 +59,9 @@ int restore_contacts(const PairList& list, const std::vector<StoredContact>& sto
     h.spring[p] = sign * c.spring;
     h.touching[p] = c.touching;
     h.sliding[p] = c.sliding;
-    if (!h.rolling.empty()) h.rolling[p] = c.rolling;
+    for (int k = 0; k < kPairStateSlots; ++k)
+      if (!h.state[std::size_t(k)].empty())
+        h.state[std::size_t(k)][p] = (sign > 0.0 ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * c.state[std::size_t(k)];
   }
   return lost;
 }
@@ -64,8 +70,8 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
                                 const PairList& new_list, const std::vector<int>& new_index) {
   ContactHistory h;
   h.resize(new_list.size());
-  const bool rolling = !old_history.rolling.empty();
-  if (rolling) h.rolling.assign(std::size_t(new_list.size()), Vec3{});
+  for (int k = 0; k < kPairStateSlots; ++k)
+    if (!old_history.state[std::size_t(k)].empty()) h.state[std::size_t(k)].assign(std::size_t(new_list.size()), Vec3{});
   const int n = int(old_list.first.size()) - 1;
   auto now = [&](int k) { return new_index.empty() ? k : new_index[k]; };
   // Each new pair receives at most one old pair (the old list has no duplicates),
@@ -79,7 +85,10 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
       h.spring[q] = sign * old_history.spring[p];
       h.touching[q] = old_history.touching[p];
       h.sliding[q] = old_history.sliding[p];
-      if (rolling) h.rolling[q] = old_history.rolling[p];
+      for (int k = 0; k < kPairStateSlots; ++k)
+        if (!old_history.state[std::size_t(k)].empty())
+          h.state[std::size_t(k)][q] =
+              (sign > 0.0 ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * old_history.state[std::size_t(k)][p];
     }
   }
   return h;

@@ -8,11 +8,13 @@
 // physical spring is -u (forces and torques are unchanged, see contact.hpp).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "core/vec3.hpp"
 #include "neighbours/pair_list.hpp"
+#include "state/pair_state.hpp"
 
 namespace rheodem {
 
@@ -26,17 +28,22 @@ struct ContactHistory {
   // stress recomputes a spring's force). Not carried over rebuilds or stored in
   // checkpoints: the next evaluation writes it again.
   std::vector<Vec3> force;
-  // With rolling resistance only (forces/rolling_resistance.hpp), the rolling spring xi of
-  // each listed pair (the same seen from either particle); empty otherwise.
-  std::vector<Vec3> rolling;
+  // The pair laws' own states (state/pair_state.hpp), one vector per listed pair in each
+  // slot a law in use keeps, zero where the pair does not touch; empty slots otherwise.
+  std::array<std::vector<Vec3>, kPairStateSlots> state;
 
   void resize(int pairs) {
     spring.assign(pairs, Vec3{});
     touching.assign(pairs, 0);
     sliding.assign(pairs, 0);
     force.clear();
-    rolling.clear();
+    for (auto& s : state) s.clear();
   }
+  bool keeps(PairStateSlot s) const { return !state[std::size_t(state_index(s))].empty(); }
+  std::vector<Vec3>& of(PairStateSlot s) { return state[std::size_t(state_index(s))]; }
+  const std::vector<Vec3>& of(PairStateSlot s) const { return state[std::size_t(state_index(s))]; }
+  // Pair q's state in slot s (zero where the slot is not kept).
+  Vec3 at(PairStateSlot s, int q) const { return keeps(s) ? of(s)[std::size_t(q)] : Vec3{}; }
 };
 
 // One stored contact, identified by the ids of its particles (for checkpoints and
@@ -45,7 +52,9 @@ struct StoredContact {
   int i = 0, j = 0;
   Vec3 spring;
   std::uint8_t touching = 0, sliding = 0;
-  Vec3 rolling;  // the rolling spring (zero without rolling resistance)
+  // The laws' own states (state/pair_state.hpp), as seen from particle i; a slot that is
+  // zero in every stored contact is not kept.
+  std::array<Vec3, kPairStateSlots> state{};
 };
 
 // The contacts with a history worth keeping (touching pairs), in pair order, each

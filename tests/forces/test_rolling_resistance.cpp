@@ -19,6 +19,7 @@ using namespace rheodem;
 using namespace rheodem::fixtures;
 
 namespace {
+constexpr std::size_t kRolling = std::size_t(state_index(PairStateSlot::rolling_spring));
 constexpr double kA = 0.5;
 
 ContactParams rolling_contact() {
@@ -91,13 +92,13 @@ TEST(RollingResistance, PairLoopHistoryAndCheckpoint) {
     const double dt = 1e-3, R = rolling_radius(kA, 1.4 * kA);
     for (int k = 1; k <= 3; ++k) {
       compute_forces(box, ImposedFlow::simple_shear(0.0), nl.pairs(), s, dt, p, h, b);
-      ASSERT_EQ(h.rolling.size(), 1u);
-      EXPECT_NEAR(h.rolling[0].y, k * dt * 2.0 * R, 1e-15) << k;
+      ASSERT_EQ(h.of(PairStateSlot::rolling_spring).size(), 1u);
+      EXPECT_NEAR(h.of(PairStateSlot::rolling_spring)[0].y, k * dt * 2.0 * R, 1e-15) << k;
       EXPECT_NEAR(p.torque[0].z, -s.contact.k_r * R * k * dt * 2.0 * R, 1e-12) << k;
       EXPECT_NEAR(p.torque[1].z, -p.torque[0].z, 1e-15) << k;  // a couple: no net torque, no force
       EXPECT_NEAR(norm(p.force[0] - s.contact.k_n * delta * Vec3{1, 0, 0}), 0.0, 1e-9);
     }
-    // A checkpoint stores it (version 7) and a new run restores it; a rebuilt list carries it.
+    // A checkpoint stores it (version 8) and a new run restores it; a rebuilt list carries it.
     SimulationSnapshot snap;
     snap.particles = p;
     snap.reference_positions = p.position;
@@ -108,19 +109,19 @@ TEST(RollingResistance, PairLoopHistoryAndCheckpoint) {
     const SimulationSnapshot back = read_checkpoint(path, "sig", nullptr);
     std::filesystem::remove(path);
     ASSERT_EQ(back.contacts.size(), 1u);
-    EXPECT_EQ(back.contacts[0].rolling, h.rolling[0]);
+    EXPECT_EQ(back.contacts[0].state[kRolling], h.of(PairStateSlot::rolling_spring)[0]);
     ContactHistory restored;
     EXPECT_EQ(restore_contacts(nl.pairs(), back.contacts, p.index_of_id(), restored), 0);
-    EXPECT_EQ(restored.rolling[0], h.rolling[0]);
+    EXPECT_EQ(restored.of(PairStateSlot::rolling_spring)[0], h.of(PairStateSlot::rolling_spring)[0]);
     const ContactHistory carried = transfer_history(nl.pairs(), h, nl.pairs());
-    EXPECT_EQ(carried.rolling[0], h.rolling[0]);
+    EXPECT_EQ(carried.of(PairStateSlot::rolling_spring)[0], h.of(PairStateSlot::rolling_spring)[0]);
     // Held at the limit after many steps: |torque| = R mu_r k_n delta.
     for (int k = 0; k < 400; ++k) compute_forces(box, ImposedFlow::simple_shear(0.0), nl.pairs(), s, dt, p, h, b);
     EXPECT_NEAR(p.torque[0].z, -R * s.contact.mu_r * s.contact.k_n * delta, 1e-9);
     // Apart: forgotten.
     p.position[1].x -= 2 * delta;
     compute_forces(box, ImposedFlow::simple_shear(0.0), nl.pairs(), s, dt, p, h, b);
-    EXPECT_EQ(h.rolling[0], Vec3{});
+    EXPECT_EQ(h.of(PairStateSlot::rolling_spring)[0], Vec3{});
     EXPECT_EQ(norm(p.torque[0]), 0.0);
   }
 }
@@ -148,7 +149,7 @@ std::pair<double, double> relaxation(Integrator integrator, double dt, double t)
   SimulationSnapshot snap = Simulation(s, p, box).snapshot();
   EXPECT_EQ(snap.contacts.size(), 1u);
   const double xi0 = 0.05;
-  snap.contacts[0].rolling = {0, xi0, 0};
+  snap.contacts[0].state[kRolling] = {0, xi0, 0};
   // At rest: the drag of the flow pressing them together is then the contact's force (moving
   // with the flow, as a new run starts them, Verlet's spheres would bounce apart, lubrication
   // being off).
@@ -160,8 +161,8 @@ std::pair<double, double> relaxation(Integrator integrator, double dt, double t)
   EXPECT_EQ(end.contacts.size(), 1u);
   const double R = kA / 2, zeta_r = 8 * kPi * 0.1 * kA * kA * kA;
   const double lambda = s.interactions.contact.k_r * R * R * 2.0 / zeta_r;
-  EXPECT_NEAR(end.contacts[0].rolling.x, 0.0, 1e-12);
-  return {norm(end.contacts[0].rolling) / xi0, std::exp(-lambda * double(steps) * dt)};
+  EXPECT_NEAR(end.contacts[0].state[kRolling].x, 0.0, 1e-12);
+  return {norm(end.contacts[0].state[kRolling]) / xi0, std::exp(-lambda * double(steps) * dt)};
 }
 }  // namespace
 
