@@ -311,10 +311,6 @@ struct GeometryStage {
   // cache, where the radii's own is 8 bytes per particle and its lines miss at large N).
   const std::uint8_t* radius_class;
   const double* class_radius;
-  // The history's states of the laws with one of their own in use (pair_laws.hpp,
-  // HistoryLaw), from the batch's first pair.
-  Vec3* const* states;
-  int state_count;
 };
 
 // The geometry pass of geometry_in_lanes for pairs l..l+3 (Full) or l..m-1, the lanes
@@ -372,7 +368,6 @@ template <bool Full, bool ByClass>
       st.spring[l + s] = Vec3{};
       st.sliding_flag[l + s] = 0;
       if (st.contact_force != nullptr) st.contact_force[l + s] = Vec3{};
-      for (int k = 0; k < st.state_count; ++k) st.states[k][l + s] = Vec3{};
     }
   }
 }
@@ -730,6 +725,49 @@ template <bool Full>
   return finite ? bad : std::min(bad, i);
 }
 
+// What the laws with a history of their own (pair_laws.hpp, HistoryLaw) read and write for a
+// batch's touching pairs k (in the order of `touching`): pair l = touching[k] of the batch.
+struct HistoryStage {
+  ParticleView p;
+  const int* owner;
+  const int* partner;  // of the batch's pairs: partner[l], and so share, touching_flag
+  const int* image_code;
+  const Vec3* velocity_shift_of;
+  const int* touching;
+  int count;
+  const double *nx, *ny, *nz, *overlap;
+  double dt;
+  ContactParams contact;
+  PairShare* share;
+  Vec3* torque1;
+  const std::uint8_t* touching_flag;
+  int pairs;  // in the batch
+  const HistoryLaw* const* laws;
+  int law_count;
+  Vec3* const* state;  // each law's states, of the list's pairs from pair 0
+  int q0;              // the batch's first pair in the list
+};
+
+// Each law on every touching pair, added to the pair's share after the contact springs, and
+// the states of the batch's pairs that do not touch forgotten. Out of line: the paper's
+// model has no such law, and the pair loop's own code is the same without them.
+[[gnu::noinline]] void history_laws_stage(const HistoryStage& st) {
+  for (int c = 0; c < st.law_count; ++c) {
+    Vec3* const state = st.state[c] + st.q0;
+    for (int k = 0; k < st.count; ++k) {
+      const int l = st.touching[k];
+      const PairKinematics kin = kinematics(st.p, st.owner[l], st.partner[l], st.velocity_shift_of[st.image_code[l]]);
+      const PairForce f =
+          st.laws[c]->evaluate(state[l], kin, Vec3{st.nx[k], st.ny[k], st.nz[k]}, st.overlap[k], st.dt, st.contact);
+      st.share[l].force += f.force1;
+      st.torque1[l] += f.torque1;
+      st.share[l].torque2 += f.torque2;
+    }
+    for (int l = 0; l < st.pairs; ++l)
+      if (st.touching_flag[l] == 0) state[l] = Vec3{};
+  }
+}
+
 }  // namespace
 
 ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairList& list,
@@ -853,8 +891,6 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       double* const log_inv_xi = batch.log_inv_xi.data();
 
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
-      std::array<Vec3*, kPairStateSlots> law_state_of_batch{};
-      for (int k = 0; k < history_count; ++k) law_state_of_batch[std::size_t(k)] = law_state[std::size_t(k)] + q0;
       int lubricated = 0, touching = 0, in_central = 0;
       if (prefetch_pair_arrays) {
         // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
@@ -882,7 +918,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                   batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
                                   batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
                                   batch.group_bits.data(), by_table ? radius_class : nullptr,
-                                  by_table ? class_radius : nullptr, law_state_of_batch.data(), history_count};
+                                  by_table ? class_radius : nullptr};
         geometry_in_lanes(stage, m, lubricated, touching);
         if (central_count > 0) {
           const double* const gap = batch.pair_gap.data();
@@ -990,19 +1026,12 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
                                  contact_force_of_batch};
         worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
       }
-      // 4a. The laws with a history of their own (pair_laws.hpp: rolling resistance), each
-      // on every touching pair, added to the pair's share after the contact springs.
-      for (int c = 0; c < history_count; ++c)
-        for (int k = 0; k < touching; ++k) {
-          const int l = touching_list[k];
-          const PairKinematics kin = kinematics(pv, owner[l], partner[q0 + l], velocity_shift_of[image_code[l]]);
-          const PairForce f = history_law[c]->evaluate(law_state_of_batch[std::size_t(c)][l],
-                                                        kin, Vec3{contact_nx[k], contact_ny[k], contact_nz[k]},
-                                                        overlap[k], step, contact);
-          share[q0 + l].force += f.force1;
-          torque1[l] += f.torque1;
-          share[q0 + l].torque2 += f.torque2;
-        }
+      // 4a. The laws with a history of their own (pair_laws.hpp: rolling resistance).
+      if (history_count > 0)
+        history_laws_stage(HistoryStage{pv, owner, partner + q0, image_code, velocity_shift_of, touching_list,
+                                        touching, contact_nx, contact_ny, contact_nz, overlap, step, contact,
+                                        share + q0, torque1, touching_flag + q0, m, history_law, history_count,
+                                        law_state.data(), q0});
       // 4b. The central laws (pair_laws.hpp: the repulsion), each on the listed pairs in its
       // range, added to the pair's share after the other laws.
       for (int c = 0; c < central_count; ++c)
@@ -1022,8 +1051,6 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
           const Vec3 u = spring[q];
           spring[q] = Vec3{keep ? u.x : 0.0, keep ? u.y : 0.0, keep ? u.z : 0.0};
           if (contact_force != nullptr && !keep) contact_force[q] = Vec3{};
-          for (int c = 0; c < history_count; ++c)
-            if (!keep) law_state[std::size_t(c)][q] = Vec3{};
           sliding_flag[q] = keep ? sliding_flag[q] : std::uint8_t(0);
         }
 
