@@ -456,6 +456,12 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
                                       : std::vector<int>{};
   double residual = 0.0;
   if (!evaluate(u, residual)) return NewtonOutcome::left_list;
+  // The pairs the last full Newton step closed but its line search left apart: the next
+  // iterate enters them as springs (as the first does the state's contacts), so that its
+  // correction sees the contacts it is about to make; without them it presses the pairs
+  // into overlap again and the line search cuts once more.
+  std::vector<char> closing(std::size_t(sim_->nl_.pairs().size()), 0);
+  bool closing_any = false;
   for (int k = 0;; ++k) {
     newton_residuals_.push_back(scale > 0.0 ? residual / scale : 0.0);
     if (residual <= std::max(tol * scale, rounding)) {
@@ -486,7 +492,8 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     Eigen::VectorXd virtual_force = Eigen::VectorXd::Zero(u.size());
     if (sim_->s_.interactions.contacts)
       add_contact_stiffness(J, nullptr, nullptr, trial_box_, trial_, sim_->nl_.pairs(), trial_springs_, h,
-                            sim_->s_.interactions.contact, &trial_grown_, k == 0 ? &touching_ : nullptr, &virtual_force);
+                            sim_->s_.interactions.contact, &trial_grown_,
+                            k == 0 ? &touching_ : (closing_any ? &closing : nullptr), &virtual_force);
     add_central_stiffness(J, trial_box_, trial_, sim_->nl_.pairs(), h, sim_->s_.interactions);
     // With friction, the rest of the contacts' exact derivative
     // (overdamped/contact_jacobian.hpp): what the symmetric blocks above leave out (the
@@ -555,6 +562,9 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
       u = from + step;
       inside = evaluate(u, tried);
     }
+    std::vector<char>& full_touch = closing;  // which pairs touch at the full step's end
+    for_each_listed_pair(trial_box_, trial_, sim_->nl_.pairs(),
+                         [&](const PairGeometry& e) { full_touch[std::size_t(e.q)] = e.touching(); });
     const double slope0 = r0.dot(step);  // -dPhi/dalpha at alpha = 0
     if (!(tried < (1.0 - 1e-4) * residual) && slope0 > 0.0) {
       double lo = 0.0, s_lo = slope0, hi = 1.0, s_hi = (balance - Ru).dot(step);
@@ -587,6 +597,13 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
       }
     }
     residual = tried;
+    // (trial_ is the accepted iterate's end: the line search's last evaluation)
+    closing_any = false;
+    for_each_listed_pair(trial_box_, trial_, sim_->nl_.pairs(), [&](const PairGeometry& e) {
+      char& c = closing[std::size_t(e.q)];
+      c = c && !e.touching() ? 1 : 0;
+      closing_any = closing_any || c;
+    });
   }
 }
 
