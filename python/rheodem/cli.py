@@ -66,7 +66,7 @@ def main(argv=None):
     fitted = figures.fit_all(points)
     fitted_iv = {mu: figures.fit_viscous_number(points, mu) for mu in sorted({k[1] for k in points})}
     path = figures.report(fitted, fitted_iv, os.path.join(out, "fits.md"), figures.fabric_at_jamming(points),
-                          figures.trouton_table(points))
+                          figures.trouton_table(points), figures.contact_takeover(points))
     with open(path) as fh:
         print(fh.read(), end="")
     return 0

@@ -418,7 +418,7 @@ def fabric_at_jamming(points):
 PAPER_FABRIC = {("shear", 0.0): -0.028, ("planar", 0.0): -0.029, ("shear", 1.0): -0.063, ("planar", 1.0): -0.113}
 
 
-def report(fitted_eta, fitted_iv, path, fabric=None, trouton=None):
+def report(fitted_eta, fitted_iv, path, fabric=None, trouton=None, takeover=None):
     lines = ["# Fitted parameters next to the paper's", "",
              "eta/eta_f = alpha (1 - phi/phi_c)^(-beta) per flow (one-sigma errors from the fit):", "",
              "| flow | mu | alpha | beta | phi_c | chi2/dof | points | phi_c at the paper's beta | paper alpha | paper beta | paper phi_c |",
@@ -460,6 +460,22 @@ def report(fitted_eta, fitted_iv, path, fabric=None, trouton=None):
                   "| flow | mu | phi | A | paper A at jamming |", "|---|---|---|---|---|"]
         for (flow, mu), (phi, a, err) in sorted(fabric.items()):
             lines.append(f"| {flow} | {mu:g} | {phi:g} | {a:.4f} +- {err:.4f} | {PAPER_FABRIC.get((flow, mu), '')} |")
+    if takeover:
+        lines += ["", "The contacts' share of each flow's stress (its scalar: shear xy, extension the normal stress "
+                  "difference), and the volume fraction where it first reaches one half (paper, shear: "
+                  "mu = 0 above 0.54, mu = 1 from ~0.4):", "",
+                  "| flow | mu | share at each phi | phi where contacts take over | paper (shear) |",
+                  "|---|---|---|---|---|"]
+        for (flow, mu), (rows, crossing) in sorted(takeover.items()):
+            shares = ", ".join(f"{c:.2f} ({phi:g})" for phi, c in rows)
+            if crossing is not None:
+                where = f"{crossing:.3f}"
+            elif rows[0][1] >= 0.5:
+                where = f"below {rows[0][0]:g}"
+            else:
+                where = f"above {rows[-1][0]:g}"
+            paper = PAPER_CONTACT_TAKEOVER.get(mu, "") if flow == "shear" else ""
+            lines.append(f"| {flow} | {mu:g} | {shares} | {where} | {paper} |")
     with open(path, "w") as fh:
         fh.write("\n".join(lines) + "\n")
     return path
@@ -481,7 +497,7 @@ def make_all(results_csv, out_dir, window=None):
     w4, fitted_iv = figure4(points, out_dir)
     written += w4
     written.append(report(fitted, fitted_iv, os.path.join(out_dir, "report.md"), fabric_at_jamming(points),
-                          trouton_table(points)))
+                          trouton_table(points), contact_takeover(points)))
     return written
 
 
@@ -521,6 +537,51 @@ def rewindow(results, start, end):
         row["I_v_prime"], row["tau_prime"] = eta_f * e_mag / P, (sigma / tr) / (P / (e_mag / rate))
         row["window_start"], row["window_end"] = start, end
         out.append(row)
+    return out
+
+
+# The stress parts of the time series (each law's own, observables/stress.hpp) and the
+# volume fraction above which contacts carry most of the shear stress in the paper (MODEL.md:
+# mu = 1 from phi ~ 0.4, mu = 0 only above 0.54).
+STRESS_PARTS = ("fluid", "drag", "lub", "contact", "rep")
+PAPER_CONTACT_TAKEOVER = {0.0: 0.54, 1.0: 0.40}
+
+
+def flow_component(point, part, flow):
+    """The flow's scalar of a stress part's mean (as observables/flow_observables.cpp's
+    scalar_component: shear xy, planar yy - xx, uniaxial zz - xx, biaxial xx - zz); NaN
+    where the table lacks it."""
+    g = lambda c: point.get(f"{part}_{c}", math.nan)  # noqa: E731
+    return {"shear": lambda: g("xy"), "planar": lambda: g("yy") - g("xx"),
+            "uniaxial": lambda: g("zz") - g("xx"), "biaxial": lambda: g("xx") - g("zz")}.get(flow, lambda: math.nan)()
+
+
+def contact_share(point, flow):
+    """The contacts' share of the flow's stress: their scalar over the sum of every part's."""
+    parts = [flow_component(point, q, flow) for q in STRESS_PARTS]
+    parts = [x for x in parts if math.isfinite(x)]
+    contact = flow_component(point, "contact", flow)
+    total = sum(parts)
+    return contact / total if parts and math.isfinite(contact) and total != 0.0 else math.nan
+
+
+def contact_takeover(points):
+    """Per (flow, mu): the volume fractions with the contacts' share of the flow's stress,
+    and the phi where it first reaches one half, interpolated linearly between the two
+    volume fractions around it (None where it is above one half at the smallest phi or
+    below it at the largest: the crossing lies outside the points)."""
+    out = {}
+    for flow, mu in sorted({(k[0], k[1]) for k in points}):
+        rows = sorted((k[2], contact_share(points[k], flow)) for k in points if k[0] == flow and k[1] == mu)
+        rows = [(phi, c) for phi, c in rows if math.isfinite(c)]
+        if not rows:
+            continue
+        crossing = None
+        for (p0, c0), (p1, c1) in zip(rows, rows[1:]):
+            if c0 < 0.5 <= c1:
+                crossing = p0 + (0.5 - c0) * (p1 - p0) / (c1 - c0)
+                break
+        out[(flow, mu)] = (rows, crossing)
     return out
 
 

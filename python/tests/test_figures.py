@@ -84,6 +84,32 @@ class Figures(unittest.TestCase):
             self.assertAlmostEqual(float(line.split("|")[2].split("+-")[0]), 0.575, delta=0.005)
 
 
+class ContactTakeover(unittest.TestCase):
+    def test_the_crossing_of_one_half_is_interpolated_between_the_volume_fractions_around_it(self):
+        # Shear: contacts carry 0.2, 0.4, 0.6 of sigma_xy at phi 0.50, 0.55, 0.60 (the rest is
+        # lubrication and the fluid): the share reaches 1/2 halfway from 0.55 to 0.60.
+        points = {}
+        for phi, c in ((0.50, 0.2), (0.55, 0.4), (0.60, 0.6)):
+            points[("shear", 0.0, phi)] = {"contact_xy": c, "lub_xy": 0.9 - c, "fluid_xy": 0.1}
+        rows, crossing = figures.contact_takeover(points)[("shear", 0.0)]
+        self.assertAlmostEqual(crossing, 0.575, places=12)
+        self.assertEqual([round(x, 12) for _, x in rows], [0.2, 0.4, 0.6])
+        # Planar extension reads its normal stress difference yy - xx (flow_observables.cpp).
+        planar = {"contact_xx": -3.0, "contact_yy": -1.0, "lub_xx": -2.0, "lub_yy": 0.0, "contact_xy": 5.0}
+        self.assertAlmostEqual(figures.contact_share(planar, "planar"), 0.5, places=12)
+        # Above one half everywhere: no crossing inside the points, and the report says so.
+        above = {("shear", 1.0, 0.45): {"contact_xy": 0.8, "lub_xy": 0.2},
+                 ("shear", 1.0, 0.50): {"contact_xy": 0.9, "lub_xy": 0.1}}
+        _, none = figures.contact_takeover(above)[("shear", 1.0)]
+        self.assertIsNone(none)
+        with tempfile.TemporaryDirectory() as d:
+            path = figures.report({}, {}, os.path.join(d, "r.md"), takeover=figures.contact_takeover(above))
+            with open(path) as fh:
+                line = next(l for l in fh.read().splitlines() if l.startswith("| shear | 1 |"))
+            self.assertIn("below 0.45", line)
+            self.assertIn("0.4 |", line)  # the paper's value beside it
+
+
 if __name__ == "__main__":
     unittest.main()
 
