@@ -228,8 +228,9 @@ TEST(ImplicitStep, WithFrictionTheDefaultStepsStressIsWithinOnePercentOfTheConve
   // the reference has converged. The shear stress at the default 1e-3 per step is 0.08 %
   // off (measured). The positions, unlike the frictionless ones, do not converge with the
   // step between 1e-3 and 3e-5: RMS 1.9-3.2e-4 at every step in that range (median per
-  // particle 2.5-2.9e-4), then 7e-6 at 2e-5, unsplit steps at 5e-5 and 3e-5 included
-  // (README); so only the stress is held here.
+  // particle 2.5-2.9e-4), then 7e-6 at 2e-5, unsplit steps at 5e-5 and 3e-5 included: most
+  // of it is the packing's overlaps relaxing in the first step, the rest discrete stick,
+  // slide and contact events at the 1e-5 level (README); so only the stress is held here.
   const RunEnd ref = dense_shear(1e-5, OverdampedScheme::midpoint, 1.0);
   const RunEnd coarse = dense_shear(1e-3, OverdampedScheme::midpoint, 1.0);
   EXPECT_LT(std::abs(coarse.shear_stress / ref.shear_stress - 1.0), 0.01);
