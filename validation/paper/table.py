@@ -7,7 +7,8 @@ One row per finished run: its flow, friction, volume fraction and seed, the stea
 viscosity over the window with its block-averaged standard error, the paper's fitted
 divergence alpha (1 - phi/phi_c)^(-beta) at that phi (fits.PAPER: the paper's Fig. 3
 values, MODEL.md; given for shear rows only, extension being compared through the fits of
-`rheodem fit`), the ratio of the two, and the run's wall time on one core.
+`rheodem fit`), the ratio of the two, and the run's wall time on one core; then the wall
+time of all finished runs by integrator (the preset's so far).
 """
 import csv
 import os
@@ -32,6 +33,16 @@ def main():
         print(f"| {r['flow.type']} | {mu:g} | {phi:g} | {r['system.seed']} | {eta:.3g} +- {sem:.2g} | "
               f"{'' if paper is None else f'{paper:.3g}'} | {'' if paper is None else f'{eta / paper:.3f}'} | "
               f"{float(r['wall_seconds']) / 60:.1f} |")
+    # The preset's wall time so far: every finished run's, by integrator (one core each).
+    by = {}
+    for r in rows:
+        k = r.get("param.integrator", "?")
+        n, w = by.get(k, (0, 0.0))
+        by[k] = (n + 1, w + float(r["wall_seconds"]))
+    print()
+    print("Wall time of the finished runs (one core each): " +
+          "; ".join(f"{k}: {n} runs, {w / 3600:.2f} h" for k, (n, w) in sorted(by.items())) +
+          f"; all: {sum(w for _, w in by.values()) / 3600:.2f} h.")
 
 
 if __name__ == "__main__":
