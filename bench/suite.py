@@ -130,9 +130,11 @@ def last_row(d):
 
 
 def timed(state, threads, steps):
-    """One timing of `steps` more steps from the state's checkpoint (its run summary)."""
+    """One timing of `steps` more steps from the state's checkpoint (its run summary, with
+    the revision of the build that ran it as `revision`)."""
     tmp = state + f".t{threads}"
-    r = continue_run(state, tmp, steps, threads, TIMING_SETS)["run"]
+    summary = continue_run(state, tmp, steps, threads, TIMING_SETS)
+    r = dict(summary["run"], revision=summary.get("rheodem_revision", "unknown"))
     shutil.rmtree(tmp, ignore_errors=True)
     return r
 
@@ -214,7 +216,11 @@ def main():
         if 1 in a.threads and 2 in a.threads:
             point["speedup_2_threads"] = point["particle_steps_per_s_2_threads"] / point["particle_steps_per_s_1_threads"]
 
-    result = {"date": datetime.date.today().isoformat(), "revision": revision(), "machine": machine(),
+    # The revision is that of the build timed (RHEODEM_BIN may be another checkout's), the
+    # repository's beside it.
+    timed_revisions = sorted({r["revision"] for r in best.values()})
+    result = {"date": datetime.date.today().isoformat(), "revision": "/".join(timed_revisions),
+              "suite_revision": revision(), "binary": BIN, "machine": machine(),
               "build": compiler(), "settings": {"rate": a.rate, "startup_strain": a.startup_strain,
                                                 "particle_steps_per_timing": a.particle_steps,
                                                 "repeats": a.repeats, "interleaved": a.interleave, "flow": "shear",
