@@ -562,9 +562,9 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
       u = from + step;
       inside = evaluate(u, tried);
     }
-    std::vector<char>& full_touch = closing;  // which pairs touch at the full step's end
+    // `closing` holds, until the line search below is done, which pairs touch at this end.
     for_each_listed_pair(trial_box_, trial_, sim_->nl_.pairs(),
-                         [&](const PairGeometry& e) { full_touch[std::size_t(e.q)] = e.touching(); });
+                         [&](const PairGeometry& e) { closing[std::size_t(e.q)] = e.touching(); });
     const double slope0 = r0.dot(step);  // -dPhi/dalpha at alpha = 0
     if (!(tried < (1.0 - 1e-4) * residual) && slope0 > 0.0) {
       double lo = 0.0, s_lo = slope0, hi = 1.0, s_hi = (balance - Ru).dot(step);

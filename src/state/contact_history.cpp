@@ -30,11 +30,11 @@ std::vector<StoredContact> stored_contacts(const PairList& list, const ContactHi
       if (h.touching[p]) {
         // Canonical form: the smaller id first, the spring as seen from it.
         const int a = id[i], b = id[list.partner[p]];
-        const double sign = a < b ? 1.0 : -1.0;
-        StoredContact c{std::min(a, b), std::max(a, b), sign * h.spring[p], h.touching[p], h.sliding[p], {}};
+        const bool swapped = b < a;
+        StoredContact c{std::min(a, b), std::max(a, b), (swapped ? -1.0 : 1.0) * h.spring[p], h.touching[p],
+                        h.sliding[p], {}};
         for (int k = 0; k < kPairStateSlots; ++k)
-          if (!h.state[std::size_t(k)].empty())
-            c.state[std::size_t(k)] = (a < b ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * h.state[std::size_t(k)][p];
+          if (!h.state[std::size_t(k)].empty()) c.state[std::size_t(k)] = state_factor(k, swapped) * h.state[std::size_t(k)][p];
         out.push_back(c);
       }
   return out;
@@ -61,7 +61,7 @@ int restore_contacts(const PairList& list, const std::vector<StoredContact>& sto
     h.sliding[p] = c.sliding;
     for (int k = 0; k < kPairStateSlots; ++k)
       if (!h.state[std::size_t(k)].empty())
-        h.state[std::size_t(k)][p] = (sign > 0.0 ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * c.state[std::size_t(k)];
+        h.state[std::size_t(k)][p] = state_factor(k, sign < 0.0) * c.state[std::size_t(k)];
   }
   return lost;
 }
@@ -87,8 +87,7 @@ ContactHistory transfer_history(const PairList& old_list, const ContactHistory& 
       h.sliding[q] = old_history.sliding[p];
       for (int k = 0; k < kPairStateSlots; ++k)
         if (!old_history.state[std::size_t(k)].empty())
-          h.state[std::size_t(k)][q] =
-              (sign > 0.0 ? 1.0 : kPairStateInfo[std::size_t(k)].swap_sign) * old_history.state[std::size_t(k)][p];
+          h.state[std::size_t(k)][q] = state_factor(k, sign < 0.0) * old_history.state[std::size_t(k)][p];
     }
   }
   return h;

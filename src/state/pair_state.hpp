@@ -29,6 +29,12 @@ inline constexpr std::array<PairStateInfo, kPairStateSlots> kPairStateInfo = {{
 
 inline constexpr int state_index(PairStateSlot s) { return int(s); }
 
+// The factor slot k's vector takes between a pair's two member orders (1 where the order
+// is the same).
+inline double state_factor(int k, bool swapped) {
+  return swapped ? kPairStateInfo[std::size_t(k)].swap_sign : 1.0;
+}
+
 // The slot of a checkpoint's name, or -1.
 inline int pair_state_index(std::string_view name) {
   for (const PairStateInfo& info : kPairStateInfo)
