@@ -860,36 +860,55 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const ParticleRange range = balanced_share(n, first, buf.thread_weight.data());
     const double started = omp_get_wtime();
     PairBatch& batch = thread_batch();
+    // Room for the largest batch (kBatchPairs, or one particle's pairs where they are
+    // more), so the batch's arrays stay where they are and the stages are built once: each
+    // batch moves only their pointers into the list's per-pair arrays.
+    int largest_batch = kBatchPairs;
+    for (int i = range.begin; i < range.end; ++i) largest_batch = std::max(largest_batch, first[i + 1] - first[i]);
+    batch.reserve(largest_batch);
+    int* const owner = batch.owner.data();
+    int* const image_code = batch.image.data();
+    Vec3* const r = batch.r.data();
+    Vec3* const torque1 = batch.torque1.data();
+    double* const d2 = batch.d2.data();
+    int* const within_list = batch.within.data();
+    int* const lubricated_list = batch.lubricated.data();
+    int* const touching_list = batch.touching.data();
+    double* const nx = batch.nx.data();
+    double* const ny = batch.ny.data();
+    double* const nz = batch.nz.data();
+    double* const lub_gap = batch.lub_gap.data();
+    double* const contact_nx = batch.contact_nx.data();
+    double* const contact_ny = batch.contact_ny.data();
+    double* const contact_nz = batch.contact_nz.data();
+    double* const overlap = batch.overlap.data();
+    double* const contact_a1 = batch.contact_a1.data();
+    double* const contact_a2 = batch.contact_a2.data();
+    const LubricationCoefficients** const coefficients = batch.coefficients.data();
+    LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
+    double* const xi = batch.xi.data();
+    double* const log_inv_xi = batch.log_inv_xi.data();
+
+    GeometryStage geometry{pv, owner, partner, image, shift_of, reach_beyond_contact, lub.h_cut, lub.h_min,
+                           lubrication, contacts, image_code, lubricated_list, nx, ny, nz, xi, touching_list,
+                           contact_nx, contact_ny, contact_nz, overlap, contact_a1, contact_a2, torque1, share,
+                           touching_flag, spring, sliding_flag, contact_force, batch.pair_nx.data(),
+                           batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(), batch.pair_xi.data(),
+                           batch.pair_a1.data(), batch.pair_a2.data(), batch.group_bits.data(),
+                           by_table ? radius_class : nullptr, by_table ? class_radius : nullptr};
+    LubricationStage lubrication_stage{pv,       owner,        partner,         image_code, velocity_shift_of,
+                                       lubricated_list, nx, ny, nz, xi, log_inv_xi, by_table, table, radius_class,
+                                       coefficients, lub.eta_f, share, torque1, lubrication_force};
+    ContactStage contact_stage{pv,         owner,         partner,    image_code,   velocity_shift_of,
+                               touching_list, contact_nx, contact_ny, contact_nz, overlap,
+                               contact_a1, contact_a2,    step,       contact,      share,
+                               torque1,    spring,        touching_flag, sliding_flag, contact_force};
     for (int i0 = range.begin; i0 < range.end;) {
       // A batch: the next particles whose own pairs together fit kBatchPairs (at least one).
       int i1 = i0 + 1;
       while (i1 < range.end && first[i1 + 1] - first[i0] <= kBatchPairs) ++i1;
       const int q0 = first[i0];
       const int m = first[i1] - q0;
-      batch.reserve(m);
-      int* const owner = batch.owner.data();
-      int* const image_code = batch.image.data();
-      Vec3* const r = batch.r.data();
-      Vec3* const torque1 = batch.torque1.data();
-      double* const d2 = batch.d2.data();
-      int* const within_list = batch.within.data();
-      int* const lubricated_list = batch.lubricated.data();
-      int* const touching_list = batch.touching.data();
-      double* const nx = batch.nx.data();
-      double* const ny = batch.ny.data();
-      double* const nz = batch.nz.data();
-      double* const lub_gap = batch.lub_gap.data();
-      double* const contact_nx = batch.contact_nx.data();
-      double* const contact_ny = batch.contact_ny.data();
-      double* const contact_nz = batch.contact_nz.data();
-      double* const overlap = batch.overlap.data();
-      double* const contact_a1 = batch.contact_a1.data();
-      double* const contact_a2 = batch.contact_a2.data();
-      const LubricationCoefficients** const coefficients = batch.coefficients.data();
-      LubricationCoefficients* const own_coefficients = batch.own_coefficients.data();
-      double* const xi = batch.xi.data();
-      double* const log_inv_xi = batch.log_inv_xi.data();
-
       Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
       int lubricated = 0, touching = 0, in_central = 0;
       if (prefetch_pair_arrays) {
@@ -910,16 +929,14 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
         for (int q = q0; q < q0 + m; ++q) prefetch_partner_ahead(pv, partner, q, pairs_total);
         note_owners(first, i0, i1, owner);
-        const GeometryStage stage{pv, owner, partner + q0, image + q0, shift_of, reach_beyond_contact, lub.h_cut,
-                                  lub.h_min, lubrication, contacts, image_code, lubricated_list, nx, ny, nz, xi,
-                                  touching_list, contact_nx, contact_ny, contact_nz, overlap, contact_a1,
-                                  contact_a2, torque1, share + q0, touching_flag + q0, spring + q0,
-                                  sliding_flag + q0, contact_force_of_batch, batch.pair_nx.data(),
-                                  batch.pair_ny.data(), batch.pair_nz.data(), batch.pair_gap.data(),
-                                  batch.pair_xi.data(), batch.pair_a1.data(), batch.pair_a2.data(),
-                                  batch.group_bits.data(), by_table ? radius_class : nullptr,
-                                  by_table ? class_radius : nullptr};
-        geometry_in_lanes(stage, m, lubricated, touching);
+        geometry.partner = partner + q0;
+        geometry.image = image + q0;
+        geometry.share = share + q0;
+        geometry.touching_flag = touching_flag + q0;
+        geometry.spring = spring + q0;
+        geometry.sliding_flag = sliding_flag + q0;
+        geometry.contact_force = contact_force_of_batch;
+        geometry_in_lanes(geometry, m, lubricated, touching);
         if (central_count > 0) {
           const double* const gap = batch.pair_gap.data();
           for (int l = 0; l < m; ++l) {
@@ -1009,22 +1026,23 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         if (in_lanes) logarithms_in_lanes(xi, log_inv_xi, lubricated);
         else
           for (int k = 0; k < lubricated; ++k) log_inv_xi[k] = -natural_log(xi[k]);
-        const LubricationStage stage{pv,       owner, partner + q0, image_code, velocity_shift_of,
-                                     lubricated_list, nx, ny, nz, xi, log_inv_xi, by_table, table, radius_class,
-                                     coefficients, lub.eta_f, share + q0, torque1,
-                                     lubrication_force != nullptr ? lubrication_force + q0 : nullptr};
-        if (in_lanes) lubricate_pairs_in_lanes(stage, lubricated);
-        else lubricate_pairs(stage, 0, lubricated);
+        lubrication_stage.partner = partner + q0;
+        lubrication_stage.share = share + q0;
+        lubrication_stage.lubrication_force = lubrication_force != nullptr ? lubrication_force + q0 : nullptr;
+        if (in_lanes) lubricate_pairs_in_lanes(lubrication_stage, lubricated);
+        else lubricate_pairs(lubrication_stage, 0, lubricated);
       }
 
       // 4. Contacts.
       if (touching > 0) {
-        const ContactStage stage{pv,         owner,      partner + q0, image_code,         velocity_shift_of,
-                                 touching_list, contact_nx, contact_ny, contact_nz,      overlap,
-                                 contact_a1, contact_a2, step,       contact,            share + q0,
-                                 torque1,    spring + q0, touching_flag + q0, sliding_flag + q0,
-                                 contact_force_of_batch};
-        worst = in_lanes ? touch_pairs_in_lanes(stage, touching, worst) : touch_pairs(stage, 0, touching, worst);
+        contact_stage.partner = partner + q0;
+        contact_stage.share = share + q0;
+        contact_stage.spring = spring + q0;
+        contact_stage.touching_flag = touching_flag + q0;
+        contact_stage.sliding_flag = sliding_flag + q0;
+        contact_stage.contact_force = contact_force_of_batch;
+        worst = in_lanes ? touch_pairs_in_lanes(contact_stage, touching, worst)
+                         : touch_pairs(contact_stage, 0, touching, worst);
       }
       // 4a. The laws with a history of their own (pair_laws.hpp: rolling resistance).
       if (history_count > 0)
