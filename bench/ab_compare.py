@@ -4,6 +4,7 @@ explicit step's speed and its bits.
 
   bench/ab_compare.py --before OLD_BIN --after NEW_BIN --state DIR [--state DIR ...]
                       [--cycles 5] [--particle-steps 2e7] [--threads 1] [--json FILE]
+                      [--strip-after]
 
 Each --state is a start-up state kept by `bench/suite.py --keep-states` (config.toml,
 checkpoint.bin, timeseries.csv, summary.json). Every cycle continues each state for the same
@@ -17,7 +18,8 @@ before) and whether the bits agree.
 
 Keys the build before does not know (added since: INERT_KEYS) are removed from its copy of
 the configuration when they hold their inert defaults, and sections left empty with them;
-a state that uses them cannot be compared.
+a state that uses them cannot be compared. --strip-after removes them for the build after
+too, where it is as old (the harness's noise: one build against a copy of itself).
 """
 import argparse
 import filecmp
@@ -97,6 +99,8 @@ def main():
     ap.add_argument("--particle-steps", type=float, default=2e7)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--json")
+    ap.add_argument("--strip-after", action="store_true",
+                    help="the build after is as old as the one before: remove the inert newer keys for it too")
     a = ap.parse_args()
     work = tempfile.mkdtemp(prefix="rheodem-ab-")
     results = {}
@@ -107,7 +111,7 @@ def main():
     for cycle in range(a.cycles):
         for state, r in results.items():
             before = continue_with(a.before, state, os.path.join(work, "before"), r["steps"], a.threads, True)
-            after = continue_with(a.after, state, os.path.join(work, "after"), r["steps"], a.threads, False)
+            after = continue_with(a.after, state, os.path.join(work, "after"), r["steps"], a.threads, a.strip_after)
             r["before"].append(before)
             r["after"].append(after)
             r["ratio"].append(after / before)
