@@ -1,10 +1,14 @@
 #!/usr/bin/python3
 """The exact implicit springs against velocity-Verlet (validation/exact_springs.sh).
 
-Per flow (shear; uniaxial extension, the sweeps named *_uniaxial) and integrator: steady eta/eta_f over each run's window, per seed (with its block error),
+Per flow (shear; uniaxial extension in the deforming cell, the sweeps named *_uniaxial, and
+in the generalised Kraynik-Reinelt cell, *_uniaxial_gkr; biaxial extension in that cell,
+*_biaxial; shear at N = 1000, phi = 0.55, *_N1000_phi0.55) and integrator (velocity-Verlet
+at St 1e-3 too, verlet_st1e-3): steady eta/eta_f over each run's window, per seed (with its block error),
 the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
 units of the combined error (z), and the wall time per unit strain (mean over seeds, one
-core per run). Markdown to stdout.
+core per run); then each extensional flow's Trouton ratio (its mean over the shear mean of
+the same integrator, with both seed errors) beside the Newtonian value. Markdown to stdout.
 
 Usage: exact_springs_table.py RESULTS_DIR
 """
@@ -16,8 +20,8 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from rheodem.stats import ensemble  # noqa: E402
 
-KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("exact", "overdamped, exact springs"),
-         ("linearised", "overdamped, linearised springs")]
+KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("verlet_st1e-3", "velocity-Verlet, St 1e-3"),
+         ("exact", "overdamped, exact springs"), ("linearised", "overdamped, linearised springs")]
 
 
 def runs(results, kind):
@@ -38,11 +42,21 @@ def runs(results, kind):
     return out
 
 
+FLOWS = [("shear", "", None), ("uniaxial extension (deforming cell)", "_uniaxial", 3.0),
+         ("uniaxial extension (generalised Kraynik-Reinelt cell)", "_uniaxial_gkr", 3.0),
+         ("biaxial extension (generalised Kraynik-Reinelt cell)", "_biaxial", 6.0),
+         ("shear, N = 1000, phi = 0.55", "_N1000_phi0.55", None)]
+
+
 def main(results):
-    for flow, suffix in (("shear", ""), ("uniaxial extension", "_uniaxial")):
+    means = {}
+    for flow, suffix, _ in FLOWS:
         table = {k: runs(results, k + suffix) for k, _ in KINDS}
         if not any(table.values()):
             continue
+        for kind, rows in table.items():
+            if rows:
+                means[(suffix, kind)] = ensemble([r[1] for r in rows])
         ref = ensemble([r[1] for r in table["verlet"]])
         print(f"### {flow}\n")
         print("| integrator | seeds: eta/eta_f (block error) | mean +- seed s.e. | vs Verlet | z | s per unit strain |")
@@ -50,7 +64,8 @@ def main(results):
         for kind, label in KINDS:
             rows = table[kind]
             if not rows:
-                print(f"| {label} | (no finished run) | | | | |")
+                if kind == "verlet" or suffix == "" or (suffix, kind) == ("_uniaxial", "linearised"):  # (runs the study has)
+                    print(f"| {label} | (no finished run) | | | | |")
                 continue
             e = ensemble([r[1] for r in rows])
             seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
@@ -61,6 +76,21 @@ def main(results):
                 z = f"{(e['mean'] - ref['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
             cost = sum(r[3] for r in rows) / len(rows)
             print(f"| {label} | {seeds} | {e['mean']:.3g} +- {e['sem']:.2g} | {diff} | {z} | {cost:.3g} |")
+        print()
+    rows = []
+    for flow, suffix, newtonian in FLOWS:
+        for kind, label in KINDS:
+            e, shear = means.get((suffix, kind)), means.get(("", kind))
+            if newtonian is None or e is None or shear is None:
+                continue
+            tr = e["mean"] / shear["mean"]
+            err = tr * math.hypot(e["sem"] / e["mean"], shear["sem"] / shear["mean"])
+            rows.append(f"| {flow} | {label} | {tr:.3g} +- {err:.2g} | {newtonian:g} | {100 * (tr / newtonian - 1):+.1f} % |")
+    if rows:
+        print("### Trouton's ratio (extensional over shear viscosity, seed means)\n")
+        print("| flow | integrator | Tr | Newtonian | difference |")
+        print("|---|---|---|---|---|")
+        print("\n".join(rows))
         print()
 
 
