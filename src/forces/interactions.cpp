@@ -575,6 +575,19 @@ struct ContactStage {
   Vec3* contact_force;  // the history's (null: not kept)
 };
 
+// A stage's pointers into the list's per-pair arrays moved to the batch that starts at pair
+// q0 (the geometry and contact stages share these six; contact_force may be null).
+template <class Stage>
+void point_at_batch(Stage& st, const int* partner, PairShare* share, Vec3* spring, std::uint8_t* touching_flag,
+                    std::uint8_t* sliding_flag, Vec3* contact_force, int q0) {
+  st.partner = partner + q0;
+  st.share = share + q0;
+  st.spring = spring + q0;
+  st.touching_flag = touching_flag + q0;
+  st.sliding_flag = sliding_flag + q0;
+  st.contact_force = contact_force != nullptr ? contact_force + q0 : nullptr;
+}
+
 // The law for touching pairs [begin, end), one after another; returns the largest of
 // `worst` and their overlaps over the smaller radius.
 [[gnu::always_inline]] inline double touch_pairs(const ContactStage& st, int begin, int end, double worst) {
@@ -909,7 +922,6 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
       while (i1 < range.end && first[i1 + 1] - first[i0] <= kBatchPairs) ++i1;
       const int q0 = first[i0];
       const int m = first[i1] - q0;
-      Vec3* const contact_force_of_batch = contact_force != nullptr ? contact_force + q0 : nullptr;
       int lubricated = 0, touching = 0, in_central = 0;
       if (prefetch_pair_arrays) {
         // The per-pair arrays' stretch kPairArraysAhead pairs on (batches hold at most
@@ -929,13 +941,8 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
         // 1 and 2 together, four pairs at a time, after the owner of each pair is noted.
         for (int q = q0; q < q0 + m; ++q) prefetch_partner_ahead(pv, partner, q, pairs_total);
         note_owners(first, i0, i1, owner);
-        geometry.partner = partner + q0;
+        point_at_batch(geometry, partner, share, spring, touching_flag, sliding_flag, contact_force, q0);
         geometry.image = image + q0;
-        geometry.share = share + q0;
-        geometry.touching_flag = touching_flag + q0;
-        geometry.spring = spring + q0;
-        geometry.sliding_flag = sliding_flag + q0;
-        geometry.contact_force = contact_force_of_batch;
         geometry_in_lanes(geometry, m, lubricated, touching);
         if (central_count > 0) {
           const double* const gap = batch.pair_gap.data();
@@ -1035,12 +1042,7 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
 
       // 4. Contacts.
       if (touching > 0) {
-        contact_stage.partner = partner + q0;
-        contact_stage.share = share + q0;
-        contact_stage.spring = spring + q0;
-        contact_stage.touching_flag = touching_flag + q0;
-        contact_stage.sliding_flag = sliding_flag + q0;
-        contact_stage.contact_force = contact_force_of_batch;
+        point_at_batch(contact_stage, partner, share, spring, touching_flag, sliding_flag, contact_force, q0);
         worst = in_lanes ? touch_pairs_in_lanes(contact_stage, touching, worst)
                          : touch_pairs(contact_stage, 0, touching, worst);
       }
