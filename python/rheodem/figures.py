@@ -451,7 +451,9 @@ def report(fitted_eta, fitted_iv, path, fabric=None, trouton=None, takeover=None
         lines.append(f"| {mu:g} | {f['phi']['phi_c']:.4f} +- {f['phi']['phi_c_err']:.4f} | {tau_txt} | "
                      f"{p.get('mu1', '')} | {p.get('mu2', '')} | {p.get('I0', '')} |")
     if trouton:
-        lines += ["", "Trouton's ratio eta_ext / eta_shear (Newtonian: planar 4, uniaxial 3, biaxial 6):", "",
+        lines += ["", "Trouton's ratio eta_ext / eta_shear (Newtonian: planar 4, uniaxial 3, biaxial 6; paper, "
+                  "Figures 2c-d: approximately Newtonian up to phi ~0.62 at mu = 0 and ~0.54 at mu = 1, "
+                  "biaxial reaching 7-8 there):", "",
                   "| mu | phi | flow | Tr | error |", "|---|---|---|---|---|"]
         for mu, phi, flow, tr, err in trouton:
             lines.append(f"| {mu:g} | {phi:g} | {flow} | {tr:.3g} | {err:.2g} |")
