@@ -4,7 +4,7 @@
 Per flow (shear; uniaxial extension in the deforming cell, the sweeps named *_uniaxial, and
 in the generalised Kraynik-Reinelt cell, *_uniaxial_gkr; biaxial extension in that cell,
 *_biaxial; shear at N = 1000, phi = 0.55, *_N1000_phi0.55; uniaxial extension at N = 1000,
-*_uniaxial_N1000) and integrator (velocity-Verlet
+*_uniaxial_N1000; shear with friction, mu = 1, at N = 1000, *_mu1_N1000) and integrator (velocity-Verlet
 at St 1e-3 too, verlet_st1e-3): steady eta/eta_f over each run's window, per seed (with its block error),
 the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
 units of the combined error (z), and the wall time per unit strain (mean over seeds, one
@@ -47,7 +47,8 @@ FLOWS = [("shear", "", None), ("uniaxial extension (deforming cell)", "_uniaxial
          ("uniaxial extension (generalised Kraynik-Reinelt cell)", "_uniaxial_gkr", 3.0),
          ("biaxial extension (generalised Kraynik-Reinelt cell)", "_biaxial", 6.0),
          ("shear, N = 1000, phi = 0.55", "_N1000_phi0.55", None),
-         ("uniaxial extension, N = 1000 (generalised Kraynik-Reinelt cell)", "_uniaxial_N1000", None)]
+         ("uniaxial extension, N = 1000 (generalised Kraynik-Reinelt cell)", "_uniaxial_N1000", None),
+         ("shear, N = 1000, mu = 1", "_mu1_N1000", None)]
 
 
 def main(results):
