@@ -4,15 +4,18 @@
 // sub-step and every attempt), the Krylov iterations per step and the wall time per step; with -v, each step's residual
 // history (relative to |F_E| + |F_c|), which shows the order of convergence.
 // Usage: rheodem_overdamped_newton CONFIG STEPS [BLOCK=10] [-v] [--set section.key=value ...]
+// (system.initial_state = a checkpoint: the steps continue that run's state).
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "config/config.hpp"
 #include "config/derived.hpp"
+#include "io/checkpoint.hpp"
 #include "sim/runner.hpp"
 #include "sim/simulation.hpp"
 
@@ -57,8 +60,16 @@ int main(int argc, char** argv) {
     for (const auto& m : d.problems) std::fprintf(stderr, "%s\n", m.c_str());
     return 2;
   }
-  const InitialState init = make_initial_state(c, 0);
-  Simulation sim(simulation_settings(c, d.dt), init.particles, init.box);
+  // system.initial_state may be a run's checkpoint: its state continued in this
+  // configuration's flow (the Newton iterations of a developed state, not of a packing).
+  std::unique_ptr<Simulation> made;
+  if (!c.system.initial_state.empty() && is_checkpoint(c.system.initial_state)) {
+    made = std::make_unique<Simulation>(simulation_settings(c, d.dt), read_checkpoint(c.system.initial_state, ""));
+  } else {
+    const InitialState init = make_initial_state(c, 0);
+    made = std::make_unique<Simulation>(simulation_settings(c, d.dt), init.particles, init.box);
+  }
+  Simulation& sim = *made;
   std::printf("N %d, phi %.3g, mu %.3g, k_n %.4g, strain per step %.3g\n", c.system.N, c.system.phi,
               c.contacts.mu, sim.settings().interactions.contact.k_n, d.dt * sim.settings().rate);
   std::printf("%8s %8s %8s %8s %8s %8s %8s %10s %10s\n", "strain", "contacts", "sliding", "newton", "max", "solves",
