@@ -205,6 +205,20 @@ DerivedNumbers derive(const Config& c) {
           << std::sqrt(3.0 * kPi * d.viscous_rate) << ", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
+    // Exact springs with friction solved by the direct factor: its GMRES solves converge at
+    // the whole step, where the step's force balance has more than one solution, and the
+    // step settles on one where nearly every contact sticks (validation/exact_springs_results.md).
+    const bool frictional_exact = c.contacts.enabled && c.contacts.mu > 0.0 && c.overdamped.springs == "exact";
+    if (frictional_exact && c.overdamped.solver == "cholmod" && !c.run.allow_unresolved_dt) {
+      msg.str("");
+      msg << "overdamped.solver = \"cholmod\" with friction (contacts.mu = " << c.contacts.mu
+          << ") and overdamped.springs = \"exact\": its whole-step solutions are a branch on which nearly every "
+             "contact sticks (N = 1000, phi 0.45, mu 1, the paper's stiffness: a tenth of velocity-Verlet's sliding "
+             "contacts and 16-25 % of the viscosity lost by strain 0.3-0.4), where pcg's shorter sub-steps follow "
+             "velocity-Verlet. Use overdamped.solver = \"pcg\" or run.integrator = \"verlet\", or set "
+             "run.allow_unresolved_dt = true";
+      d.problems.push_back(msg.str());
+    }
     return d;
   }
   if (!c.run.allow_unresolved_dt) {

@@ -335,6 +335,23 @@ TEST(Config, ExactSpringsRefusePressureControlAtTheSpringsLine) {
             "");
 }
 
+TEST(Config, FrictionalExactSpringsAreRefusedWithTheDirectSolver) {
+  // The direct solver's whole-step frictional solutions stick nearly everywhere
+  // (validation/exact_springs_results.md): refused with friction, accepted without it, with
+  // pcg, or when told.
+  const std::string exact = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\nsolver = ";
+  const DerivedNumbers d = derive(parse_config(exact + "\"cholmod\"\n[contacts]\nmu = 1.0\n", "case.toml", {}));
+  ASSERT_EQ(d.problems.size(), 1u);
+  EXPECT_HAS(d.problems[0], "overdamped.solver = \"cholmod\" with friction (contacts.mu = 1)");
+  EXPECT_HAS(d.problems[0], "overdamped.solver = \"pcg\"");
+  EXPECT_TRUE(derive(parse_config(exact + "\"cholmod\"\n[contacts]\nmu = 0.0\n", "case.toml", {})).problems.empty());
+  EXPECT_TRUE(derive(parse_config(exact + "\"pcg\"\n[contacts]\nmu = 1.0\n", "case.toml", {})).problems.empty());
+  EXPECT_TRUE(derive(parse_config("[run]\nintegrator = \"overdamped\"\nallow_unresolved_dt = true\n[overdamped]\n"
+                                  "springs = \"exact\"\nsolver = \"cholmod\"\n[contacts]\nmu = 1.0\n",
+                                  "case.toml", {}))
+                  .problems.empty());
+}
+
 TEST(Config, LinearisedSpringsAreRefusedWhereTheirOverlapErrorExceedsTenLoads) {
   // The paper's k_n, eta_f, a and rate at 1e-3 strain per step: (g dt)^2 / (3 pi eta_f a g /
   // k_n) = 1e-6 / (3 pi 1e-9) = 106.
