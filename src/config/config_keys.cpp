@@ -177,7 +177,7 @@ std::vector<ConfigKey> make_table() {
              "those of the linearised law; \"exact\": implicit, with the contact forces at the step's end as the "
              "step makes them, by Newton iterations (below); \"explicit\"",
              RHEODEM_FIELD(std::string, overdamped.springs)),
-      choice("overdamped.solver", {"pcg", "cholmod"}, "\"pcg\" or \"cholmod\"",
+      choice("overdamped.solver", {"pcg", "cholmod"}, "\"pcg\" or \"cholmod\" (not with friction and exact springs)",
              RHEODEM_FIELD(std::string, overdamped.solver)),
       real("overdamped.tolerance", 0.0, 0.1, true, false, "the relative residual of the force balance (pcg),",
            "the pcg relative residual", RHEODEM_FIELD(double, overdamped.tolerance)),
