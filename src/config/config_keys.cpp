@@ -177,7 +177,7 @@ std::vector<ConfigKey> make_table() {
              "those of the linearised law; \"exact\": implicit, with the contact forces at the step's end as the "
              "step makes them, by Newton iterations (below); \"explicit\"",
              RHEODEM_FIELD(std::string, overdamped.springs)),
-      choice("overdamped.solver", {"pcg", "cholmod"}, "\"pcg\" or \"cholmod\" (not with friction and exact springs)",
+      choice("overdamped.solver", {"pcg", "cholmod"}, "\"pcg\" or \"cholmod\"",
              RHEODEM_FIELD(std::string, overdamped.solver)),
       real("overdamped.tolerance", 0.0, 0.1, true, false, "the relative residual of the force balance (pcg),",
            "the pcg relative residual", RHEODEM_FIELD(double, overdamped.tolerance)),
@@ -187,6 +187,11 @@ std::vector<ConfigKey> make_table() {
            "the largest displacement per (sub-)step relative to the flow, in units of a (0: no sub-steps),",
            "the largest displacement relative to the flow per sub-step, units of a (0: no sub-steps)",
            RHEODEM_FIELD(double, overdamped.max_displacement)),
+      real("overdamped.friction_strain_step", 0.0, 1.0, false, false,
+           "with friction and exact springs, the largest strain of a sub-step (0: no bound; longer frictional "
+           "sub-steps settle on a branch where nearly every contact sticks),",
+           "with friction and exact springs, the largest strain per sub-step (0: no bound)",
+           RHEODEM_FIELD(double, overdamped.friction_strain_step)),
       real("overdamped.explicit_fraction", 0.0, 5.0, true, false,
            "the automatic time step with explicit springs, as a fraction of 6 pi eta_f a / k_n,",
            "an automatic dt with explicit springs, as a fraction of 6 pi eta_f a / k_n (more than 5 is refused)",

@@ -7,6 +7,7 @@
 
 #include "core/constants.hpp"
 #include "forces/resistances.hpp"
+#include "overdamped/scheme.hpp"
 
 namespace rheodem {
 
@@ -205,18 +206,17 @@ DerivedNumbers derive(const Config& c) {
           << std::sqrt(3.0 * kPi * d.viscous_rate) << ", or set run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
-    // Exact springs with friction solved by the direct factor: its GMRES solves converge at
-    // the whole step, where the step's force balance has more than one solution, and the
-    // step settles on one where nearly every contact sticks (validation/exact_springs_results.md).
+    // Exact springs with friction take sub-steps of at most overdamped.friction_strain_step
+    // (inertialess_step.cpp): a bound that asks for more sub-steps per step than a step may
+    // take is refused here rather than at the first step.
     const bool frictional_exact = c.contacts.enabled && c.contacts.mu > 0.0 && c.overdamped.springs == "exact";
-    if (frictional_exact && c.overdamped.solver == "cholmod" && !c.run.allow_unresolved_dt) {
+    const double fs = c.overdamped.friction_strain_step;
+    const double substeps = fs > 0.0 ? std::ceil(g * d.dt / fs - 1e-9) : 1.0;  // as inertialess_step.cpp counts
+    if (frictional_exact && substeps > double(kMaxInertialessSubsteps)) {
       msg.str("");
-      msg << "overdamped.solver = \"cholmod\" with friction (contacts.mu = " << c.contacts.mu
-          << ") and overdamped.springs = \"exact\": its whole-step solutions are a branch on which nearly every "
-             "contact sticks (N = 1000, phi 0.45, mu 1, the paper's stiffness: a tenth of velocity-Verlet's sliding "
-             "contacts and 16-25 % of the viscosity lost by strain 0.3-0.4), where pcg's shorter sub-steps follow "
-             "velocity-Verlet. Use overdamped.solver = \"pcg\" or run.integrator = \"verlet\", or set "
-             "run.allow_unresolved_dt = true";
+      msg << "overdamped.friction_strain_step = " << fs << " with " << g * d.dt << " strain per step asks for "
+          << substeps << " sub-steps per step, more than the " << kMaxInertialessSubsteps
+          << " a step may take: raise it or lower overdamped.strain_step";
       d.problems.push_back(msg.str());
     }
     return d;

@@ -43,6 +43,9 @@
 namespace rheodem {
 
 enum class Integrator { verlet, overdamped };
+
+// The most sub-steps one step of the inertialess integrator may take.
+inline constexpr int kMaxInertialessSubsteps = 1000;
 enum class OverdampedScheme { euler, midpoint };
 
 struct OverdampedSettings {
@@ -55,6 +58,12 @@ struct OverdampedSettings {
   bool exact_springs = false;
   // Largest displacement relative to the flow in one (sub-)step, absolute length; 0: off.
   double max_displacement = 0.0;
+  // With friction and exact springs: the largest strain of one sub-step at the rate of the
+  // flow then (0: no bound). Whole steps of 1e-3 strain solved exactly at the paper's
+  // stiffness settle on a second solution of the frictional balance on which nearly every
+  // contact sticks; sub-steps of 1.25e-4 follow velocity-Verlet
+  // (validation/exact_springs_results.md).
+  double friction_strain_step = 0.0;
 };
 
 inline std::optional<Integrator> integrator_kind(const std::string& s) {

@@ -164,11 +164,20 @@ bool InertialessStep::midpoint_velocities(double h, const Mat3& half_affine, Imp
 }
 
 int InertialessStep::substeps(double span) const {
-  if (!(sim_->s_.overdamped.max_displacement > 0.0)) return 1;
-  double fastest = 0.0;  // largest velocity relative to the flow
-  for (std::size_t i = 0; i < sim_->p_.size(); ++i)
-    fastest = std::max(fastest, norm(sim_->p_.velocity[i] - sim_->flow_.velocity(sim_->p_.position[i])));
-  const double n = std::ceil(fastest * span / sim_->s_.overdamped.max_displacement - 1e-12);
+  const OverdampedSettings& o = sim_->s_.overdamped;
+  double n = 1.0;
+  if (o.max_displacement > 0.0) {
+    double fastest = 0.0;  // largest velocity relative to the flow
+    for (std::size_t i = 0; i < sim_->p_.size(); ++i)
+      fastest = std::max(fastest, norm(sim_->p_.velocity[i] - sim_->flow_.velocity(sim_->p_.position[i])));
+    n = std::ceil(fastest * span / o.max_displacement - 1e-12);
+  }
+  if (o.friction_strain_step > 0.0) {
+    // The strain of the span at the rate now (a stress-controlled run's solved rate; an
+    // oscillation's peak rate).
+    const double rate = sim_->controlled() ? sim_->rate_ : std::abs(sim_->protocol_[sim_->seg_].rate);
+    n = std::max(n, std::ceil(rate * span / o.friction_strain_step - 1e-9));
+  }
   return !(n <= double(kMaxSubsteps)) ? kMaxSubsteps + 1 : std::max(1, int(n));  // NaN: too many
 }
 

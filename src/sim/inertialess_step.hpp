@@ -18,6 +18,7 @@
 #include "forces/pair_geometry.hpp"
 #include "overdamped/contact_jacobian.hpp"
 #include "overdamped/resistance_matrix.hpp"
+#include "overdamped/scheme.hpp"
 #include "overdamped/sparse_solver.hpp"
 #include "sim/step_integrator.hpp"
 #include "state/contact_history.hpp"
@@ -48,7 +49,7 @@ class InertialessStep final : public StepIntegrator {
   // from the contact forces the balance holds for (with implicit springs: at the step's end).
   double controlled_value() const { return controlled_value_; }
 
-  static constexpr int kMaxSubsteps = 1000;
+  static constexpr int kMaxSubsteps = kMaxInertialessSubsteps;
   // Newton iterations (linear solves) an implicit step may take before it is halved.
   static constexpr int kMaxNewtonIterations = 25;
   // Line-search points a Newton step that does not lower the residual may take.

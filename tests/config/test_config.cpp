@@ -335,21 +335,25 @@ TEST(Config, ExactSpringsRefusePressureControlAtTheSpringsLine) {
             "");
 }
 
-TEST(Config, FrictionalExactSpringsAreRefusedWithTheDirectSolver) {
-  // The direct solver's whole-step frictional solutions stick nearly everywhere
-  // (validation/exact_springs_results.md): refused with friction, accepted without it, with
-  // pcg, or when told.
-  const std::string exact = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\nsolver = ";
-  const DerivedNumbers d = derive(parse_config(exact + "\"cholmod\"\n[contacts]\nmu = 1.0\n", "case.toml", {}));
+TEST(Config, AFrictionalSubStepBoundThatNeedsTooManySubStepsIsRefused) {
+  // overdamped.friction_strain_step: 1e-3 strain per step in sub-steps of at most 1e-6 would
+  // be 1,000 sub-steps; 1e-7 asks for 10,000, more than a step may take. Both solvers are
+  // accepted with friction (their sub-steps follow velocity-Verlet: exact_springs_results.md).
+  auto config = [](const std::string& mu, const std::string& bound) {
+    return parse_config("[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\nsolver = "
+                        "\"cholmod\"\n" + (bound.empty() ? "" : "friction_strain_step = " + bound + "\n") +
+                            "[contacts]\nmu = " + mu + "\n",
+                        "case.toml", {});
+  };
+  EXPECT_EQ(config("1.0", "").overdamped.friction_strain_step, 1.25e-4);
+  EXPECT_TRUE(derive(config("1.0", "")).problems.empty());
+  EXPECT_TRUE(derive(config("1.0", "1e-6")).problems.empty());
+  EXPECT_TRUE(derive(config("1.0", "0.0")).problems.empty());  // no bound
+  const DerivedNumbers d = derive(config("1.0", "1e-7"));
   ASSERT_EQ(d.problems.size(), 1u);
-  EXPECT_HAS(d.problems[0], "overdamped.solver = \"cholmod\" with friction (contacts.mu = 1)");
-  EXPECT_HAS(d.problems[0], "overdamped.solver = \"pcg\"");
-  EXPECT_TRUE(derive(parse_config(exact + "\"cholmod\"\n[contacts]\nmu = 0.0\n", "case.toml", {})).problems.empty());
-  EXPECT_TRUE(derive(parse_config(exact + "\"pcg\"\n[contacts]\nmu = 1.0\n", "case.toml", {})).problems.empty());
-  EXPECT_TRUE(derive(parse_config("[run]\nintegrator = \"overdamped\"\nallow_unresolved_dt = true\n[overdamped]\n"
-                                  "springs = \"exact\"\nsolver = \"cholmod\"\n[contacts]\nmu = 1.0\n",
-                                  "case.toml", {}))
-                  .problems.empty());
+  EXPECT_HAS(d.problems[0], "overdamped.friction_strain_step = 1e-07 with 0.001 strain per step asks for 10000 sub-steps");
+  // Without friction the bound does not act, so it is not checked.
+  EXPECT_TRUE(derive(config("0.0", "1e-7")).problems.empty());
 }
 
 TEST(Config, LinearisedSpringsAreRefusedWhereTheirOverlapErrorExceedsTenLoads) {

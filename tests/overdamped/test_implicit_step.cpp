@@ -237,6 +237,40 @@ TEST(ImplicitStep, WithFrictionTheDefaultStepsStressIsWithinOnePercentOfTheConve
   EXPECT_GT(ref.shear_stress, 0.0);
 }
 
+TEST(ImplicitStep, FrictionalStepsAreSplitIntoSubStepsOfTheirStrainBound) {
+  // overdamped.friction_strain_step (scheme.hpp): with friction a step of 1e-3 strain is
+  // taken as 1e-3 / 2.5e-4 = 4 equal sub-steps, each the step the integrator takes at 2.5e-4
+  // strain per step; so 5 steps of the one and 20 of the other end at the same state (to
+  // the Newton tolerance, 1e-10 here, times the contacts' sensitivity). N = 60, phi = 0.45,
+  // mu = 1, the paper's stiffness and rate.
+  const PackingResult init = packing(60, 0.45, 2);
+  auto run = [&](double dt, double bound, int steps, int* substeps) {
+    SimulationSettings s = exact_shear(0.001, dt, OverdampedScheme::midpoint, 1e-10);
+    s.overdamped.max_displacement = 0.0;
+    s.interactions.contact.mu = 1.0;
+    s.overdamped.friction_strain_step = bound;
+    Simulation sim(s, init.particles, init.box);
+    for (int k = 0; k < steps; ++k) {
+      sim.step();
+      if (substeps) *substeps = std::min(*substeps, sim.last_substeps());
+    }
+    RunEnd e;
+    e.p = in_id_order(sim.particles());
+    e.box = sim.box();
+    e.shear_stress = sim.measure().stress.total()(0, 1);
+    return e;
+  };
+  int fewest = 1 << 20, unbounded = 1 << 20;
+  const RunEnd split = run(1.0, 2.5e-4, 5, &fewest);
+  const RunEnd fine = run(0.25, 0.0, 20, nullptr);
+  const RunEnd whole = run(1.0, 0.0, 5, &unbounded);
+  EXPECT_EQ(fewest, 4);
+  EXPECT_EQ(unbounded, 1);  // without the bound (or without friction) whole steps
+  EXPECT_LT(rms_distance(split, fine), 1e-9);
+  EXPECT_NEAR(split.shear_stress, fine.shear_stress, 1e-6 * std::abs(fine.shear_stress));
+  EXPECT_GT(rms_distance(split, whole), 1e3 * rms_distance(split, fine));  // the bound changed the run
+}
+
 TEST(ImplicitStep, StressControlHoldsItsTargetAtEveryStepAtThePapersStiffness) {
   // flow.control = "stress" with exact springs: each step's rate is the one whose end (the
   // state measure() reads) has the target stress, to overdamped.tolerance; so is the
