@@ -6,9 +6,15 @@
 
 
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "core/constants.hpp"
+#include "config/config.hpp"
+#include "config/derived.hpp"
 #include "overdamped/stress_control.hpp"
+#include "sim/runner.hpp"
 #include "test_support.hpp"
 
 using namespace rheodem;
@@ -269,6 +275,45 @@ TEST(ImplicitStep, FrictionalStepsAreSplitIntoSubStepsOfTheirStrainBound) {
   EXPECT_LT(rms_distance(split, fine), 1e-9);
   EXPECT_NEAR(split.shear_stress, fine.shear_stress, 1e-6 * std::abs(fine.shear_stress));
   EXPECT_GT(rms_distance(split, whole), 1e3 * rms_distance(split, fine));  // the bound changed the run
+}
+
+namespace {
+// Shear stress and sliding fraction at strains 0.05 and 0.1 of a run of `text` (the paper's
+// parameters with N = 200, phi = 0.45, mu = 1, seed 1, plus the integrator's keys), from
+// the configuration as a run makes it.
+std::vector<std::pair<double, double>> frictional_rows(const std::string& text) {
+  const Config c = parse_config("[system]\nN = 200\nphi = 0.45\nseed = 1\n[contacts]\nmu = 1.0\n" + text,
+                                "case.toml", {});
+  const DerivedNumbers d = derive(c);
+  EXPECT_TRUE(d.problems.empty());
+  const InitialState init = make_initial_state(c, 0);
+  Simulation sim(simulation_settings(c, d.dt), init.particles, init.box);
+  std::vector<std::pair<double, double>> rows;
+  for (double target : {0.05, 0.1}) {
+    while (sim.strain() < target - 1e-9) sim.step();
+    const Sample m = sim.measure();
+    rows.emplace_back(m.stress.total()(0, 1), m.contacts.sliding_fraction);
+  }
+  return rows;
+}
+}  // namespace
+
+TEST(ImplicitStep, WithFrictionTheBoundedSubStepsFollowVelocityVerletAndWholeStepsStick) {
+  // From one packing at the paper's stiffness and rate, strain 0.05 and 0.1: the default
+  // frictional sub-steps (1.25e-4 strain) give velocity-Verlet's (St 2.5e-3) shear stress
+  // within 1 % (measured 0.2 % and 0.1 %) and most of its sliding contacts (0.29 and 0.37
+  // against 0.36 and 0.42); whole steps of 1e-3 land on the branch where nearly every
+  // contact sticks (sliding fraction 0 and 0.06, the stress 3.2 % and 4.6 % low).
+  const auto verlet = frictional_rows("[run]\nintegrator = \"verlet\"\n");
+  const std::string exact = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\n";
+  const auto bounded = frictional_rows(exact);
+  const auto whole = frictional_rows(exact + "friction_strain_step = 0.0\n");
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_NEAR(bounded[k].first / verlet[k].first, 1.0, 0.01) << k;
+    EXPECT_GT(bounded[k].second, 0.6 * verlet[k].second) << k;
+    EXPECT_LT(whole[k].second, 0.3 * verlet[k].second) << k;
+    EXPECT_LT(whole[k].first / verlet[k].first, 0.985) << k;
+  }
 }
 
 TEST(ImplicitStep, StressControlHoldsItsTargetAtEveryStepAtThePapersStiffness) {
