@@ -118,7 +118,7 @@ struct Config {
     // with friction and exact springs, the largest strain of a sub-step; 0: no bound
     // (validation/exact_springs_results.md: longer frictional steps settle on a branch where
     // nearly every contact sticks)
-    double friction_strain_step = 1.25e-4;
+    double friction_strain_step = 6.25e-5;
     // automatic dt with explicit springs: at most this fraction of 6 pi eta_f a / k_n
     // (bench/README.md: results unchanged up to 10, silently wrong from 20)
     double explicit_fraction = 1.0;

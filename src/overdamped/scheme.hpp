@@ -61,7 +61,7 @@ struct OverdampedSettings {
   // With friction and exact springs: the largest strain of one sub-step at the rate of the
   // flow then (0: no bound). Whole steps of 1e-3 strain solved exactly at the paper's
   // stiffness settle on a second solution of the frictional balance on which nearly every
-  // contact sticks; sub-steps of 1.25e-4 follow velocity-Verlet
+  // contact sticks; sub-steps of 6.25e-5 follow velocity-Verlet
   // (validation/exact_springs_results.md).
   double friction_strain_step = 0.0;
 };

@@ -345,7 +345,7 @@ TEST(Config, AFrictionalSubStepBoundThatNeedsTooManySubStepsIsRefused) {
                             "[contacts]\nmu = " + mu + "\n",
                         "case.toml", {});
   };
-  EXPECT_EQ(config("1.0", "").overdamped.friction_strain_step, 1.25e-4);
+  EXPECT_EQ(config("1.0", "").overdamped.friction_strain_step, 6.25e-5);
   EXPECT_TRUE(derive(config("1.0", "")).problems.empty());
   EXPECT_TRUE(derive(config("1.0", "1e-6")).problems.empty());
   EXPECT_TRUE(derive(config("1.0", "0.0")).problems.empty());  // no bound

@@ -300,17 +300,18 @@ std::vector<std::pair<double, double>> frictional_rows(const std::string& text) 
 
 TEST(ImplicitStep, WithFrictionTheBoundedSubStepsFollowVelocityVerletAndWholeStepsStick) {
   // From one packing at the paper's stiffness and rate, strain 0.05 and 0.1: the default
-  // frictional sub-steps (1.25e-4 strain) give velocity-Verlet's (St 2.5e-3) shear stress
-  // within 1 % (measured 0.2 % and 0.1 %) and most of its sliding contacts (0.29 and 0.37
-  // against 0.36 and 0.42); whole steps of 1e-3 land on the branch where nearly every
-  // contact sticks (sliding fraction 0 and 0.06, the stress 3.2 % and 4.6 % low).
+  // frictional sub-steps (6.25e-5 strain) give velocity-Verlet's (St 2.5e-3) shear stress
+  // within 0.5 % (measured 0.10 % and 0.04 %; inertia at St 2.5e-3 and the step leave a few
+  // 0.1 % between the two at N = 1000) and its sliding contacts (0.357 and 0.421 both);
+  // whole steps of 1e-3 land on the branch where nearly every contact sticks (sliding
+  // fraction 0 and 0.06, the stress 3.2 % and 4.6 % low).
   const auto verlet = frictional_rows("[run]\nintegrator = \"verlet\"\n");
   const std::string exact = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\n";
   const auto bounded = frictional_rows(exact);
   const auto whole = frictional_rows(exact + "friction_strain_step = 0.0\n");
   for (std::size_t k = 0; k < 2; ++k) {
-    EXPECT_NEAR(bounded[k].first / verlet[k].first, 1.0, 0.01) << k;
-    EXPECT_GT(bounded[k].second, 0.6 * verlet[k].second) << k;
+    EXPECT_NEAR(bounded[k].first / verlet[k].first, 1.0, 0.005) << k;
+    EXPECT_GT(bounded[k].second, 0.8 * verlet[k].second) << k;
     EXPECT_LT(whole[k].second, 0.3 * verlet[k].second) << k;
     EXPECT_LT(whole[k].first / verlet[k].first, 0.985) << k;
   }
