@@ -345,6 +345,9 @@ def figure1_strain(results, out_dir, phi=None, mu=1.0, seed=None):
     ax.legend(fontsize=7)
     written += _save(fig, out_dir, f"fig1h_viscosity_strain_phi{phi:g}_mu{mu:g}")
     plt.close(fig)
+    # Trouton's ratio needs an extensional run beside the shear run: none, no panel (i).
+    if not any(f in series for f in ("planar", "uniaxial", "biaxial")):
+        return written
     fig, ax = plt.subplots(figsize=(4.5, 3.6))
     sh = series["shear"]
     for flow in ("planar", "uniaxial", "biaxial"):

@@ -158,6 +158,11 @@ class RunLevelFigures(unittest.TestCase):
                          "fig3e_contact_directions_shear_mu1", "fig3f_contact_directions_planar_mu1"):
                 self.assertIn(stem + ".png", names)
                 self.assertGreater(mpimg.imread(os.path.join(out, stem + ".png"))[..., :3].std(), 0.02, stem)
+            # Shear alone: panel (h), and no empty Trouton panel (i).
+            alone = os.path.join(d, "alone")
+            names = [os.path.basename(w) for w in figures.figure1_strain(rows[:1], alone)]
+            self.assertIn("fig1h_viscosity_strain_phi0.5_mu1.png", names)
+            self.assertFalse(any(n.startswith("fig1i") for n in names), names)
             angles = figures.contact_angles(rows[0]["directory"])
             self.assertGreater(angles.size, 50)
             # Re-windowing recomputes the steady means from the time series.
