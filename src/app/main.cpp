@@ -149,8 +149,8 @@ int main(int argc, char** argv) {
         }
         for (const SweepRun& r : runs) {
           const Config c = load_config(spec.base, run_overrides(spec, runs, r));
-          const char* state[] = {"new", "new (restarts: an unfinished or failed run left no checkpoint)", "resumable", "finished",
-                                 "REFUSED: holds a run of another configuration"};
+          const char* state[] = {"new", "new (restarts: an unfinished or failed run left no checkpoint)", "resumable",
+                                 "finished", "REFUSED: holds a run of another configuration"};
           std::printf("%-40s %-10s%s\n", r.name.c_str(), state[int(directory_state(dirs[r.index], c))],
                       r.depends_on >= 0 ? (" (starts from " + runs[r.depends_on].name + ")").c_str() : "");
         }

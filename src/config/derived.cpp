@@ -89,6 +89,10 @@ InteractionSettings interaction_settings(const Config& c) {
   return i;
 }
 
+bool friction_sub_steps_act(const Config& c) {
+  return c.contacts.enabled && c.contacts.mu > 0.0 && c.overdamped.springs == "exact";
+}
+
 DerivedNumbers derive(const Config& c) {
   DerivedNumbers d;
   const double a = c.system.radius;
@@ -209,10 +213,9 @@ DerivedNumbers derive(const Config& c) {
     // Exact springs with friction take sub-steps of at most overdamped.friction_strain_step
     // (inertialess_step.cpp): a bound that asks for more sub-steps per step than a step may
     // take is refused here rather than at the first step.
-    const bool frictional_exact = c.contacts.enabled && c.contacts.mu > 0.0 && c.overdamped.springs == "exact";
     const double fs = c.overdamped.friction_strain_step;
-    const double substeps = fs > 0.0 ? std::ceil(g * d.dt / fs - 1e-9) : 1.0;  // as inertialess_step.cpp counts
-    if (frictional_exact && substeps > double(kMaxInertialessSubsteps)) {
+    const double substeps = friction_substeps(g * d.dt, fs);
+    if (friction_sub_steps_act(c) && substeps > double(kMaxInertialessSubsteps)) {
       msg.str("");
       msg << "overdamped.friction_strain_step = " << fs << " with " << g * d.dt << " strain per step asks for "
           << substeps << " sub-steps per step, more than the " << kMaxInertialessSubsteps

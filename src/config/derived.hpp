@@ -52,6 +52,9 @@ inline constexpr double kMaxLinearisedOverlapError = 10.0;
 // The most time steps a run may take (a step count stays far inside a long).
 inline constexpr double kMaxSteps = 1e13;
 
+// Whether overdamped.friction_strain_step acts: contacts with friction and exact springs.
+bool friction_sub_steps_act(const Config& c);
+
 // The pair laws' settings of a configuration, in absolute units (forces/pair_laws.hpp).
 InteractionSettings interaction_settings(const Config& c);
 

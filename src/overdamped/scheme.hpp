@@ -35,6 +35,7 @@
 // Euler scheme; solved at the midpoint alone it would barely relax (1 - 4 zeta/(dt k)).
 #pragma once
 
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -46,6 +47,12 @@ enum class Integrator { verlet, overdamped };
 
 // The most sub-steps one step of the inertialess integrator may take.
 inline constexpr int kMaxInertialessSubsteps = 1000;
+
+// The sub-steps a span of `strain` needs at most `bound` strain each (bound 0: one); a
+// span within rounding of a whole number of bounds takes that number.
+inline double friction_substeps(double strain, double bound) {
+  return bound > 0.0 ? std::ceil(strain / bound - 1e-9) : 1.0;
+}
 enum class OverdampedScheme { euler, midpoint };
 
 struct OverdampedSettings {

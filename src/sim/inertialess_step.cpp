@@ -176,7 +176,7 @@ int InertialessStep::substeps(double span) const {
     // The strain of the span at the rate now (a stress-controlled run's solved rate; an
     // oscillation's peak rate).
     const double rate = sim_->controlled() ? sim_->rate_ : std::abs(sim_->protocol_[sim_->seg_].rate);
-    n = std::max(n, std::ceil(rate * span / o.friction_strain_step - 1e-9));
+    n = std::max(n, friction_substeps(rate * span, o.friction_strain_step));
   }
   return !(n <= double(kMaxSubsteps)) ? kMaxSubsteps + 1 : std::max(1, int(n));  // NaN: too many
 }

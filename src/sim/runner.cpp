@@ -139,9 +139,7 @@ std::string trajectory_signature(const Config& c, double dt) {
     s << " integrator=" << c.run.integrator << " scheme=" << c.overdamped.scheme
       << " springs=" << c.overdamped.springs << " solver=" << c.overdamped.solver
       << " tol=" << hexfloat(c.overdamped.tolerance) << " max_disp=" << hexfloat(c.overdamped.max_displacement)
-      << (c.contacts.enabled && c.contacts.mu > 0.0 && c.overdamped.springs == "exact"  // where it acts
-              ? " friction_step=" + hexfloat(c.overdamped.friction_strain_step)
-              : std::string());
+      << (friction_sub_steps_act(c) ? " friction_step=" + hexfloat(c.overdamped.friction_strain_step) : std::string());
   // Likewise only for stress-controlled runs (their steps follow overdamped.strain_step).
   if (c.flow.control != "rate")
     s << " control=" << c.flow.control

@@ -37,8 +37,7 @@ SimulationSettings simulation_settings(const Config& c, double dt) {
   s.overdamped.implicit_springs = c.overdamped.springs != "explicit";
   s.overdamped.exact_springs = c.overdamped.springs == "exact";
   s.overdamped.max_displacement = c.overdamped.max_displacement * c.system.radius;
-  if (c.contacts.enabled && c.contacts.mu > 0.0 && s.overdamped.exact_springs)
-    s.overdamped.friction_strain_step = c.overdamped.friction_strain_step;
+  if (friction_sub_steps_act(c)) s.overdamped.friction_strain_step = c.overdamped.friction_strain_step;
   s.control.control = flow_control(c.flow.control).value();
   s.control.value = s.control.control == FlowControl::pressure ? c.flow.pressure : c.flow.stress;
   s.control.flow = s.flow;
