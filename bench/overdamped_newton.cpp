@@ -61,10 +61,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   // system.initial_state may be a run's checkpoint: its state continued in this
-  // configuration's flow (the Newton iterations of a developed state, not of a packing).
+  // configuration's flow from strain 0, as `rheodem run` does (the Newton iterations of a
+  // developed state, not of a packing; the checkpoint may be another integrator's).
   std::unique_ptr<Simulation> made;
   if (!c.system.initial_state.empty() && is_checkpoint(c.system.initial_state)) {
-    made = std::make_unique<Simulation>(simulation_settings(c, d.dt), read_checkpoint(c.system.initial_state, ""));
+    made = std::make_unique<Simulation>(Simulation::continue_in_new_flow(
+        simulation_settings(c, d.dt), read_checkpoint(c.system.initial_state, "")));
   } else {
     const InitialState init = make_initial_state(c, 0);
     made = std::make_unique<Simulation>(simulation_settings(c, d.dt), init.particles, init.box);

@@ -5,45 +5,60 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "overdamped/cholmod_factor.hpp"
 
 namespace rheodem {
 
-NetworkPreconditioner::NetworkPreconditioner() : factor_(std::make_unique<CholmodFactor>()) {}
+NetworkPreconditioner::NetworkPreconditioner() = default;
 NetworkPreconditioner::~NetworkPreconditioner() = default;
 
-bool NetworkPreconditioner::compute(const BlockMatrix& a) {
+bool NetworkPreconditioner::compute(const BlockMatrix& a, double max_factor_nonzeros) {
   n_ = a.n;
   pair_.clear();
   first_.clear();
   second_.clear();
-  normal_.clear();
+  on_first_.clear();
+  on_second_.clear();
   std::vector<double> stiffness;
-  // Each pair's normal coupling: the top eigenpair of -sym(A_ij) on the translations,
-  // held where it is stiff against the two particles' translational resistance.
+  // Each pair's couplings: the eigenpairs of -sym(A_ij) on the translations, the first
+  // held where it is stiff against the two particles' translational resistance, the
+  // others where they are a share of the first; each with the rotations' part of the
+  // coupling read off A_ij's mixed blocks.
   for (int b = 0; b < a.blocks(); ++b) {
-    const Eigen::Matrix3d t = a.off[std::size_t(b)].topLeftCorner<3, 3>();
+    const Block6& off = a.off[std::size_t(b)];
+    const Eigen::Matrix3d t = off.topLeftCorner<3, 3>();
     const Eigen::Matrix3d m = -0.5 * (t + t.transpose());
     if (m.isZero(0.0)) continue;
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m);
-    const double k = eig.eigenvalues()(2);
-    const double ti = a.diagonal[std::size_t(a.row[std::size_t(b)])].topLeftCorner<3, 3>().trace() / 3;
-    const double tj = a.diagonal[std::size_t(a.col[std::size_t(b)])].topLeftCorner<3, 3>().trace() / 3;
-    if (!(k > kStiffCoupling * std::sqrt(ti * tj))) continue;
-    pair_.push_back(b);
-    first_.push_back(a.row[std::size_t(b)]);
-    second_.push_back(a.col[std::size_t(b)]);
-    normal_.push_back(eig.eigenvectors().col(2));
-    stiffness.push_back(k);
+    const double top = eig.eigenvalues()(2);
+    const int i = a.row[std::size_t(b)], j = a.col[std::size_t(b)];
+    const double ti = a.diagonal[std::size_t(i)].topLeftCorner<3, 3>().trace() / 3;
+    const double tj = a.diagonal[std::size_t(j)].topLeftCorner<3, 3>().trace() / 3;
+    if (!(top > kStiffCoupling * std::sqrt(ti * tj))) continue;
+    for (int k = 2; k >= 0; --k) {
+      const double lambda = eig.eigenvalues()(k);
+      if (k < 2 && !(lambda > kTangentialShare * top)) break;
+      const Eigen::Vector3d e = eig.eigenvectors().col(k);
+      Vector6 gi, gj;
+      gi << e, -off.bottomLeftCorner<3, 3>() * e / lambda;
+      gj << -e, off.topRightCorner<3, 3>().transpose() * e / lambda;
+      pair_.push_back(b);
+      first_.push_back(i);
+      second_.push_back(j);
+      on_first_.push_back(gi);
+      on_second_.push_back(gj);
+      stiffness.push_back(lambda);
+    }
   }
   const int rows = int(pair_.size());
 
   // D: A's diagonal blocks less the couplings C^T K C puts there.
   inv_d_.assign(a.diagonal.begin(), a.diagonal.end());
   for (int p = 0; p < rows; ++p) {
-    const Eigen::Matrix3d knn = stiffness[std::size_t(p)] * normal_[std::size_t(p)] * normal_[std::size_t(p)].transpose();
-    inv_d_[std::size_t(first_[std::size_t(p)])].topLeftCorner<3, 3>() -= knn;
-    inv_d_[std::size_t(second_[std::size_t(p)])].topLeftCorner<3, 3>() -= knn;
+    const double k = stiffness[std::size_t(p)];
+    const Vector6& gi = on_first_[std::size_t(p)];
+    const Vector6& gj = on_second_[std::size_t(p)];
+    inv_d_[std::size_t(first_[std::size_t(p)])].noalias() -= k * gi * gi.transpose();
+    inv_d_[std::size_t(second_[std::size_t(p)])].noalias() -= k * gj * gj.transpose();
   }
   for (Block6& d : inv_d_) {
     const Eigen::LLT<Block6> llt(d);
@@ -64,26 +79,27 @@ bool NetworkPreconditioner::compute(const BlockMatrix& a) {
     incident[std::size_t(fill[std::size_t(first_[std::size_t(p)])]++)] = p;
     incident[std::size_t(fill[std::size_t(second_[std::size_t(p)])]++)] = p;
   }
+  auto at = [&](int p, int s) -> const Vector6& {
+    return first_[std::size_t(p)] == s ? on_first_[std::size_t(p)] : on_second_[std::size_t(p)];
+  };
   std::vector<Eigen::Triplet<double>> t;
   t.reserve(std::size_t(rows) + std::size_t(start.back()) * 4);
   for (int p = 0; p < rows; ++p) t.emplace_back(p, p, 1.0 / stiffness[std::size_t(p)]);
   for (int s = 0; s < n_; ++s) {
-    const Eigen::Matrix3d g = inv_d_[std::size_t(s)].topLeftCorner<3, 3>();
+    const Block6& g = inv_d_[std::size_t(s)];
     for (int u = start[std::size_t(s)]; u < start[std::size_t(s) + 1]; ++u) {
       const int p = incident[std::size_t(u)];
-      const double sp = first_[std::size_t(p)] == s ? 1.0 : -1.0;
-      const Eigen::Vector3d gp = g * normal_[std::size_t(p)];
+      const Vector6 gp = g * at(p, s);
       for (int w = start[std::size_t(s)]; w < start[std::size_t(s) + 1]; ++w) {
         const int q = incident[std::size_t(w)];
         if (q > p) continue;  // the lower triangle
-        const double sq = first_[std::size_t(q)] == s ? 1.0 : -1.0;
-        t.emplace_back(p, q, sp * sq * normal_[std::size_t(q)].dot(gp));
+        t.emplace_back(p, q, at(q, s).dot(gp));
       }
     }
   }
   SparseMatrix s(rows, rows);
   s.setFromTriplets(t.begin(), t.end());
-  return factor_->factorise(s);
+  return factor_.factorise(s, nullptr, max_factor_nonzeros);
 }
 
 void NetworkPreconditioner::solve(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
@@ -95,13 +111,13 @@ void NetworkPreconditioner::solve(const Eigen::VectorXd& r, Eigen::VectorXd& z) 
   // s = S^-1 C y, then z = y - D^-1 C^T s.
   s_.resize(rows);
   for (int p = 0; p < rows; ++p)
-    s_(p) = normal_[std::size_t(p)].dot(y_.segment<3>(6 * first_[std::size_t(p)]) - y_.segment<3>(6 * second_[std::size_t(p)]));
-  s_ = factor_->solve(s_);
+    s_(p) = on_first_[std::size_t(p)].dot(y_.segment<6>(6 * first_[std::size_t(p)])) +
+            on_second_[std::size_t(p)].dot(y_.segment<6>(6 * second_[std::size_t(p)]));
+  s_ = factor_.solve(s_);
   y_.setZero();
   for (int p = 0; p < rows; ++p) {
-    const Eigen::Vector3d f = s_(p) * normal_[std::size_t(p)];
-    y_.segment<3>(6 * first_[std::size_t(p)]) += f;
-    y_.segment<3>(6 * second_[std::size_t(p)]) -= f;
+    y_.segment<6>(6 * first_[std::size_t(p)]) += s_(p) * on_first_[std::size_t(p)];
+    y_.segment<6>(6 * second_[std::size_t(p)]) += s_(p) * on_second_[std::size_t(p)];
   }
   for (int i = 0; i < n_; ++i) z.segment<6>(6 * i).noalias() -= inv_d_[std::size_t(i)] * y_.segment<6>(6 * i);
 }

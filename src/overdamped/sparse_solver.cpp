@@ -1,6 +1,7 @@
 #include "overdamped/sparse_solver.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <vector>
 
 #include "overdamped/block_incomplete_cholesky.hpp"
@@ -9,33 +10,68 @@
 
 namespace rheodem {
 
+// GMRES's Krylov basis and work vectors, kept between solves of one size (made afresh, the
+// basis's pages were faulted in at every solve).
+struct GmresWorkspace {
+  static constexpr int kRestart = 60;
+  Eigen::MatrixXd V, H;
+  Eigen::VectorXd cs, sn, e, w, z, r;
+  void fit(Eigen::Index n) {
+    if (V.rows() == n) return;
+    V.resize(n, kRestart + 1);
+    H.resize(kRestart + 1, kRestart);
+    cs.resize(kRestart);
+    sn.resize(kRestart);
+    e.resize(kRestart + 1);
+    w.resize(n);
+    z.resize(n);
+    r.resize(n);
+  }
+};
+
 struct ResistanceSolver::Impl {
   SolverKind kind;
   double tolerance;
-  CholmodFactor cholmod;
+  SupernodalFactor cholmod;
   BlockIncompleteCholesky ic;
   NetworkPreconditioner network;
+  GmresWorkspace gmres;
 
   // pcg: the preconditioner held (of a matrix of `held_size` block rows) for solves that
   // reuse it.
   enum class Held { none, network, incomplete } held = Held::none;
   int held_size = 0;
 
-  // The conjugate gradient's preconditioner of a (the network preconditioner, or the
-  // incomplete factor where it cannot be made), or with `reuse` the one held; false if
+  // The preconditioner of a, or of the symmetric part a of a GMRES system: the network
+  // preconditioner, or the incomplete factor where it cannot be made or its factor of S
+  // would have more than max_network_fill nonzeros; with `reuse` the one held. False if
   // neither can be made.
-  bool precondition_symmetric(const BlockMatrix& a, bool reuse) {
+  bool precondition_symmetric(const BlockMatrix& a, bool reuse,
+                              double max_network_fill = std::numeric_limits<double>::infinity()) {
     if (reuse && held != Held::none && held_size == a.n) return true;
     held_size = a.n;
-    held = network.compute(a) ? Held::network : ic.compute(a) ? Held::incomplete : Held::none;
-    return held != Held::none;
-  }
-  // GMRES's (the incomplete factor of the symmetric part), or with `reuse` the one held.
-  bool precondition_incomplete(const BlockMatrix& a, bool reuse) {
-    if (reuse && held == Held::incomplete && held_size == a.n) return true;
-    held_size = a.n;
+    const bool limited = max_network_fill < std::numeric_limits<double>::infinity();
+    if (limited && dense_pattern(a)) {
+      held = ic.compute(a) ? Held::incomplete : Held::none;
+      return held != Held::none;
+    }
+    if (network.compute(a, max_network_fill)) {
+      held = Held::network;
+      return true;
+    }
+    if (limited && network.factor_nonzeros() > max_network_fill) {
+      dense_row.assign(a.row.begin(), a.row.end());
+      dense_col.assign(a.col.begin(), a.col.end());
+    }
     held = ic.compute(a) ? Held::incomplete : Held::none;
     return held != Held::none;
+  }
+  // The block pattern (of the neighbour list) at which the network preconditioner's factor
+  // was last too dense: until the pattern changes, the incomplete factor is taken without
+  // building S again.
+  std::vector<int> dense_row, dense_col;
+  bool dense_pattern(const BlockMatrix& a) const {
+    return !dense_row.empty() && dense_row == a.row && dense_col == a.col;
   }
   void apply(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
     if (held == Held::network)
@@ -92,20 +128,22 @@ int conjugate_gradient(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::Ve
 // itself; to a residual of at most `target`, -1 if it does not converge.
 template <class Preconditioner>
 int gmres(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-          const Preconditioner& m, double target, int max_iterations) {
+          const Preconditioner& m, double target, int max_iterations, GmresWorkspace& ws) {
   if (b.isZero(0.0)) {
     x.setZero();
     return 0;
   }
-  constexpr int kRestart = 60;
+  constexpr int kRestart = GmresWorkspace::kRestart;
   auto apply = [&](const Eigen::VectorXd& in, Eigen::VectorXd& out) {
     a.multiply(in, out);
     extra(in, out);
   };
   const Eigen::Index n = b.size();
-  Eigen::MatrixXd V(n, kRestart + 1);
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(kRestart + 1, kRestart);
-  Eigen::VectorXd cs(kRestart), sn(kRestart), e(kRestart + 1), w(n), z(n), r(n);
+  ws.fit(n);
+  Eigen::MatrixXd& V = ws.V;
+  Eigen::MatrixXd& H = ws.H;
+  H.setZero();
+  Eigen::VectorXd &cs = ws.cs, &sn = ws.sn, &e = ws.e, &w = ws.w, &z = ws.z, &r = ws.r;
   int total = 0;
   while (true) {
     apply(x, r);
@@ -178,12 +216,12 @@ SolveReport ResistanceSolver::solve_to(const BlockMatrix& a, const NonsymmetricP
     // from an earlier Newton iterate, whose contacts had changed, stalled GMRES).
     if (!impl_->factor_exactly(a, r)) return r;
     const auto exact = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { z = impl_->cholmod.solve(v); };
-    it = gmres(a, extra, b, x, exact, target, kMaxFactoredGmresIterations);
+    it = gmres(a, extra, b, x, exact, target, kMaxFactoredGmresIterations, impl_->gmres);
   } else {
-    if (!impl_->precondition_incomplete(a, reuse_preconditioner)) return r;
+    if (!impl_->precondition_symmetric(a, reuse_preconditioner, kMaxNetworkFill * 36.0 * a.blocks())) return r;
     r.shift = impl_->shift();
-    const auto incomplete = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->apply(v, z); };
-    it = gmres(a, extra, b, x, incomplete, target, kMaxIncompleteGmresIterations);
+    const auto preconditioner = [this](const Eigen::VectorXd& v, Eigen::VectorXd& z) { impl_->apply(v, z); };
+    it = gmres(a, extra, b, x, preconditioner, target, kMaxIncompleteGmresIterations, impl_->gmres);
   }
   r.ok = it >= 0;
   r.iterations = r.ok ? it : impl_->kind == SolverKind::cholmod ? kMaxFactoredGmresIterations : kMaxIncompleteGmresIterations;

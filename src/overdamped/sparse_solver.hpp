@@ -14,10 +14,10 @@
 //            being solved needs far fewer iterations than one kept from the last
 //            neighbour-list rebuild (incomplete factor: 62 against 150 per solve at
 //            N = 3000, phi = 0.55, mu = 1). The nonsymmetric Newton systems of frictional
-//            contacts (GMRES) are preconditioned by the incomplete factor of their
-//            symmetric part: the network preconditioner, which holds only the normal
-//            couplings, not the sticking contacts' tangential ones, took twice the
-//            sub-steps there.
+//            contacts (GMRES) are preconditioned by the same preconditioner of their
+//            symmetric part, which holds the sticking contacts' tangential springs as
+//            well as the normal couplings, while its factor of S stays sparse
+//            (kMaxNetworkFill); in a denser contact network, by the incomplete factor.
 // Which is faster depends on N and density: bench/ measures both.
 #pragma once
 
@@ -66,19 +66,28 @@ class ResistanceSolver {
   SolveReport solve_to(const BlockMatrix& a, const Eigen::VectorXd& b, Eigen::VectorXd& x, double target,
                        bool reuse_preconditioner = false);
   // The same for the nonsymmetric A + N (N added to a product by `extra`): restarted
-  // GMRES preconditioned by the incomplete factor of A, whatever the solver kind.
+  // GMRES preconditioned by the exact factor of A (cholmod) or by the conjugate
+  // gradient's preconditioner of A (pcg).
   SolveReport solve_to(const BlockMatrix& a, const NonsymmetricPart& extra, const Eigen::VectorXd& b,
                        Eigen::VectorXd& x, double target, bool reuse_preconditioner = false);
 
+  // GMRES (pcg) takes the network preconditioner while its factor of S has at most this
+  // many nonzeros per entry of the matrix's off-diagonal blocks, the incomplete factor
+  // beyond. Measured (N = 1000, mu = 1, the paper's stiffness, shear, bench/LOG.md
+  // eighteenth round): at phi 0.45 (Z 1.5) the factor has 0.9 per entry and the network
+  // preconditioner halves the step's time; at phi 0.55 (Z 2.8) 4.1, and its solves take
+  // 2.3x the incomplete factor's time for as many GMRES iterations.
+  static constexpr double kMaxNetworkFill = 2.0;
   // Iterations a pcg solve may take before it is counted as failed.
   static constexpr int kMaxIterations = 5000;
   // The same for GMRES preconditioned by the exact factor of the symmetric part (cholmod):
   // ten restarts. Where the symmetric part is a good preconditioner it converges within
   // one; where it is not, more restarts rarely help and the caller takes a shorter step.
   static constexpr int kMaxFactoredGmresIterations = 600;
-  // GMRES preconditioned by the incomplete factor (pcg): a converging solve takes about 220
-  // iterations on average (N = 1000, mu = 1, the paper's stiffness); the few that stall
-  // spent half of all iterations at the pcg cap, where a shorter step costs less.
+  // GMRES preconditioned as the conjugate gradient is (pcg): where it stalls, a shorter
+  // step costs less than more iterations (with the incomplete factor, before friction's
+  // rows: a converging solve took about 220 iterations at N = 1000, mu = 1, the paper's
+  // stiffness, and the few that stalled spent half of all iterations at the old cap).
   static constexpr int kMaxIncompleteGmresIterations = 500;
 
  private:

@@ -183,8 +183,9 @@ int InertialessStep::substeps(double span) const {
 
 void InertialessStep::step_overdamped() {
   // Sub-steps are chosen afresh before each one from the velocities then (a contact that
-  // forms within a step speeds particles up), and halved when a midpoint's half step
-  // would leave the neighbour list.
+  // forms within a step speeds particles up) and the frictional strain bound, and each
+  // failure (Newton or GMRES not converging, a midpoint's half step leaving the neighbour
+  // list) halves the sub-step those bounds set: `halvings` divides it, not the step.
   double start = sim_->segment_time(sim_->step_), end = sim_->segment_time(sim_->step_ + 1);
   if (sim_->controlled()) {
     // The step follows the rate solved at this state (stress_control.hpp).
@@ -202,7 +203,7 @@ void InertialessStep::step_overdamped() {
   int taken = 0, halvings = 0, streak = 0;  // streak: sub-steps in a row since the last halving or growth
   newton_solves_ = 0;
   while (t < end) {
-    const int n = std::max(substeps(end - t), 1 << halvings);
+    const int n = substeps(end - t) << halvings;
     const double t1 = n == 1 ? end : t + (end - t) / n;
     if (taken + n > kMaxSubsteps) {
       std::ostringstream msg;

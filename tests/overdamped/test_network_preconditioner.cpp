@@ -154,3 +154,88 @@ TEST(NetworkPreconditioner, WhereItsRemainderIsIndefiniteTheSolverFallsBackToThe
   ASSERT_TRUE(r.ok);
   EXPECT_LT((x - m.ldlt().solve(b)).norm(), 1e-10 * x.norm());
 }
+
+TEST(NetworkPreconditioner, IsTheExactInverseOfDragAndStickingContactSprings) {
+  // Six particles of radii 0.5 and 0.7 with positive-definite 6x6 blocks, joined by seven
+  // sticking contacts: each a normal spring k_n and a tangential one k_t = 2/7 k_n on the
+  // relative velocity at the contact point, v = U_i + a_i n x Omega_i - U_j + a_j n x
+  // Omega_j (n from j to i), so that A = D + sum_p c_p^T K_p c_p with
+  // c_p = [I, a_i [n]x | -I, a_j [n]x] (3 x 12) and K_p = k_n n n^T + k_t (1 - n n^T).
+  // The preconditioner must hold each contact's three couplings, the rotations' part of
+  // the tangential ones read off the mixed blocks, and so invert A exactly; with the
+  // normal rows alone (as before friction had rows), or a wrong sign or lever arm of the
+  // rotations' part, B A is far from I.
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  BlockMatrix a;
+  a.n = 6;
+  const double radius[6] = {0.5, 0.7, 0.5, 0.7, 0.5, 0.7};
+  for (int i = 0; i < a.n; ++i) {
+    Block6 m;
+    for (int r = 0; r < 6; ++r)
+      for (int c = 0; c < 6; ++c) m(r, c) = g(rng);
+    a.diagonal.push_back(m * m.transpose() + Block6::Identity());
+  }
+  auto cross_matrix = [](const Eigen::Vector3d& n) {
+    Eigen::Matrix3d x;
+    x << 0, -n.z(), n.y(), n.z(), 0, -n.x(), -n.y(), n.x(), 0;
+    return x;
+  };
+  const int pi[7] = {1, 2, 3, 4, 5, 3, 5}, pj[7] = {0, 1, 2, 3, 4, 0, 1};
+  for (int p = 0; p < 7; ++p) {
+    Eigen::Vector3d n(g(rng), g(rng), g(rng));
+    n.normalize();
+    const double k_n = 1e5 * (1.0 + p), k_t = k_n * 2.0 / 7.0;
+    const Eigen::Matrix3d k = k_n * n * n.transpose() + k_t * (Eigen::Matrix3d::Identity() - n * n.transpose());
+    Eigen::Matrix<double, 3, 6> ci, cj;
+    ci << Eigen::Matrix3d::Identity(), radius[pi[p]] * cross_matrix(n);
+    cj << -Eigen::Matrix3d::Identity(), radius[pj[p]] * cross_matrix(n);
+    a.diagonal[std::size_t(pi[p])] += ci.transpose() * k * ci;
+    a.diagonal[std::size_t(pj[p])] += cj.transpose() * k * cj;
+    a.row.push_back(pi[p]);
+    a.col.push_back(pj[p]);
+    a.off.push_back(ci.transpose() * k * cj);
+  }
+  NetworkPreconditioner b;
+  ASSERT_TRUE(b.compute(a));
+  EXPECT_EQ(b.rows(), 21);
+  const Eigen::MatrixXd m = dense(a);
+  const Eigen::MatrixXd ba = b.dense() * m;
+  EXPECT_LT((ba - Eigen::MatrixXd::Identity(36, 36)).norm(), 1e-8);
+}
+
+TEST(NetworkPreconditioner, HoldsTheStickingContactsOfAFrictionalPackingAtThePaperStiffness) {
+  // The packing above with friction (mu = 1, k_t = 2/7 k_n, every spring still zero, so
+  // every contact sticks) over one frictional sub-step (strain 6.25e-5 at rate 1e-3:
+  // dt = 0.0625, k_t dt / (6 pi eta_f a) = 950). The sticking contacts' tangential springs
+  // couple the particles as stiffly as the normal ones; held as rows with them, the
+  // conjugate gradient needs a fraction of the incomplete factor's iterations (measured:
+  // 20 against 99; with the normal rows alone it took 265).
+  auto init = fixtures::packing(150, 0.55, 3);
+  for (double& r : init.particles.radius) r *= 1.01;
+  const LubricationParams lub{0.1, 0.025, 0.0005};
+  NeighbourList nl(lub.h_cut, 0.05);
+  nl.build(init.box, init.particles.position, init.particles.radius);
+  ImplicitContacts ic;
+  ic.dt = 0.0625;
+  ic.params = ContactParams{50000.0, 50000.0 * 2.0 / 7.0, 1.0};
+  const ResistanceSystem sys =
+      assemble_resistance(init.box, ImposedFlow::simple_shear(1e-3), init.particles, nl.pairs(), true, lub, ic);
+  int touching = 0;
+  for_each_listed_pair(init.box, init.particles, nl.pairs(), [&](const PairGeometry& e) { touching += e.touching(); });
+  const Eigen::MatrixXd m = dense(sys.R);
+  Eigen::VectorXd rhs(m.rows());
+  for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs(k) = std::cos(0.3 * double(k));
+  BlockIncompleteCholesky incomplete;
+  ASSERT_TRUE(incomplete.compute(sys.R));
+  NetworkPreconditioner network;
+  ASSERT_TRUE(network.compute(sys.R));
+  EXPECT_GE(network.rows(), 3 * touching);  // three rows per sticking contact
+  const int with_incomplete =
+      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { incomplete.solve(r, z); }, 1e-10);
+  const int with_network =
+      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { network.solve(r, z); }, 1e-10);
+  ASSERT_GT(with_incomplete, 0);
+  ASSERT_GT(with_network, 0);
+  EXPECT_LT(3 * with_network, with_incomplete) << with_network << " against " << with_incomplete;
+}
