@@ -112,6 +112,9 @@ struct Job {
   bool mine = false;
   RunState state = RunState::pending;
   double cost = 0.0;  // particle-steps of the whole run
+  // What earlier sessions did (a finished or resumable directory's summary): particle-steps
+  // and wall seconds.
+  double done_before = 0.0, wall_before = 0.0;
   double strain = 0.0;
   pid_t pid = -1;
   double started = 0.0, wall = 0.0;
@@ -242,6 +245,14 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
       j.strain = j.config.run.strain;
       j.cost = double(j.config.system.N) * double(d.steps_per_strain) * j.config.run.strain;
       const DirectoryState ds = directory_state(j.dir, j.config);
+      if (ds == DirectoryState::finished || ds == DirectoryState::resumable) {
+        const RunHistory h = read_run_history((std::filesystem::path(j.dir) / "summary.json").string());
+        if (h.found && !h.sessions.empty()) {
+          const double steps = double(d.steps_per_strain) * j.config.run.strain;
+          j.done_before = double(j.config.system.N) * std::min(double(h.sessions.back().last_step), steps);
+          for (const SessionRecord& session : h.sessions) j.wall_before += session.wall_seconds;
+        }
+      }
       if (ds == DirectoryState::finished) j.state = RunState::skipped;
       if (ds == DirectoryState::other) {
         j.state = RunState::refused;
@@ -274,24 +285,31 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     write_status(status_path, spec, jobs, rank, ranks);
     if (opt.verbosity <= 0) return;
     // Per integrator (their steps cost very differently): the throughput of its runs
-    // finished here (particle-steps per second of one worker), and what is left of them.
+    // (particle-steps per second of one worker: the sessions of earlier sweeps, from the
+    // summaries, and the runs finished here), and what is left of them.
     struct Kind {
       double done = 0.0, wall = 0.0, remaining = 0.0;
     };
     std::map<std::string, Kind> kinds;
-    for (const Job& j : jobs)
-      if (j.mine && j.state == RunState::done && j.wall > 0.0) {
-        Kind& k = kinds[j.config.run.integrator];
-        k.done += j.cost;
+    for (const Job& j : jobs) {
+      if (!j.mine) continue;
+      Kind& k = kinds[j.config.run.integrator];
+      if (j.wall_before > 0.0) {
+        k.done += j.done_before;
+        k.wall += j.wall_before;
+      }
+      if (j.state == RunState::done && j.wall > 0.0) {
+        k.done += j.cost - j.done_before;
         k.wall += j.wall;
       }
+    }
     for (const Job& j : jobs) {
       if (!j.mine) continue;
       Kind& k = kinds[j.config.run.integrator];
       if (j.state == RunState::pending || j.state == RunState::waiting || j.state == RunState::running) {
-        double left = j.cost;
-        if (j.state == RunState::running && k.wall > 0.0) left -= std::min(j.cost, (now() - j.started) * k.done / k.wall);
-        k.remaining += left;
+        double left = j.cost - j.done_before;
+        if (j.state == RunState::running && k.wall > 0.0) left -= std::min(left, (now() - j.started) * k.done / k.wall);
+        k.remaining += std::max(left, 0.0);
       }
     }
     double seconds = 0.0;
@@ -310,7 +328,7 @@ int run_sweep(const SweepSpec& spec, const SweepOptions& opt) {
     }
     std::string eta = "ETA after the first finished " + (unknown.empty() ? std::string() : unknown + " ") + "run";
     if (!rates.empty())
-      eta = "ETA " + duration_text(seconds) + (unknown.empty() ? "" : " + the " + unknown + " runs (none finished yet)") +
+      eta = "ETA " + duration_text(seconds) + (unknown.empty() ? "" : " + the " + unknown + " runs (none timed yet)") +
             " at " + rates + " particle-steps/s per worker";
     int mine = 0;
     for (const Job& j : jobs) mine += j.mine;

@@ -2,7 +2,8 @@
 # `rheodem sweep` end to end on tiny systems: expansion into named run directories,
 # parallel workers, a biaxial run chained from its uniaxial run, the results and
 # ensemble tables, skipping finished runs, resuming runs whose strain was extended,
-# and failure isolation (a run that fails does not stop the others).
+# an ETA from the earlier sessions of a resumed sweep, and failure isolation (a run
+# that fails does not stop the others).
 set -euo pipefail
 bin="$1"
 work="$(mktemp -d)"
@@ -61,6 +62,9 @@ sed -i 's/"run.strain" = 0.02/"run.strain" = 0.03/' "$work/sweep.toml"
 "$bin" sweep "$work/sweep.toml" 2> "$work/log3" || { cat "$work/log3"; fail "resumed sweep failed"; }
 grep -q -- "--resume" "$work/out/mu1_uniaxial/log.txt" || fail "the run was not resumed"
 grep -q '"final_strain": 0.03' "$work/out/mu1_uniaxial/summary.json" || fail "resumed run did not reach 0.03"
+# Its first progress line already has an ETA, from the earlier sessions' throughput.
+grep -m1 "started" "$work/log3" | grep -q "| ETA [0-9].* at verlet [0-9.e+]* particle-steps/s per worker" ||
+  fail "a resumed sweep has no ETA from its runs' earlier sessions: $(grep -m1 started "$work/log3")"
 
 # Failure isolation and ensembles: runs with an impossible overlap limit fail at their
 # first step; the others finish, and the two seeds of the good setting form an ensemble.
