@@ -41,6 +41,38 @@ int pcg_iterations(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, const App
   }
   return -1;
 }
+
+// 150 particles at phi = 0.55 swollen by 1 % so that ~200 pairs overlap, with lubrication
+// and implicit contact springs over a step dt, in shear at rate 1e-3; `touching` (optional)
+// counts the overlapping pairs.
+ResistanceSystem swollen_packing_system(double dt, const ContactParams& contacts, int* touching = nullptr) {
+  auto init = fixtures::packing(150, 0.55, 3);
+  for (double& r : init.particles.radius) r *= 1.01;
+  const LubricationParams lub{0.1, 0.025, 0.0005};
+  NeighbourList nl(lub.h_cut, 0.05);
+  nl.build(init.box, init.particles.position, init.particles.radius);
+  ImplicitContacts ic;
+  ic.dt = dt;
+  ic.params = contacts;
+  if (touching) {
+    *touching = 0;
+    for_each_listed_pair(init.box, init.particles, nl.pairs(), [&](const PairGeometry& e) { *touching += e.touching(); });
+  }
+  return assemble_resistance(init.box, ImposedFlow::simple_shear(1e-3), init.particles, nl.pairs(), true, lub, ic);
+}
+
+// Conjugate-gradient iterations on sys.R with the incomplete factor and with the network
+// preconditioner (in that order), to a relative residual of 1e-10 on one right-hand side.
+std::pair<int, int> iterations_incomplete_and_network(const ResistanceSystem& sys, NetworkPreconditioner& network) {
+  const Eigen::MatrixXd m = dense(sys.R);
+  Eigen::VectorXd rhs(m.rows());
+  for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs(k) = std::cos(0.3 * double(k));
+  BlockIncompleteCholesky incomplete;
+  EXPECT_TRUE(incomplete.compute(sys.R));
+  EXPECT_TRUE(network.compute(sys.R));
+  return {pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { incomplete.solve(r, z); }, 1e-10),
+          pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { network.solve(r, z); }, 1e-10)};
+}
 }  // namespace
 
 TEST(NetworkPreconditioner, IsTheExactInverseOfDragAndStiffNormalSprings) {
@@ -92,37 +124,17 @@ TEST(NetworkPreconditioner, IsTheExactInverseOfDragAndStiffNormalSprings) {
 }
 
 TEST(NetworkPreconditioner, SolvesAPackingAtThePaperStiffnessInAFractionOfTheIterations) {
-  // 150 particles at phi = 0.55 swollen by 1 % so that ~200 pairs overlap, with
-  // lubrication and the paper's implicit springs over one step of strain 1e-3 at rate
-  // 1e-3 (dt = 1: k_n dt / (6 pi eta_f a) = 5.3e4). The incomplete factor leaves the
+  // The swollen packing with the paper's implicit springs over one step of strain 1e-3 at
+  // rate 1e-3 (dt = 1: k_n dt / (6 pi eta_f a) = 5.3e4). The incomplete factor leaves the
   // contact network's soft modes (spheres sliding past each other) to the iterations; the
   // network preconditioner solves the normal couplings exactly, so what the conjugate
   // gradient sees is drag and tangential lubrication, within a few times its block
   // diagonal. Both to a relative residual of 1e-10 on the same right-hand side (measured:
   // 62 against 662 iterations).
-  auto init = fixtures::packing(150, 0.55, 3);
-  for (double& r : init.particles.radius) r *= 1.01;
-  const LubricationParams lub{0.1, 0.025, 0.0005};
-  NeighbourList nl(lub.h_cut, 0.05);
-  nl.build(init.box, init.particles.position, init.particles.radius);
-  ImplicitContacts ic;
-  ic.dt = 1.0;
-  ic.params = ContactParams{50000.0, 0.0, 0.0};
-  const ResistanceSystem sys =
-      assemble_resistance(init.box, ImposedFlow::simple_shear(1e-3), init.particles, nl.pairs(), true, lub, ic);
-  const Eigen::MatrixXd m = dense(sys.R);
-  Eigen::VectorXd rhs(m.rows());
-  for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs(k) = std::cos(0.3 * double(k));
-
-  BlockIncompleteCholesky incomplete;
-  ASSERT_TRUE(incomplete.compute(sys.R));
   NetworkPreconditioner network;
-  ASSERT_TRUE(network.compute(sys.R));
+  const auto [with_incomplete, with_network] =
+      iterations_incomplete_and_network(swollen_packing_system(1.0, ContactParams{50000.0, 0.0, 0.0}), network);
   EXPECT_GT(network.rows(), 150);  // every touching pair at least
-  const int with_incomplete =
-      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { incomplete.solve(r, z); }, 1e-10);
-  const int with_network =
-      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { network.solve(r, z); }, 1e-10);
   ASSERT_GT(with_incomplete, 0);
   ASSERT_GT(with_network, 0);
   EXPECT_LT(5 * with_network, with_incomplete) << with_network << " against " << with_incomplete;
@@ -211,30 +223,11 @@ TEST(NetworkPreconditioner, HoldsTheStickingContactsOfAFrictionalPackingAtThePap
   // couple the particles as stiffly as the normal ones; held as rows with them, the
   // conjugate gradient needs a fraction of the incomplete factor's iterations (measured:
   // 20 against 99; with the normal rows alone it took 265).
-  auto init = fixtures::packing(150, 0.55, 3);
-  for (double& r : init.particles.radius) r *= 1.01;
-  const LubricationParams lub{0.1, 0.025, 0.0005};
-  NeighbourList nl(lub.h_cut, 0.05);
-  nl.build(init.box, init.particles.position, init.particles.radius);
-  ImplicitContacts ic;
-  ic.dt = 0.0625;
-  ic.params = ContactParams{50000.0, 50000.0 * 2.0 / 7.0, 1.0};
-  const ResistanceSystem sys =
-      assemble_resistance(init.box, ImposedFlow::simple_shear(1e-3), init.particles, nl.pairs(), true, lub, ic);
   int touching = 0;
-  for_each_listed_pair(init.box, init.particles, nl.pairs(), [&](const PairGeometry& e) { touching += e.touching(); });
-  const Eigen::MatrixXd m = dense(sys.R);
-  Eigen::VectorXd rhs(m.rows());
-  for (Eigen::Index k = 0; k < rhs.size(); ++k) rhs(k) = std::cos(0.3 * double(k));
-  BlockIncompleteCholesky incomplete;
-  ASSERT_TRUE(incomplete.compute(sys.R));
+  const ResistanceSystem sys = swollen_packing_system(0.0625, ContactParams{50000.0, 50000.0 * 2.0 / 7.0, 1.0}, &touching);
   NetworkPreconditioner network;
-  ASSERT_TRUE(network.compute(sys.R));
+  const auto [with_incomplete, with_network] = iterations_incomplete_and_network(sys, network);
   EXPECT_GE(network.rows(), 3 * touching);  // three rows per sticking contact
-  const int with_incomplete =
-      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { incomplete.solve(r, z); }, 1e-10);
-  const int with_network =
-      pcg_iterations(m, rhs, [&](const Eigen::VectorXd& r, Eigen::VectorXd& z) { network.solve(r, z); }, 1e-10);
   ASSERT_GT(with_incomplete, 0);
   ASSERT_GT(with_network, 0);
   EXPECT_LT(3 * with_network, with_incomplete) << with_network << " against " << with_incomplete;
