@@ -13,7 +13,7 @@ NetworkPreconditioner::~NetworkPreconditioner() = default;
 
 bool NetworkPreconditioner::compute(const BlockMatrix& a, double max_factor_nonzeros) {
   n_ = a.n;
-  pair_.clear();
+  too_dense_ = false;
   first_.clear();
   second_.clear();
   on_first_.clear();
@@ -41,7 +41,6 @@ bool NetworkPreconditioner::compute(const BlockMatrix& a, double max_factor_nonz
       Vector6 gi, gj;
       gi << e, -off.bottomLeftCorner<3, 3>() * e / lambda;
       gj << -e, off.topRightCorner<3, 3>().transpose() * e / lambda;
-      pair_.push_back(b);
       first_.push_back(i);
       second_.push_back(j);
       on_first_.push_back(gi);
@@ -49,7 +48,7 @@ bool NetworkPreconditioner::compute(const BlockMatrix& a, double max_factor_nonz
       stiffness.push_back(lambda);
     }
   }
-  const int rows = int(pair_.size());
+  const int rows = int(first_.size());
 
   // D: A's diagonal blocks less the couplings C^T K C puts there.
   inv_d_.assign(a.diagonal.begin(), a.diagonal.end());
@@ -99,11 +98,13 @@ bool NetworkPreconditioner::compute(const BlockMatrix& a, double max_factor_nonz
   }
   SparseMatrix s(rows, rows);
   s.setFromTriplets(t.begin(), t.end());
-  return factor_.factorise(s, nullptr, max_factor_nonzeros);
+  if (factor_.factorise(s, nullptr, max_factor_nonzeros)) return true;
+  too_dense_ = factor_.factor_nonzeros() > max_factor_nonzeros;
+  return false;
 }
 
 void NetworkPreconditioner::solve(const Eigen::VectorXd& r, Eigen::VectorXd& z) const {
-  const int rows = int(pair_.size());
+  const int rows = int(first_.size());
   y_.resize(6 * n_);
   for (int i = 0; i < n_; ++i) y_.segment<6>(6 * i).noalias() = inv_d_[std::size_t(i)] * r.segment<6>(6 * i);
   z = y_;

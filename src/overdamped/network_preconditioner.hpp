@@ -68,18 +68,19 @@ class NetworkPreconditioner {
   // z = B r.
   void solve(const Eigen::VectorXd& r, Eigen::VectorXd& z) const;
 
-  int rows() const { return int(pair_.size()); }  // the couplings held (rows of C)
-  double factor_nonzeros() const { return rows() > 0 ? factor_.factor_nonzeros() : 0.0; }  // of S
+  int rows() const { return int(first_.size()); }  // the couplings held (rows of C)
+  // The last compute was refused because the factor of S would have been too dense.
+  bool too_dense() const { return too_dense_; }
   // B as a dense matrix (tests).
   Eigen::MatrixXd dense() const;
 
  private:
   int n_ = 0;
-  std::vector<int> pair_;                       // per row: the off-diagonal block it reads
   std::vector<int> first_, second_;             // per row: particles i and j
   std::vector<Vector6> on_first_, on_second_;   // per row: g^i and g^j
   std::vector<Block6> inv_d_;                   // per particle: D_i^-1
   SimplicialFactor factor_;                     // of S
+  bool too_dense_ = false;
   mutable Eigen::VectorXd y_, s_;               // work space of solve
 };
 

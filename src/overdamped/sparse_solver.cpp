@@ -59,7 +59,7 @@ struct ResistanceSolver::Impl {
       held = Held::network;
       return true;
     }
-    if (limited && network.factor_nonzeros() > max_network_fill) {
+    if (network.too_dense()) {
       dense_row.assign(a.row.begin(), a.row.end());
       dense_col.assign(a.col.begin(), a.col.end());
     }
