@@ -53,6 +53,10 @@ inline constexpr int kMaxInertialessSubsteps = 1000;
 inline double friction_substeps(double strain, double bound) {
   return bound > 0.0 ? std::ceil(strain / bound - 1e-9) : 1.0;
 }
+// The sub-steps a span is taken in after `halvings` failed sub-steps, where its bounds
+// (the frictional strain bound, the displacement bound) ask for `bounded`: each failure
+// halves the sub-step those bounds set.
+inline int substeps_after_failures(int bounded, int halvings) { return bounded << halvings; }
 enum class OverdampedScheme { euler, midpoint };
 
 struct OverdampedSettings {

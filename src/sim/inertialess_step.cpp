@@ -203,7 +203,7 @@ void InertialessStep::step_overdamped() {
   int taken = 0, halvings = 0, streak = 0;  // streak: sub-steps in a row since the last halving or growth
   newton_solves_ = 0;
   while (t < end) {
-    const int n = substeps(end - t) << halvings;
+    const int n = substeps_after_failures(substeps(end - t), halvings);
     const double t1 = n == 1 ? end : t + (end - t) / n;
     if (taken + n > kMaxSubsteps) {
       std::ostringstream msg;

@@ -243,6 +243,16 @@ TEST(ImplicitStep, WithFrictionTheDefaultStepsStressIsWithinOnePercentOfTheConve
   EXPECT_GT(ref.shear_stress, 0.0);
 }
 
+TEST(ImplicitStep, AFailedSubStepHalvesTheSubStepItsBoundSet) {
+  // Under the frictional bound a step of 1e-3 strain is 16 sub-steps of 6.25e-5; each
+  // failure must halve that sub-step (32, 64, ... of the span), not divide the span by
+  // 2^failures, which retries the same failing sub-step until 2^failures passes 16.
+  EXPECT_EQ(substeps_after_failures(16, 0), 16);
+  EXPECT_EQ(substeps_after_failures(16, 1), 32);
+  EXPECT_EQ(substeps_after_failures(16, 3), 128);
+  EXPECT_EQ(substeps_after_failures(1, 2), 4);  // no bound: halving the step itself
+}
+
 TEST(ImplicitStep, FrictionalStepsAreSplitIntoSubStepsOfTheirStrainBound) {
   // overdamped.friction_strain_step (scheme.hpp): with friction a step of 1e-3 strain is
   // taken as 1e-3 / 2.5e-4 = 4 equal sub-steps, each the step the integrator takes at 2.5e-4
