@@ -208,8 +208,9 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
   // parses, and every run's configuration loads (load_sweep checks each part's first and
   // last run; here all of them), so a preset cannot fail on a typo hours into its sweep.
   // The paper preset is the paper's parameters: N = 3000, strain 4.5 with the window
-  // 1-4.5, the inertialess integrator without friction and velocity-Verlet with it, and
-  // extension in the generalised Kraynik-Reinelt cell.
+  // 1-4.5, the inertialess integrator without friction and velocity-Verlet with it (at
+  // t_c/16, validation/verlet_dt_results.md, in the size check too), and extension in the
+  // generalised Kraynik-Reinelt cell.
   const std::string root = RHEODEM_SOURCE_DIR;
   for (const std::string name : {"quick/sweep.toml", "reproduce/sweep.toml", "paper/sweep.toml", "paper/size_check.toml"}) {
     const SweepSpec s = load_sweep(root + "/presets/" + name);
@@ -217,11 +218,13 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
     ASSERT_FALSE(runs.empty()) << name;
     for (const SweepRun& r : runs) {
       const Config c = load_config(s.base, r.overrides);
+      if (name == "paper/size_check.toml" && c.run.integrator == "verlet") EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
       if (name != "paper/sweep.toml") continue;
       EXPECT_EQ(c.system.N, 3000) << r.name;
       EXPECT_EQ(c.run.strain, 4.5) << r.name;
       EXPECT_EQ(c.run.window_start, 1.0) << r.name;
       EXPECT_EQ(c.run.integrator, c.contacts.mu > 0.0 ? "verlet" : "overdamped") << r.name;
+      if (c.run.integrator == "verlet") EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
       EXPECT_EQ(c.flow.boundaries, c.flow.type == "shear" ? "auto" : "generalised-kraynik-reinelt") << r.name;
     }
   }
