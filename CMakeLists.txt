@@ -105,6 +105,7 @@ rheodem_layer(overdamped observables
   src/overdamped/block_incomplete_cholesky.cpp
   src/overdamped/block_matrix.cpp
   src/overdamped/contact_jacobian.cpp
+  src/overdamped/spring_growth.cpp
   src/overdamped/force_balance.cpp
   src/overdamped/resistance_matrix.cpp
   src/overdamped/sparse_solver.cpp

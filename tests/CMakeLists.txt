@@ -26,6 +26,7 @@ set(RHEODEM_TEST_SOURCES
   overdamped/test_network_preconditioner.cpp
   overdamped/test_overdamped.cpp
   overdamped/test_resistance_matrix.cpp
+  overdamped/test_spring_growth.cpp
   overdamped/test_stress_control.cpp
   state/test_pair_state.cpp
   sim/test_extension.cpp

@@ -1,12 +1,12 @@
 #!/usr/bin/python3
 """The frictional inertialess step's length and its second solution branch (bench/LOG.md,
-sixteenth and seventeenth rounds).
+sixteenth, seventeenth and nineteenth rounds).
 
 Sets, strain by strain, eta/eta_f and the sliding fraction of the runs in
 validation/exact_springs/cholmod_branch/ (shear, N = 1000, phi 0.45, mu 1, the paper's
-stiffness; each run's solver and the strain of its (sub-)steps read from its config.toml:
-whole steps of 1e-3 down to 6.25e-5, and the runs of the pcg whose sub-steps GMRES stalls
-chose) beside the default run (sub-steps of overdamped.friction_strain_step) and
+stiffness; each run's solver, scheme and the strain of its (sub-)steps read from its
+config.toml: whole steps of 1e-3 down to 6.25e-5, the runs of the pcg whose sub-steps GMRES
+stalls chose, and whole steps after the fix of the nineteenth round, *_kept_*) beside the default run (sub-steps of overdamped.friction_strain_step) and
 velocity-Verlet (St 2.5e-3) of the same seed and packing
 (validation/exact_springs/runs/{exact,verlet}_mu1_N1000/seedS). Markdown to stdout.
 
@@ -38,17 +38,21 @@ def cell(series, strain, key):
 
 
 def label(path):
-    """('solver, X strain per (sub-)step', X) from a run's resolved configuration."""
+    """('solver, X strain per (sub-)step', X) from a run's resolved configuration; runs
+    named *_kept_* are of the build whose midpoint keeps the springs of the contacts its
+    predictor opens (bench/LOG.md, nineteenth round), the others of the builds before."""
     with open(os.path.join(path, "config.toml"), "rb") as f:
         od = tomllib.load(f)["overdamped"]
     step, bound = od["strain_step"], od.get("friction_strain_step", 0.0)
+    scheme = ", Euler" if od.get("scheme") == "euler" else ""
+    kept = ", opened contacts keep their springs" if "_kept_" in os.path.basename(path) else ""
     if bound > 0.0 and bound < step:
-        return f"{od['solver']}, sub-steps of {bound:g}", bound
-    # Steps split without the bound: by halvings after GMRES stalls (the pcg runs before it).
+        return f"{od['solver']}{scheme}, sub-steps of {bound:g}{kept}", bound
+    # Steps split without the bound: by halvings after failures (GMRES stalls, Newton).
     with open(os.path.join(path, "summary.json")) as f:
         split = json.load(f)["run"]["force_balance"]["substeps_per_step_mean"]
-    stalls = f" (split by stalls: {split:.3g} sub-steps per step)" if split > 1.05 else ""
-    return f"{od['solver']}, {step:g} per step{stalls}", step
+    stalls = f" (split by failures: {split:.3g} sub-steps per step)" if split > 1.05 else ""
+    return f"{od['solver']}{scheme}, {step:g} per step{stalls}{kept}", step
 
 
 def main(strains):

@@ -116,8 +116,8 @@ struct Config {
     // flow is split into sub-steps; 0: never
     double max_displacement = 0.01;
     // with friction and exact springs, the largest strain of a sub-step; 0: no bound
-    // (validation/exact_springs_results.md: longer frictional steps settle on a branch where
-    // nearly every contact sticks)
+    // (bench/LOG.md, nineteenth round: longer frictional steps are as accurate, but their
+    // Newton iterations fail and halve them, which costs more)
     double friction_strain_step = 6.25e-5;
     // automatic dt with explicit springs: at most this fraction of 6 pi eta_f a / k_n
     // (bench/README.md: results unchanged up to 10, silently wrong from 20)

@@ -189,7 +189,7 @@ std::vector<ConfigKey> make_table() {
            RHEODEM_FIELD(double, overdamped.max_displacement)),
       real("overdamped.friction_strain_step", 0.0, 1.0, false, false,
            "with friction and exact springs, the largest strain of a sub-step (0: no bound; longer frictional "
-           "sub-steps settle on a branch where nearly every contact sticks),",
+           "sub-steps are as accurate but their Newton iterations fail and halve them, which costs more),",
            "with friction and exact springs, the largest strain per sub-step (0: no bound)",
            RHEODEM_FIELD(double, overdamped.friction_strain_step)),
       real("overdamped.explicit_fraction", 0.0, 5.0, true, false,

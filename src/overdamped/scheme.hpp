@@ -70,10 +70,10 @@ struct OverdampedSettings {
   // Largest displacement relative to the flow in one (sub-)step, absolute length; 0: off.
   double max_displacement = 0.0;
   // With friction and exact springs: the largest strain of one sub-step at the rate of the
-  // flow then (0: no bound). Whole steps of 1e-3 strain solved exactly at the paper's
-  // stiffness settle on a second solution of the frictional balance on which nearly every
-  // contact sticks; sub-steps of 6.25e-5 follow velocity-Verlet
-  // (validation/exact_springs_results.md).
+  // flow then (0: no bound). Whole steps of 1e-3 strain follow velocity-Verlet as closely
+  // (validation/exact_springs_results.md), but at the paper's stiffness their Newton
+  // iterations fail on a developed contact network and each failure halves the sub-step:
+  // sub-steps of 6.25e-5 converge without failing (bench/LOG.md, nineteenth round).
   double friction_strain_step = 0.0;
 };
 

@@ -15,6 +15,7 @@
 #include "overdamped/contact_jacobian.hpp"
 #include "overdamped/contact_resistance.hpp"
 #include "overdamped/force_balance.hpp"
+#include "overdamped/spring_growth.hpp"
 #include "overdamped/stress_control.hpp"
 #include "sim/simulation.hpp"
 
@@ -157,9 +158,16 @@ bool InertialessStep::midpoint_velocities(double h, const Mat3& half_affine, Imp
   const double corrector_dt = implicit ? h : 0.0;
   if (sim_->controlled()) solve_controlled(half_box, half_flow, half, springs, corrector_dt, contact_stress);
   else solve_velocities(half_box, half_flow, half, springs, corrector_dt);
-  // The springs over the whole step with the midpoint velocities, at the midpoint geometry.
+  // The springs over the whole step with the midpoint velocities, at the midpoint geometry;
+  // the contacts of the step's start that it shows open keep theirs
+  // (overdamped/spring_growth.hpp).
   springs = sim_->history_;
   compute_forces(half_box, half_flow, sim_->nl_.pairs(), contact, h, half, springs, scratch_);
+  std::vector<char> start_touching(std::size_t(sim_->nl_.pairs().size()), 0);
+  for_each_listed_pair(sim_->box_, sim_->p_, sim_->nl_.pairs(),
+                       [&](const PairGeometry& pair) { start_touching[std::size_t(pair.q)] = pair.touching(); });
+  grow_springs_of_pairs_open_at(half_box, half_flow, half, sim_->nl_.pairs(), start_touching, sim_->history_, h, contact,
+                                springs);
   return true;
 }
 
@@ -379,6 +387,10 @@ bool InertialessStep::trial_step(const Box& gbox, const ImposedFlow& gflow, cons
   set_velocities(gflow, u, trial_start_);
   trial_grown_ = sim_->history_;
   compute_forces(gbox, gflow, sim_->nl_.pairs(), growth, h, trial_start_, trial_grown_, scratch_);
+  // The contacts of the step's start that g shows open keep their springs
+  // (overdamped/spring_growth.hpp; none in the Euler scheme, where g is the start).
+  grow_springs_of_pairs_open_at(gbox, gflow, trial_start_, sim_->nl_.pairs(), touching_, sim_->history_, h, growth,
+                                trial_grown_);
   trial_springs_ = trial_grown_;
   // The positions: y -> exp(Gamma h) y + h M u (drift, with U = Gamma y + M u at the start).
   trial_ = sim_->p_;

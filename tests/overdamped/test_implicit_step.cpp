@@ -308,13 +308,15 @@ std::vector<std::pair<double, double>> frictional_rows(const std::string& text) 
 }
 }  // namespace
 
-TEST(ImplicitStep, WithFrictionTheBoundedSubStepsFollowVelocityVerletAndWholeStepsStick) {
+TEST(ImplicitStep, WithFrictionWholeStepsAndTheBoundedSubStepsFollowVelocityVerlet) {
   // From one packing at the paper's stiffness and rate, strain 0.05 and 0.1: the default
-  // frictional sub-steps (6.25e-5 strain) give velocity-Verlet's (St 2.5e-3) shear stress
-  // within 0.5 % (measured 0.10 % and 0.04 %; inertia at St 2.5e-3 and the step leave a few
-  // 0.1 % between the two at N = 1000) and its sliding contacts (0.357 and 0.421 both);
-  // whole steps of 1e-3 land on the branch where nearly every contact sticks (sliding
-  // fraction 0 and 0.06, the stress 3.2 % and 4.6 % low).
+  // frictional sub-steps (6.25e-5 strain) and whole steps of 1e-3 alike give
+  // velocity-Verlet's (St 2.5e-3) shear stress within 0.5 % (measured 0.10 % and 0.04 %,
+  // 0.10 % and 0.01 %; inertia at St 2.5e-3 and the step leave a few 0.1 % between the two at
+  // N = 1000) and its sliding contacts (0.357 and 0.421; whole steps 0.429 and 0.421). Whole
+  // steps test the midpoint's contacts that its predictor opens: when they forgot their
+  // springs (overdamped/spring_growth.hpp), nearly every contact stuck (sliding fraction 0
+  // and 0.06, the stress 3.2 % and 4.6 % low).
   const auto verlet = frictional_rows("[run]\nintegrator = \"verlet\"\n");
   const std::string exact = "[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\n";
   const auto bounded = frictional_rows(exact);
@@ -322,8 +324,8 @@ TEST(ImplicitStep, WithFrictionTheBoundedSubStepsFollowVelocityVerletAndWholeSte
   for (std::size_t k = 0; k < 2; ++k) {
     EXPECT_NEAR(bounded[k].first / verlet[k].first, 1.0, 0.005) << k;
     EXPECT_GT(bounded[k].second, 0.8 * verlet[k].second) << k;
-    EXPECT_LT(whole[k].second, 0.3 * verlet[k].second) << k;
-    EXPECT_LT(whole[k].first / verlet[k].first, 0.985) << k;
+    EXPECT_NEAR(whole[k].first / verlet[k].first, 1.0, 0.005) << k;
+    EXPECT_GT(whole[k].second, 0.8 * verlet[k].second) << k;
   }
 }
 
