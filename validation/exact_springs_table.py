@@ -4,8 +4,9 @@
 Per flow (shear; uniaxial extension in the deforming cell, the sweeps named *_uniaxial, and
 in the generalised Kraynik-Reinelt cell, *_uniaxial_gkr; biaxial extension in that cell,
 *_biaxial; shear at N = 1000, phi = 0.55, *_N1000_phi0.55; uniaxial extension at N = 1000,
-*_uniaxial_N1000; shear with friction, mu = 1, at N = 1000, *_mu1_N1000) and integrator (velocity-Verlet
-at St 1e-3 too, verlet_st1e-3): steady eta/eta_f over each run's window, per seed (with its block error),
+*_uniaxial_N1000; shear with friction, mu = 1, at N = 1000, *_mu1_N1000; shear at N = 1000, phi = 0.57,
+*_N1000_phi0.57) and integrator (velocity-Verlet at St 1e-3 too, verlet_st1e-3, and at dt = t_c/16,
+verlet_tc16, the reference where the default step has no run): steady eta/eta_f over each run's window, per seed (with its block error),
 the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
 units of the combined error (z), and the wall time per unit strain (mean over seeds, one
 core per run); then each extensional flow's Trouton ratio (its mean over the shear mean of
@@ -21,7 +22,8 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from rheodem.stats import ensemble  # noqa: E402
 
-KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("verlet_st1e-3", "velocity-Verlet, St 1e-3"),
+KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("verlet_tc16", "velocity-Verlet, St 2.5e-3, dt = t_c/16"),
+         ("verlet_st1e-3", "velocity-Verlet, St 1e-3"),
          ("exact", "overdamped, exact springs"), ("linearised", "overdamped, linearised springs")]
 
 
@@ -47,6 +49,7 @@ FLOWS = [("shear", "", None), ("uniaxial extension (deforming cell)", "_uniaxial
          ("uniaxial extension (generalised Kraynik-Reinelt cell)", "_uniaxial_gkr", 3.0),
          ("biaxial extension (generalised Kraynik-Reinelt cell)", "_biaxial", 6.0),
          ("shear, N = 1000, phi = 0.55", "_N1000_phi0.55", None),
+         ("shear, N = 1000, phi = 0.57", "_N1000_phi0.57", None),
          ("uniaxial extension, N = 1000 (generalised Kraynik-Reinelt cell)", "_uniaxial_N1000", None),
          ("shear, N = 1000, mu = 1", "_mu1_N1000", None)]
 
@@ -60,20 +63,24 @@ def main(results):
         for kind, rows in table.items():
             if rows:
                 means[(suffix, kind)] = ensemble([r[1] for r in rows])
-        ref = ensemble([r[1] for r in table["verlet"]])
+        # The reference: velocity-Verlet at the default step, or at t_c/16 where the study
+        # has only that (validation/verlet_dt_results.md).
+        ref_kind = "verlet" if table["verlet"] else "verlet_tc16"
+        ref = ensemble([r[1] for r in table[ref_kind]])
         print(f"### {flow}\n")
         print("| integrator | seeds: eta/eta_f (block error) | mean +- seed s.e. | vs Verlet | z | s per unit strain |")
         print("|---|---|---|---|---|---|")
         for kind, label in KINDS:
             rows = table[kind]
             if not rows:
-                if kind == "verlet" or suffix == "" or (suffix, kind) == ("_uniaxial", "linearised"):  # (runs the study has)
+                if kind == ref_kind or (suffix == "" and kind != "verlet_tc16") or \
+                        (suffix, kind) == ("_uniaxial", "linearised"):  # (runs the study has)
                     print(f"| {label} | (no finished run) | | | | |")
                 continue
             e = ensemble([r[1] for r in rows])
             seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
             diff = z = ""
-            if kind != "verlet" and ref["n"] > 0:
+            if kind != ref_kind and ref["n"] > 0:
                 diff = f"{100 * (e['mean'] / ref['mean'] - 1):+.1f} %"
                 combined = math.hypot(e["sem"], ref["sem"])
                 z = f"{(e['mean'] - ref['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
