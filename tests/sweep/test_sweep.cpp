@@ -218,13 +218,17 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
     ASSERT_FALSE(runs.empty()) << name;
     for (const SweepRun& r : runs) {
       const Config c = load_config(s.base, r.overrides);
-      if (name == "paper/size_check.toml" && c.run.integrator == "verlet") EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
+      if (name == "paper/size_check.toml" && c.run.integrator == "verlet") {
+        EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
+      }
       if (name != "paper/sweep.toml") continue;
       EXPECT_EQ(c.system.N, 3000) << r.name;
       EXPECT_EQ(c.run.strain, 4.5) << r.name;
       EXPECT_EQ(c.run.window_start, 1.0) << r.name;
       EXPECT_EQ(c.run.integrator, c.contacts.mu > 0.0 ? "verlet" : "overdamped") << r.name;
-      if (c.run.integrator == "verlet") EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
+      if (c.run.integrator == "verlet") {
+        EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
+      }
       EXPECT_EQ(c.flow.boundaries, c.flow.type == "shear" ? "auto" : "generalised-kraynik-reinelt") << r.name;
     }
   }
