@@ -80,14 +80,15 @@ def main(results):
             e = ensemble([r[1] for r in rows])
             seeds = ", ".join(f"{r[0]}: {r[1]:.3g} ({r[2]:.2g})" for r in rows)
             diff = z = ""
-            # Against the reference over the same seeds (a row with fewer seeds than the
-            # reference is compared with those seeds of it alone).
-            seeds_here = {r[0] for r in rows}
-            same = ensemble([r[1] for r in table[ref_kind] if r[0] in seeds_here])
+            # Against the reference over the seeds both have (where one has fewer, the
+            # other's same seeds alone).
+            common = {r[0] for r in rows} & {r[0] for r in table[ref_kind]}
+            same = ensemble([r[1] for r in table[ref_kind] if r[0] in common])
+            mine = ensemble([r[1] for r in rows if r[0] in common])
             if kind != ref_kind and same["n"] > 0:
-                diff = f"{100 * (e['mean'] / same['mean'] - 1):+.1f} %"
-                combined = math.hypot(e["sem"], same["sem"])
-                z = f"{(e['mean'] - same['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
+                diff = f"{100 * (mine['mean'] / same['mean'] - 1):+.1f} %"
+                combined = math.hypot(mine["sem"], same["sem"])
+                z = f"{(mine['mean'] - same['mean']) / combined:+.1f}" if math.isfinite(combined) and combined > 0 else ""
             cost = sum(r[3] for r in rows) / len(rows)
             print(f"| {label} | {seeds} | {e['mean']:.3g} +- {e['sem']:.2g} | {diff} | {z} | {cost:.3g} |")
         print()
