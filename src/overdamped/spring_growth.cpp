@@ -8,12 +8,15 @@
 
 namespace rheodem {
 
+bool keeps_springs(const InteractionSettings& s) {
+  return s.contacts && (s.contact.mu > 0.0 || !history_laws_in_use(s.contacts, s.contact).empty());
+}
+
 int grow_springs_of_pairs_open_at(const Box& box_g, const ImposedFlow& flow_g, const Particles& g, const PairList& list,
                                   const std::vector<char>& start_touching, const ContactHistory& start, double h,
                                   const InteractionSettings& growth, ContactHistory& grown) {
+  if (!keeps_springs(growth)) return 0;
   const std::vector<const HistoryLaw*> laws = history_laws_in_use(growth.contacts, growth.contact);
-  // Without friction or a law with a history there is no spring to keep.
-  if (!growth.contacts || (!(growth.contact.mu > 0.0) && laws.empty())) return 0;
   // Uncapped: an open pair has no Coulomb limit at g (its overlap there is negative); the
   // step's end caps the spring at the overlap it ends with.
   ContactParams uncapped = growth.contact;

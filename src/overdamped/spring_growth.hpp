@@ -25,6 +25,9 @@
 
 namespace rheodem {
 
+// Whether contacts have springs to keep at all: friction, or a law with a history of its own.
+bool keeps_springs(const InteractionSettings& s);
+
 // For each listed pair q that touches at the step's start (start_touching[q]) and that the
 // growth pass at g left open (grown.touching[q] == 0): its tangential spring and each
 // history law's state taken from `start`, rotated into the tangent plane of g's normal and

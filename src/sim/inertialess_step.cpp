@@ -127,6 +127,15 @@ void InertialessStep::settle(double implicit_dt) {
   mark_sliding_contacts(sim_->box_, sim_->p_, sim_->nl_.pairs(), sim_->s_.interactions.contact, sim_->history_);
 }
 
+namespace {
+// Per listed pair: whether it touches in `p` (1) or not (0).
+std::vector<char> touching_pairs(const Box& box, const Particles& p, const PairList& list) {
+  std::vector<char> out(std::size_t(list.size()), 0);
+  for_each_listed_pair(box, p, list, [&](const PairGeometry& pair) { out[std::size_t(pair.q)] = pair.touching(); });
+  return out;
+}
+}  // namespace
+
 bool InertialessStep::midpoint_velocities(double h, const Mat3& half_affine, ImposedFlow& half_flow,
                                      Particles& half, ContactHistory& springs) {
   const double half_h = 0.5 * h;
@@ -163,11 +172,10 @@ bool InertialessStep::midpoint_velocities(double h, const Mat3& half_affine, Imp
   // (overdamped/spring_growth.hpp).
   springs = sim_->history_;
   compute_forces(half_box, half_flow, sim_->nl_.pairs(), contact, h, half, springs, scratch_);
-  std::vector<char> start_touching(std::size_t(sim_->nl_.pairs().size()), 0);
-  for_each_listed_pair(sim_->box_, sim_->p_, sim_->nl_.pairs(),
-                       [&](const PairGeometry& pair) { start_touching[std::size_t(pair.q)] = pair.touching(); });
-  grow_springs_of_pairs_open_at(half_box, half_flow, half, sim_->nl_.pairs(), start_touching, sim_->history_, h, contact,
-                                springs);
+  if (keeps_springs(contact))
+    grow_springs_of_pairs_open_at(half_box, half_flow, half, sim_->nl_.pairs(),
+                                  touching_pairs(sim_->box_, sim_->p_, sim_->nl_.pairs()), sim_->history_, h, contact,
+                                  springs);
   return true;
 }
 
@@ -468,9 +476,7 @@ InertialessStep::NewtonOutcome InertialessStep::solve_implicit_step(const Box& g
     residual = (balance - Ru).norm();
     return true;
   };
-  touching_.assign(std::size_t(sim_->nl_.pairs().size()), 0);
-  for_each_listed_pair(sim_->box_, sim_->p_, sim_->nl_.pairs(),
-                       [&](const PairGeometry& pair) { touching_[std::size_t(pair.q)] = pair.touching(); });
+  touching_ = touching_pairs(sim_->box_, sim_->p_, sim_->nl_.pairs());
   // Each listed pair's block of the matrix (for the active-set step, friction only).
   BlockMatrix block_pattern;
   const std::vector<int> pblock = sim_->s_.interactions.contacts && sim_->s_.interactions.contact.mu > 0.0
