@@ -6,7 +6,8 @@ in the generalised Kraynik-Reinelt cell, *_uniaxial_gkr; biaxial extension in th
 *_biaxial; shear at N = 1000, phi = 0.55, *_N1000_phi0.55; uniaxial extension at N = 1000,
 *_uniaxial_N1000; shear with friction, mu = 1, at N = 1000, *_mu1_N1000; shear at N = 1000, phi = 0.57,
 *_N1000_phi0.57) and integrator (velocity-Verlet at St 1e-3 too, verlet_st1e-3, and at dt = t_c/16,
-verlet_tc16, the reference where the default step has no run): steady eta/eta_f over each run's window, per seed (with its block error),
+verlet_tc16, the reference where the default step has no run, and at St 1e-3 and t_c/16,
+verlet_st1e-3_tc16): steady eta/eta_f over each run's window, per seed (with its block error),
 the mean over seeds with the seed-to-seed standard error, the difference from Verlet in
 units of the combined error (z), and the wall time per unit strain (mean over seeds, one
 core per run); then each extensional flow's Trouton ratio (its mean over the shear mean of
@@ -24,6 +25,7 @@ from rheodem.stats import ensemble  # noqa: E402
 
 KINDS = [("verlet", "velocity-Verlet, St 2.5e-3"), ("verlet_tc16", "velocity-Verlet, St 2.5e-3, dt = t_c/16"),
          ("verlet_st1e-3", "velocity-Verlet, St 1e-3"),
+         ("verlet_st1e-3_tc16", "velocity-Verlet, St 1e-3, dt = t_c/16"),
          ("exact", "overdamped, exact springs"), ("linearised", "overdamped, linearised springs")]
 
 
@@ -73,7 +75,7 @@ def main(results):
         for kind, label in KINDS:
             rows = table[kind]
             if not rows:
-                if kind == ref_kind or (suffix == "" and kind != "verlet_tc16") or \
+                if kind == ref_kind or (suffix == "" and kind not in ("verlet_tc16", "verlet_st1e-3_tc16")) or \
                         (suffix, kind) == ("_uniaxial", "linearised"):  # (runs the study has)
                     print(f"| {label} | (no finished run) | | | | |")
                 continue
