@@ -221,6 +221,11 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
       if (name == "paper/size_check.toml" && c.run.integrator == "verlet") {
         EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
       }
+      // Frictionless runs near the divergence at 2.5e-4 strain per step, below it at the
+      // default 1e-3 (validation/strain_step_results.md).
+      if (name.rfind("paper/", 0) == 0 && c.run.integrator == "overdamped") {
+        EXPECT_EQ(c.overdamped.strain_step, c.system.phi >= 0.575 ? 2.5e-4 : 1e-3) << name << " " << r.name;
+      }
       if (name != "paper/sweep.toml") continue;
       EXPECT_EQ(c.system.N, 3000) << r.name;
       EXPECT_EQ(c.run.strain, 4.5) << r.name;
