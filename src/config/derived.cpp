@@ -198,6 +198,15 @@ DerivedNumbers derive(const Config& c) {
              "run.allow_unresolved_dt = true";
       d.problems.push_back(msg.str());
     }
+    if (c.contacts.enabled && c.overdamped.springs == "exact" && !friction_sub_steps_act(c) &&
+        c.system.phi >= kDenseStrainStepPhi && g * d.dt > kDenseStrainStep * (1.0 + 1e-9)) {
+      msg.str("");
+      msg << "phi = " << c.system.phi << " without friction at " << g * d.dt
+          << " strain per step: near jamming the stress comes out low, by an error first order in the step (at 1e-3, "
+             "0.6-0.7 % at phi 0.57 and 1.2 % at 0.60; validation/strain_step_results.md). overdamped.strain_step = "
+          << kDenseStrainStep << " keeps it within 0.5 %";
+      d.notes.push_back(msg.str());
+    }
     const bool linearised = c.contacts.enabled && c.overdamped.springs == "implicit";
     if (linearised) d.linearised_overlap_error = std::pow(g * d.dt, 2) / (3.0 * kPi * d.viscous_rate);
     if (linearised && !c.run.allow_unresolved_dt && d.linearised_overlap_error > kMaxLinearisedOverlapError) {
@@ -289,6 +298,7 @@ std::string describe(const DerivedNumbers& d, const Config& c) {
         << (c.flow.control == "stress" ? c.flow.stress : c.flow.pressure)
         << "; the rate is solved for each step (the numbers above are for flow.rate = " << c.flow.rate
         << ", the first step's; later steps take overdamped.strain_step at the rate then)\n";
+    for (const std::string& note : d.notes) s << "  note: " << note << "\n";
     return s.str();
   }
   s << "  Stokes number St = rho g a^2 / eta_f      = " << d.stokes << "\n"

@@ -28,6 +28,7 @@ struct DerivedNumbers {
   double damping_steps = 0.0;  // damping_time / dt
   long steps_per_strain = 0;   // 1 / (g dt), rounded
   std::vector<std::string> problems;  // reasons the run is refused
+  std::vector<std::string> notes;     // what the run goes ahead with but its user should know
 };
 
 // The time step must resolve the contact time in at least this many steps and be no
@@ -48,6 +49,14 @@ inline constexpr double kMaxExplicitRelaxationSteps = 5.0;
 // paper's parameters and 1e-3 strain per step (tests/overdamped/test_implicit_step.cpp measures
 // 105-2900 times the load there, and 0.07-1.1 at a ratio of 1).
 inline constexpr double kMaxLinearisedOverlapError = 10.0;
+
+// Frictionless inertialess runs (exact springs) near jamming: at phi >= kDenseStrainStepPhi
+// a strain per step above kDenseStrainStep is noted. The stress's first-order error in the
+// step grows towards jamming: from the same packings against velocity-Verlet (N = 1000, the
+// paper's parameters; validation/strain_step_results.md) the default 1e-3 leaves it 0.6-0.7 %
+// low at phi 0.57, 0.8 % at 0.58 (uniaxial extension) and 1.2 % at 0.60; 2.5e-4 0.2-0.4 %.
+inline constexpr double kDenseStrainStepPhi = 0.575;
+inline constexpr double kDenseStrainStep = 2.5e-4;
 
 // The most time steps a run may take (a step count stays far inside a long).
 inline constexpr double kMaxSteps = 1e13;

@@ -372,3 +372,22 @@ TEST(Config, LinearisedSpringsAreRefusedWhereTheirOverlapErrorExceedsTenLoads) {
                                   "case.toml", {}))
                   .problems.empty());
 }
+
+TEST(Config, FrictionlessInertialessRunsNearJammingAreToldTheirStepsStressError) {
+  // validation/strain_step_results.md: at phi >= 0.575 the default 1e-3 strain per step
+  // leaves the stress ~1 % low; 2.5e-4 is within 0.5 %. The run goes ahead, with a note.
+  auto config = [](const std::string& phi, const std::string& mu, const std::string& step) {
+    return parse_config("[run]\nintegrator = \"overdamped\"\n[overdamped]\nsprings = \"exact\"\n", "case.toml",
+                        {"system.phi=" + phi, "contacts.mu=" + mu, "overdamped.strain_step=" + step});
+  };
+  const DerivedNumbers dense = derive(config("0.60", "0.0", "1e-3"));
+  EXPECT_TRUE(dense.problems.empty());
+  ASSERT_EQ(dense.notes.size(), 1u);
+  EXPECT_HAS(dense.notes[0], "overdamped.strain_step = 0.00025");
+  EXPECT_HAS(describe(dense, config("0.60", "0.0", "1e-3")), "note: phi = 0.6 without friction at 0.001 strain per step");
+  EXPECT_TRUE(derive(config("0.60", "0.0", "2.5e-4")).notes.empty());
+  EXPECT_TRUE(derive(config("0.55", "0.0", "1e-3")).notes.empty());
+  // Not where it was not measured: with friction (its sub-steps of 6.25e-5) or with inertia.
+  EXPECT_TRUE(derive(config("0.60", "1.0", "1e-3")).notes.empty());
+  EXPECT_TRUE(derive(parse_config("", "case.toml", {"system.phi=0.60", "contacts.mu=0.0"})).notes.empty());
+}
