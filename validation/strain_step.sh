@@ -38,7 +38,7 @@ done
 for step in 1e-3 5e-4 2.5e-4; do
   run "phi0.60/seed1/midpoint_$step" "${od[@]}" --set system.phi=0.60 --set system.seed=1 --set overdamped.strain_step=$step
 done
-for step in 1e-3 5e-4; do
+for step in 1e-3 5e-4 2.5e-4; do
   run "phi0.63/seed1/midpoint_$step" "${od[@]}" --set system.phi=0.63 --set system.seed=1 --set overdamped.strain_step=$step
 done
 for step in 1e-3 5e-4; do
