@@ -6,7 +6,8 @@
 # default), 5e-4 and 2.5e-4 strain per step, at 0.60 also the Euler scheme and a tighter
 # overdamped.max_displacement, against velocity-Verlet at St 2.5e-3 and dt = t_c/16 (at 0.63
 # also at t_c/50 and at St 1e-3); and uniaxial extension at 0.58 (generalised
-# Kraynik-Reinelt cell, strain 0.4).
+# Kraynik-Reinelt cell, strain 0.4); and, with friction, uniaxial extension at 0.45 (seeds 1-3,
+# strain 0.3).
 # Reduced cost: N (1000, not 3000) and strain (2, window 1-2; 1 for Verlet at 0.63, 0.5 for
 # the max_displacement run): the comparison is made over the strain where the runs from one
 # packing follow each other (validation/strain_step_table.py). Results in
@@ -59,6 +60,14 @@ for step in 1e-3 2.5e-4; do
   run "uniaxial_phi0.58/seed1/midpoint_$step" "${od[@]}" "${uni[@]}" --set overdamped.strain_step=$step
 done
 run "uniaxial_phi0.58/seed1/verlet_tc16" "${vv[@]}" "${uni[@]}"
+# With friction (mu = 1, the default sub-steps of 6.25e-5), uniaxial extension at phi 0.45,
+# seeds 1-3, strain 0.3 (item 5 of the inertialess integrator's issue: uniaxial with friction).
+for seed in 1 2 3; do
+  fric=(--set contacts.mu=1.0 --set flow.type='"uniaxial"' --set flow.boundaries='"generalised-kraynik-reinelt"'
+        --set system.seed=$seed --set run.strain=0.3 --set run.window='[0.1, 0.3]')
+  run "uniaxial_mu1_phi0.45/seed$seed/midpoint_1e-3" "${od[@]}" "${fric[@]}"
+  run "uniaxial_mu1_phi0.45/seed$seed/verlet_tc16" "${vv[@]}" "${fric[@]}"
+done
 
 /usr/bin/python3 "$root/validation/strain_step_table.py" "$out" "$root/validation/exact_springs/runs" \
   | tee "$out/table.md"

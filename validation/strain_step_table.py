@@ -25,7 +25,9 @@ GROUPS = [("shear, phi = 0.57", "phi0.57", [(0.0, 0.25), (0.25, 0.5), (0.5, 0.75
           ("shear, phi = 0.60", "phi0.60", [(0.0, 0.1), (0.1, 0.25), (0.25, 0.5)]),
           ("shear, phi = 0.63", "phi0.63", [(0.0, 0.02), (0.02, 0.05), (0.05, 0.1)]),
           ("uniaxial extension (generalised Kraynik-Reinelt cell), phi = 0.58", "uniaxial_phi0.58",
-           [(0.0, 0.05), (0.05, 0.1), (0.1, 0.2), (0.2, 0.3)])]
+           [(0.0, 0.05), (0.05, 0.1), (0.1, 0.2), (0.2, 0.3)]),
+          ("uniaxial extension with friction, mu = 1 (generalised Kraynik-Reinelt cell), phi = 0.45",
+           "uniaxial_mu1_phi0.45", [(0.0, 0.05), (0.05, 0.1), (0.1, 0.2), (0.2, 0.3)])]
 SETTINGS = [("midpoint_1e-3", "midpoint, 1e-3 (the default)"), ("midpoint_5e-4", "midpoint, 5e-4"),
             ("midpoint_2.5e-4", "midpoint, 2.5e-4"), ("midpoint_1e-3_md0.0025", "midpoint, 1e-3, max_displacement 0.0025"),
             ("euler_1e-3", "Euler, 1e-3"), ("euler_5e-4", "Euler, 5e-4"),
