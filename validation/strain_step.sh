@@ -2,7 +2,7 @@
 # The inertialess integrator's strain per step near jamming: frictionless shear at the
 # paper's parameters (k_n 50,000, rate 0.001, eta_f a g / k_n = 1e-9), N = 1000, from one
 # packing per seed, at phi 0.57 (seeds 1-3; its default-step and Verlet runs are
-# validation/exact_springs.sh's), 0.60 and 0.63 (seed 1): the midpoint scheme at 1e-3 (the
+# validation/exact_springs.sh's), 0.60 (seeds 1-3) and 0.63 (seed 1): the midpoint scheme at 1e-3 (the
 # default), 5e-4 and 2.5e-4 strain per step, at 0.60 also the Euler scheme and a tighter
 # overdamped.max_displacement, against velocity-Verlet at St 2.5e-3 and dt = t_c/16 (at 0.63
 # also at t_c/50 and at St 1e-3); and uniaxial extension at 0.58 (generalised
@@ -41,6 +41,13 @@ for step in 1e-3 5e-4 2.5e-4; do
 done
 for step in 1e-3 5e-4 2.5e-4; do
   run "phi0.63/seed1/midpoint_$step" "${od[@]}" --set system.phi=0.63 --set system.seed=1 --set overdamped.strain_step=$step
+done
+for seed in 2 3; do  # (strain 1: the runs part by 0.5)
+  short=(--set system.phi=0.60 --set system.seed=$seed --set run.strain=1.0 --set run.window='[0.5, 1.0]')
+  for step in 1e-3 2.5e-4; do
+    run "phi0.60/seed$seed/midpoint_$step" "${od[@]}" "${short[@]}" --set overdamped.strain_step=$step
+  done
+  run "phi0.60/seed$seed/verlet_tc16" "${vv[@]}" "${short[@]}"
 done
 for step in 1e-3 5e-4; do
   run "phi0.60/seed1/euler_$step" "${od[@]}" --set system.phi=0.60 --set system.seed=1 \

@@ -203,7 +203,7 @@ DerivedNumbers derive(const Config& c) {
       msg.str("");
       msg << "phi = " << c.system.phi << " without friction at " << g * d.dt
           << " strain per step: near jamming the stress comes out low, by an error first order in the step (at 1e-3, "
-             "0.6-0.7 % at phi 0.57 and 1.2 % at 0.60; validation/strain_step_results.md). overdamped.strain_step = "
+             "0.6-0.7 % at phi 0.57 and 0.85-1.2 % at 0.60; validation/strain_step_results.md). overdamped.strain_step = "
           << kDenseStrainStep << " keeps it within 0.5 %";
       d.notes.push_back(msg.str());
     }

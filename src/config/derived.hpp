@@ -54,7 +54,7 @@ inline constexpr double kMaxLinearisedOverlapError = 10.0;
 // a strain per step above kDenseStrainStep is noted. The stress's first-order error in the
 // step grows towards jamming: from the same packings against velocity-Verlet (N = 1000, the
 // paper's parameters; validation/strain_step_results.md) the default 1e-3 leaves it 0.6-0.7 %
-// low at phi 0.57, 0.8 % at 0.58 (uniaxial extension) and 1.2 % at 0.60; 2.5e-4 0.2-0.4 %.
+// low at phi 0.57, 0.8 % at 0.58 (uniaxial extension) and 0.85-1.2 % at 0.60; 2.5e-4 0.2-0.5 %.
 inline constexpr double kDenseStrainStepPhi = 0.575;
 inline constexpr double kDenseStrainStep = 2.5e-4;
 
