@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "config/config.hpp"
+#include "config/derived.hpp"
 #include "sweep/sweep_runner.hpp"
 #include "sweep/sweep_spec.hpp"
 
@@ -221,10 +222,12 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
       if (name == "paper/size_check.toml" && c.run.integrator == "verlet") {
         EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
       }
-      // Frictionless runs near the divergence at 2.5e-4 strain per step, below it at the
-      // default 1e-3 (validation/strain_step_results.md).
+      // Frictionless runs near the divergence at the step `rheodem check` asks for there
+      // (config/derived.hpp), below it at the default (validation/strain_step_results.md).
       if (name.rfind("paper/", 0) == 0 && c.run.integrator == "overdamped") {
-        EXPECT_EQ(c.overdamped.strain_step, c.system.phi >= 0.575 ? 2.5e-4 : 1e-3) << name << " " << r.name;
+        EXPECT_EQ(c.overdamped.strain_step,
+                  c.system.phi >= kDenseStrainStepPhi ? kDenseStrainStep : Config{}.overdamped.strain_step)
+            << name << " " << r.name;
       }
       if (name != "paper/sweep.toml") continue;
       EXPECT_EQ(c.system.N, 3000) << r.name;
