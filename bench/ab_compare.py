@@ -43,6 +43,9 @@ def read_summary(d):
 INERT_KEYS = {
     "repulsion": {"enabled": "false", "F0": None, "debye_length": None, "h_cut": None},
     "contacts": {"kr_over_kn": "0.0", "mu_roll": None},
+    # (the inertialess integrator's frictional sub-step: inert in the velocity-Verlet
+    # states the harness times)
+    "overdamped": {"friction_strain_step": None},
 }
 
 
@@ -105,7 +108,11 @@ def main():
     work = tempfile.mkdtemp(prefix="rheodem-ab-")
     results = {}
     for state in a.state:
-        n = read_summary(state)["parameters"]["N"]
+        params = read_summary(state)["parameters"]
+        if params.get("integrator", "verlet") != "verlet":
+            sys.exit(f"ab_compare: {state} runs the {params['integrator']} integrator; the harness times the "
+                     f"explicit step (and strips the inertialess keys the build before does not know)")
+        n = params["N"]
         steps = max(100, int(a.particle_steps / n))
         results[state] = {"N": n, "steps": steps, "before": [], "after": [], "ratio": []}
     for cycle in range(a.cycles):

@@ -874,11 +874,11 @@ ForceReport compute_forces(const Box& box, const ImposedFlow& flow, const PairLi
     const double started = omp_get_wtime();
     PairBatch& batch = thread_batch();
     // Room for the largest batch (kBatchPairs, or one particle's pairs where they are
-    // more), so the batch's arrays stay where they are and the stages are built once: each
-    // batch moves only their pointers into the list's per-pair arrays.
-    int largest_batch = kBatchPairs;
-    for (int i = range.begin; i < range.end; ++i) largest_batch = std::max(largest_batch, first[i + 1] - first[i]);
-    batch.reserve(largest_batch);
+    // more: the list keeps the most any particle owns, which a pass over the particles
+    // here would cost every step), so the batch's arrays stay where they are and the
+    // stages are built once: each batch moves only their pointers into the list's per-pair
+    // arrays.
+    batch.reserve(std::max(kBatchPairs, list.most_owned));
     int* const owner = batch.owner.data();
     int* const image_code = batch.image.data();
     Vec3* const r = batch.r.data();

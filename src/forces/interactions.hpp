@@ -50,8 +50,8 @@ struct PairBuffers {
   // The lubrication force on the first particle of each pair the last evaluation
   // lubricated (entries of other pairs are left from earlier evaluations): the stress
   // takes the lubrication part from it, each law's part from that law. Kept only where
-  // `keep_lubrication_forces` (the stores cost the explicit step about 5 %: a run keeps them
-  // at the steps it measures); `lubrication_kept` says whether the last evaluation did.
+  // `keep_lubrication_forces` (a store per lubricated pair in the explicit step's hottest
+  // loop: a run keeps them at the steps it measures; bench/LOG.md, tenth round); `lubrication_kept` says whether the last evaluation did.
   std::vector<Vec3> lubrication_force;
   bool keep_lubrication_forces = true;
   bool lubrication_kept = false;

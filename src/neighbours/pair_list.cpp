@@ -131,7 +131,11 @@ void NeighbourList::build(const Box& box, const std::vector<Vec3>& x,
         if (t == 0 && begin > 0) misplaced = true;
 #pragma omp single
         {
-          for (int i = 0; i < n; ++i) pl.first[i + 1] += pl.first[i];
+          pl.most_owned = 0;
+          for (int i = 0; i < n; ++i) {
+            pl.most_owned = std::max(pl.most_owned, pl.first[i + 1]);
+            pl.first[i + 1] += pl.first[i];
+          }
           pl.partner.resize(pl.first[n]);
           pl.image.resize(pl.first[n]);
         }

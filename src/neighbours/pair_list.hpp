@@ -44,6 +44,7 @@ struct PairList {
   std::vector<PairImage> image;  // lattice image of j
   std::vector<int> rev_first; // CSR offsets by j, size N + 1
   std::vector<int> rev_pair;  // pair indices in which the particle is j
+  int most_owned = 0;         // the most pairs one particle owns (largest first[i + 1] - first[i])
 
   int size() const { return int(partner.size()); }
   int owner(int pair) const;  // i of a pair (binary search; for tests and output)

@@ -99,8 +99,9 @@ class Simulation {
   // The stress by law (measure()) needs the lubrication force of each pair, which the pair
   // loop keeps only at the evaluations at or after this strain (by default, at every one:
   // -inf); measure() at a state whose evaluation did not keep them throws std::logic_error.
-  // A run that measures at set strains keeps them only there: keeping them costs the
-  // explicit step about 5 % (the inertialess one keeps them always).
+  // A run that measures at set strains keeps them only there: keeping them adds a store
+  // per lubricated pair to the explicit step's pair loop (the inertialess one keeps them
+  // always).
   void keep_stress_parts_from(double strain) { keep_stress_from_ = strain; }
   SimulationSnapshot snapshot() const;
 

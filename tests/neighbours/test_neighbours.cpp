@@ -59,6 +59,10 @@ TEST(NeighbourList, EqualsBruteForceInStronglyTiltedCells) {
       want.insert({p.i, p.j, p.image[0], p.image[1], p.image[2]});
     EXPECT_GT(want.size(), 100u);
     EXPECT_EQ(listed(nl.pairs()), want) << "tilt " << tilt;
+    // The most pairs one particle owns, counted from the brute-force pairs.
+    std::vector<int> owned(500, 0);
+    for (const Key& k : want) ++owned[std::size_t(std::get<0>(k))];
+    EXPECT_EQ(nl.pairs().most_owned, *std::max_element(owned.begin(), owned.end())) << "tilt " << tilt;
     // Reverse index: every pair appears once under its second particle.
     std::vector<int> seen(nl.pairs().size(), 0);
     for (int j = 0; j < 500; ++j)
