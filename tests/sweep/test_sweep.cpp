@@ -209,9 +209,10 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
   // parses, and every run's configuration loads (load_sweep checks each part's first and
   // last run; here all of them), so a preset cannot fail on a typo hours into its sweep.
   // The paper preset is the paper's parameters: N = 3000, strain 4.5 with the window
-  // 1-4.5, the inertialess integrator without friction and velocity-Verlet with it (at
-  // t_c/16, validation/verlet_dt_results.md, in the size check too), and extension in the
-  // generalised Kraynik-Reinelt cell.
+  // 1-4.5, the inertialess integrator at its default step without friction below the
+  // volume fraction where `rheodem check` asks for a shorter step (config/derived.hpp), and
+  // velocity-Verlet elsewhere (at t_c/16, validation/verlet_dt_results.md, in the size check
+  // too), and extension in the generalised Kraynik-Reinelt cell.
   const std::string root = RHEODEM_SOURCE_DIR;
   for (const std::string name : {"quick/sweep.toml", "reproduce/sweep.toml", "paper/sweep.toml", "paper/size_check.toml"}) {
     const SweepSpec s = load_sweep(root + "/presets/" + name);
@@ -219,24 +220,21 @@ TEST(Sweep, EveryPresetLoadsAndItsRunsAreConfigurationsThatLoad) {
     ASSERT_FALSE(runs.empty()) << name;
     for (const SweepRun& r : runs) {
       const Config c = load_config(s.base, r.overrides);
-      if (name == "paper/size_check.toml" && c.run.integrator == "verlet") {
-        EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
-      }
-      // Frictionless runs near the divergence at the step `rheodem check` asks for there
-      // (config/derived.hpp), below it at the default (validation/strain_step_results.md).
-      if (name.rfind("paper/", 0) == 0 && c.run.integrator == "overdamped") {
-        EXPECT_EQ(c.overdamped.strain_step,
-                  c.system.phi >= kDenseStrainStepPhi ? kDenseStrainStep : Config{}.overdamped.strain_step)
-            << name << " " << r.name;
+      if (name.rfind("paper/", 0) == 0) {
+        // (validation/strain_step_results.md: the inertialess default step is within 0.3 %
+        // of velocity-Verlet below that volume fraction, and costs more than it above.)
+        const bool inertialess = c.contacts.mu == 0.0 && c.system.phi < kDenseStrainStepPhi;
+        EXPECT_EQ(c.run.integrator, inertialess ? "overdamped" : "verlet") << name << " " << r.name;
+        if (inertialess) {
+          EXPECT_EQ(c.overdamped.strain_step, Config{}.overdamped.strain_step) << name << " " << r.name;
+        } else {
+          EXPECT_EQ(c.run.contact_steps, 16.0) << name << " " << r.name;
+        }
       }
       if (name != "paper/sweep.toml") continue;
       EXPECT_EQ(c.system.N, 3000) << r.name;
       EXPECT_EQ(c.run.strain, 4.5) << r.name;
       EXPECT_EQ(c.run.window_start, 1.0) << r.name;
-      EXPECT_EQ(c.run.integrator, c.contacts.mu > 0.0 ? "verlet" : "overdamped") << r.name;
-      if (c.run.integrator == "verlet") {
-        EXPECT_EQ(c.run.contact_steps, 16.0) << r.name;
-      }
       EXPECT_EQ(c.flow.boundaries, c.flow.type == "shear" ? "auto" : "generalised-kraynik-reinelt") << r.name;
     }
   }
