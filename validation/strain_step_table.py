@@ -15,10 +15,11 @@ Usage: strain_step_table.py STRAIN_STEP_RUNS EXACT_SPRINGS_RUNS
   (phi 0.57's default-step and Verlet runs, St 2.5e-3 and 1e-3, are those of
    validation/exact_springs.sh)
 """
-import csv
-import json
 import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from rheodem.runs import block_cells, read_eta_rows  # noqa: E402
 
 # (title, directory, blocks of strain where the runs from one packing still follow each other)
 GROUPS = [("shear, phi = 0.57", "phi0.57", [(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]),
@@ -37,19 +38,8 @@ SETTINGS = [("midpoint_1e-3", "midpoint, 1e-3 (the default)"), ("midpoint_5e-4",
 
 def load(d):
     """(rows as (strain, eta), summary) of a finished run, or None."""
-    try:
-        with open(os.path.join(d, "summary.json")) as f:
-            s = json.load(f)
-        with open(os.path.join(d, "timeseries.csv")) as f:
-            rows = [(float(r["strain"]), float(r["eta_rel"])) for r in csv.DictReader(f)]
-    except (OSError, ValueError, KeyError):
-        return None
-    return (rows, s) if s["run"].get("stop") == "completed" else None
-
-
-def block_mean(rows, lo, hi):
-    vals = [e for s, e in rows if lo < s <= hi + 1e-9]
-    return sum(vals) / len(vals) if vals else None
+    r = read_eta_rows(d)
+    return r if r is not None and r[1]["run"].get("stop") == "completed" else None
 
 
 def run_dir(step_runs, exact_runs, group, seed, setting):
@@ -72,24 +62,13 @@ def main(step_runs, exact_runs):
             print(f"| setting | eta/eta_f over strain {names} (vs Verlet) | mean difference | steady eta/eta_f (block error) | "
                   "solves per step | sub-steps per step | s per unit strain |")
             print("|---|" + "---|" * len(blocks) + "---|---|---|---|---|")
-            ref_blocks = [block_mean(ref[0], lo, hi) for lo, hi in blocks]
             for key, label in SETTINGS:
                 r = runs[key]
                 if r is None:
                     continue
                 rows, s = r
-                cells, diffs = [], []
-                for (lo, hi), b0 in zip(blocks, ref_blocks):
-                    b = block_mean(rows, lo, hi)
-                    if b is None or b0 is None:
-                        cells.append("")
-                        continue
-                    if r is ref:
-                        cells.append(f"{b:.2f}")
-                    else:
-                        diffs.append(100 * (b / b0 - 1))
-                        cells.append(f"{b:.2f} ({diffs[-1]:+.2f} %)")
-                mean = f"{sum(diffs) / len(diffs):+.2f} %" if diffs else ""
+                cells, diffs = block_cells(rows, ref[0], blocks, r is ref)
+                mean = f"{100 * sum(diffs) / len(diffs):+.2f} %" if diffs else ""
                 eta = s["steady"]["averages"]["eta_rel"]
                 steady = (f"{eta['mean']:.3g} ({eta['sem']:.2g})" if s["run"]["final_strain"] >= 2.0 - 1e-9
                           else f"(to strain {s['run']['final_strain']:g})")
