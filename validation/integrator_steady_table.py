@@ -18,19 +18,12 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
 from rheodem.runs import block_mean, read_eta_rows  # noqa: E402
+from rheodem.stats import ensemble  # noqa: E402
 
 SETTINGS = [("midpoint_1e-3", "inertialess midpoint, 1e-3 per step"),
             ("midpoint_5e-4", "inertialess midpoint, 5e-4 per step"),
             ("midpoint_2.5e-4", "inertialess midpoint, 2.5e-4 per step"),
             ("verlet_tc16", "velocity-Verlet, St 2.5e-3, t_c/16")]
-
-
-def mean_and_error(values):
-    n = len(values)
-    m = sum(values) / n
-    if n < 2:
-        return m, float("nan")
-    return m, math.sqrt(sum((v - m) ** 2 for v in values) / (n - 1) / n)
 
 
 def main(root):
@@ -79,7 +72,8 @@ def main(root):
     for key, label in SETTINGS:
         v = list(window_means[key].values())
         if v:
-            m, e = mean_and_error(v)
+            e = ensemble(v)
+            m, e = e["mean"], e["sem"]
             print(f"- {label}: {m:.2f} +- {e:.2g} over {len(v)} seeds")
     ref = window_means["verlet_tc16"]
     for key, label in SETTINGS[:-1]:
@@ -87,8 +81,8 @@ def main(root):
         if not common:
             continue
         # Over the seeds both have: the ratio of the means, its error from the seeds' scatter.
-        (m0, e0), (m1, e1) = (mean_and_error([window_means[key][k] for k in common]),
-                              mean_and_error([ref[k] for k in common]))
+        a, b = ensemble([window_means[key][k] for k in common]), ensemble([ref[k] for k in common])
+        (m0, e0), (m1, e1) = (a["mean"], a["sem"]), (b["mean"], b["sem"])
         d = m0 / m1 - 1.0
         err = abs(m0 / m1) * math.hypot(e0 / m0, e1 / m1) if len(common) > 1 else float("nan")
         pairs = ", ".join(f"{k} {100 * (window_means[key][k] / ref[k] - 1):+.2f} %" for k in common)
